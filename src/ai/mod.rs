@@ -1,0 +1,138 @@
+//! AI partners: the thesis's models (chapter 5.4) and those beyond it, behind
+//! one trait and one registry.
+//!
+//! A model sees the current joint state and the history of past joint
+//! actions, never the human's action of the current step; given the same
+//! inputs and seed it returns the same action.
+
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+use crate::solver::Solver;
+use crate::world::{Action, ItemId, JointAction, JointState};
+
+/// A sub-goal of an agent: fetch an item, or deliver what it holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SubGoal {
+    Item(ItemId),
+    Deliver,
+}
+
+/// The value of one of the robot's actions, for models that search.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ActionValue {
+    pub action: Action,
+    pub visits: u32,
+    /// Expected remaining team timesteps (lower is better).
+    pub value: f64,
+}
+
+/// Why the model chose its action: data for the game screen and episodes.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Explanation {
+    /// The human's next action as the model predicts it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub predicted_action: Option<Action>,
+    /// The human's sub-goal as the model predicts it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub predicted_goal: Option<SubGoal>,
+    /// What the robot is heading for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<SubGoal>,
+    /// A belief over the human's sub-goals (probabilities summing to 1), for
+    /// models that have one.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub belief: Vec<(SubGoal, f64)>,
+    /// Visit counts / values of the robot's actions, for search models.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub action_values: Vec<ActionValue>,
+}
+
+/// A model's choice for one step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Decision {
+    pub action: Action,
+    pub explanation: Explanation,
+}
+
+/// What an agent may look at when it decides: the level (through its
+/// solver), every state so far and every past joint action.
+#[derive(Clone, Copy)]
+pub struct Context<'a> {
+    pub solver: &'a Solver,
+    /// `states[0]` is the level's start, `states[t]` the current state.
+    pub states: &'a [JointState],
+    /// `actions[i]` led from `states[i]` to `states[i + 1]`.
+    pub actions: &'a [JointAction],
+}
+
+impl<'a> Context<'a> {
+    pub fn state(&self) -> &'a JointState {
+        self.states.last().expect("a context has at least the start state")
+    }
+    /// The current timestep (steps taken so far).
+    pub fn t(&self) -> usize {
+        self.actions.len()
+    }
+}
+
+/// An AI partner.
+pub trait AiModel: Send {
+    fn kind(&self) -> ModelKind;
+    /// The robot's action for the coming step.
+    fn decide(&mut self, ctx: &Context) -> Decision;
+}
+
+/// Parameters of the models that have them (documented defaults).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModelParams {
+    /// Rationality of the human model of `bayes` and `mcts`.
+    pub beta: f64,
+}
+
+impl Default for ModelParams {
+    fn default() -> Self {
+        ModelParams { beta: 2.0 }
+    }
+}
+
+/// The registry of AI models: serves `--model`, the hotkeys (by place), the
+/// benchmark and the episode files.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum ModelKind {
+    Static,
+    Replan,
+    Goal,
+    Joint,
+}
+
+impl ModelKind {
+    pub const ALL: &'static [ModelKind] = &[ModelKind::Static, ModelKind::Replan, ModelKind::Goal, ModelKind::Joint];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelKind::Static => "static",
+            ModelKind::Replan => "replan",
+            ModelKind::Goal => "goal",
+            ModelKind::Joint => "joint",
+        }
+    }
+
+    /// The thesis's name for the model.
+    pub fn thesis_name(self) -> &'static str {
+        match self {
+            ModelKind::Static => "Single Agent / Simple Multi-Agent",
+            ModelKind::Replan => "Replanning Agent",
+            ModelKind::Goal => "Goal-Predicting Agent",
+            ModelKind::Joint => "Best Shared-Reward Agent",
+        }
+    }
+
+    /// A new model for a level. `seed` feeds every random choice it makes.
+    pub fn build(self, solver: Arc<Solver>, params: &ModelParams, seed: u64) -> Box<dyn AiModel> {
+        let _ = (solver, params, seed);
+        unimplemented!("models are built in issue 3")
+    }
+}

@@ -1,0 +1,47 @@
+//! `cobot levels`: every level of a directory, with its joint optimum.
+
+use std::path::PathBuf;
+
+use cobot::level::load_dir;
+use cobot::solver::Solver;
+
+use super::{CliError, CliResult};
+
+/// List every level of a directory (file, name, size, items, T*) and flag
+/// each invalid file with its error, without stopping at the first.
+///
+/// Exits with status 2 when any file is invalid.
+///
+/// Example: cobot levels levels/
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Directory of `*.toml` level files.
+    #[arg(default_value = "levels")]
+    pub dir: PathBuf,
+}
+
+pub fn run(args: Args) -> CliResult {
+    let entries = load_dir(&args.dir).map_err(|e| CliError::Input(format!("{}: {e}", args.dir.display())))?;
+    if entries.is_empty() {
+        return Err(CliError::Input(format!("{}: no *.toml level files", args.dir.display())));
+    }
+    println!("{:<28} {:<26} {:>5} {:>5} {:>4}", "file", "name", "size", "items", "T*");
+    let mut bad = 0;
+    for (path, level) in &entries {
+        let file = path.file_name().map_or_else(|| path.display().to_string(), |f| f.to_string_lossy().into_owned());
+        match level {
+            Ok(l) => {
+                let t = Solver::new(l).joint_optimum().cost();
+                println!("{:<28} {:<26} {:>5} {:>5} {:>4}", file, l.name, format!("{}x{}", l.width, l.height), l.n_items(), t);
+            }
+            Err(e) => {
+                bad += 1;
+                println!("{file:<28} INVALID: {e}");
+            }
+        }
+    }
+    if bad > 0 {
+        return Err(CliError::Input(format!("{bad} of {} level files are invalid", entries.len())));
+    }
+    Ok(())
+}

@@ -1,0 +1,92 @@
+//! Subcommands. Each lives in its own module with its clap `Args`.
+
+use clap::{Parser, Subcommand};
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use cobot::level::{Level, LevelError};
+
+mod generate;
+mod levels;
+mod solve;
+
+/// A failed command: what to print and the exit status.
+#[derive(Debug)]
+pub enum CliError {
+    /// Bad input (a level file, an episode file, an argument): status 2.
+    Input(String),
+    /// Anything else: status 1.
+    Other(String),
+}
+
+impl CliError {
+    pub fn status(&self) -> u8 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::Other(_) => 1,
+        }
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CliError::Input(m) | CliError::Other(m) => f.write_str(m),
+        }
+    }
+}
+
+impl From<LevelError> for CliError {
+    fn from(e: LevelError) -> Self {
+        CliError::Input(e.to_string())
+    }
+}
+
+impl From<std::io::Error> for CliError {
+    fn from(e: std::io::Error) -> Self {
+        CliError::Other(e.to_string())
+    }
+}
+
+pub type CliResult = Result<(), CliError>;
+
+/// cobot: a kitchen shared by a human and an AI partner.
+///
+/// Run without a command to play. The headless commands solve levels
+/// exactly, simulate and benchmark the AI models of the thesis, and check
+/// recorded episodes.
+#[derive(Parser, Debug)]
+#[command(name = "cobot", version, about, long_about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    Solve(solve::Args),
+    Levels(levels::Args),
+    Gen(generate::Args),
+}
+
+pub fn run(cli: Cli) -> CliResult {
+    match cli.command {
+        Some(Command::Solve(a)) => solve::run(a),
+        Some(Command::Levels(a)) => levels::run(a),
+        Some(Command::Gen(a)) => generate::run(a),
+        None => Err(CliError::Input("no command given; see `cobot --help`".into())),
+    }
+}
+
+/// A level given on the command line: a file path, or the name of a shipped
+/// level (file stem such as `01-first-salad`, with or without `.toml`).
+pub fn load_level(arg: &Path) -> Result<Level, CliError> {
+    if arg.exists() {
+        return Ok(Level::load(arg)?);
+    }
+    let shipped = PathBuf::from("levels").join(arg).with_extension("toml");
+    if shipped.exists() {
+        return Ok(Level::load(&shipped)?);
+    }
+    Err(CliError::Input(format!("{}: no such level file", arg.display())))
+}

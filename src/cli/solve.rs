@@ -1,0 +1,99 @@
+//! `cobot solve`: the exact optima of a level and an optimal joint plan.
+
+use serde::Serialize;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use cobot::level::Level;
+use cobot::solver::{Plan, Solver};
+use cobot::world::{Agent, Event, JointAction, JointState, step_events};
+
+use super::{CliResult, load_level};
+
+/// Print T* (the joint optimum), both solo optima and one optimal joint plan.
+///
+/// The plan is a timestep table like the thesis's figure 5.6: one row per
+/// step with the robot's action, the human's action and what was picked up
+/// or delivered.
+///
+/// Example: cobot solve levels/02-thesis-example.toml --json
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Level file (or the name of a shipped level).
+    pub level: PathBuf,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Serialize)]
+struct SoloOptima {
+    robot: u32,
+    human: u32,
+}
+
+#[derive(Serialize)]
+struct SolveJson<'a> {
+    level: &'a str,
+    joint_optimum: u32,
+    solo_optimum: SoloOptima,
+    plan: &'a [JointAction],
+    solve_ms: f64,
+}
+
+/// What a step's events say, e.g. "robot picks up carrot (3,0)".
+pub fn describe_events(level: &Level, events: &[Event]) -> String {
+    events
+        .iter()
+        .map(|e| match *e {
+            Event::PickedUp { agent, item } => format!("{agent} picks up {} {}", level.item_name(item), level.items[item as usize].pos),
+            Event::Delivered { agent, item } => format!("{agent} delivers {}", level.item_name(item)),
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The timestep table of a joint plan played from `start`.
+pub fn step_table(level: &Level, start: &JointState, steps: &[JointAction]) -> String {
+    let mut out = format!("{:<6} {:<9} {:<9} {}\n", "T", "robot", "human", "events");
+    out.push_str(&format!("{}\n", "-".repeat(48)));
+    let mut s = *start;
+    for (t, ja) in steps.iter().enumerate() {
+        let (next, ev) = step_events(level, &s, *ja);
+        let evs: Vec<Event> = ev.iter().copied().collect();
+        let robot = if s.robot.is_some() { ja.robot.name() } else { "-" };
+        let human = if s.human.is_some() { ja.human.name() } else { "-" };
+        out.push_str(&format!("{:<6} {:<9} {:<9} {}\n", format!("T={t}"), robot, human, describe_events(level, &evs)).trim_end());
+        out.push('\n');
+        s = next;
+    }
+    out
+}
+
+pub fn run(args: Args) -> CliResult {
+    let level = load_level(&args.level)?;
+    let started = Instant::now();
+    let solver = Solver::new(&level);
+    let plan: Plan = solver.joint_optimum();
+    let solve_ms = started.elapsed().as_secs_f64() * 1e3;
+    let start = JointState::start(&level);
+    let robot = solver.solo_cost(start.robot.as_ref().expect("robot present"), start.floor);
+    let human = solver.solo_cost(start.human.as_ref().expect("human present"), start.floor);
+    if args.json {
+        let out = SolveJson {
+            level: &level.name,
+            joint_optimum: plan.cost(),
+            solo_optimum: SoloOptima { robot, human },
+            plan: &plan.steps,
+            solve_ms: (solve_ms * 1000.0).round() / 1000.0,
+        };
+        println!("{}", serde_json::to_string(&out).expect("serializes"));
+        return Ok(());
+    }
+    println!("{} ({}x{}, {} items)", level.name, level.width, level.height, level.n_items());
+    println!("joint optimum T* = {}   solo optima: robot {robot}, human {human}   ({solve_ms:.2} ms)", plan.cost());
+    println!();
+    print!("{}", step_table(&level, &start, &plan.steps));
+    let _ = Agent::Robot;
+    Ok(())
+}

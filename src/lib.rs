@@ -1,0 +1,18 @@
+//! cobot: a kitchen shared by a human and an AI partner (see `RULES.md`).
+//!
+//! This library is the pure core: the world and its step function, level
+//! files, the exact solver, the AI models, simulated humans and episodes. It
+//! has no terminal code, no clock and no global randomness; the terminal game
+//! lives behind the `tui` feature.
+
+pub mod ai;
+pub mod generate;
+pub mod human;
+pub mod level;
+pub mod session;
+pub mod solver;
+pub mod world;
+
+pub use level::{Level, LevelError};
+pub use solver::{Plan, Solver, joint_optimum, solo_optimum};
+pub use world::{Action, Agent, AgentState, JointAction, JointState, Pos, step};

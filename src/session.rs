@@ -1,0 +1,102 @@
+//! One episode in progress: the states so far, the joint actions, the end.
+//! The game, `sim` and the recorder all drive an episode through this.
+
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+use crate::ai::Context;
+use crate::level::Level;
+use crate::solver::Solver;
+use crate::world::{Events, JointAction, JointState, step_events};
+
+/// How an episode ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// Every item delivered.
+    Success,
+    /// `max_steps` reached first.
+    OutOfSteps,
+    /// The player left before the end.
+    Quit,
+}
+
+/// An episode: the level's solver, every state, every joint action.
+#[derive(Clone)]
+pub struct Session {
+    solver: Arc<Solver>,
+    states: Vec<JointState>,
+    actions: Vec<JointAction>,
+    events: Vec<Events>,
+    quit: bool,
+}
+
+impl Session {
+    /// A new episode from the level's start; `human_present` false removes
+    /// the human from the grid.
+    pub fn new(solver: Arc<Solver>, human_present: bool) -> Session {
+        let level = solver.level();
+        let start = if human_present { JointState::start(level) } else { JointState::start_solo(level, crate::world::Agent::Robot) };
+        Session { solver, states: vec![start], actions: Vec::new(), events: Vec::new(), quit: false }
+    }
+
+    pub fn solver(&self) -> &Arc<Solver> {
+        &self.solver
+    }
+    pub fn level(&self) -> &Level {
+        self.solver.level()
+    }
+    pub fn state(&self) -> &JointState {
+        self.states.last().expect("a session has its start state")
+    }
+    pub fn states(&self) -> &[JointState] {
+        &self.states
+    }
+    pub fn actions(&self) -> &[JointAction] {
+        &self.actions
+    }
+    /// What each step's interacts did.
+    pub fn events(&self) -> &[Events] {
+        &self.events
+    }
+    /// Steps taken so far (T).
+    pub fn t(&self) -> usize {
+        self.actions.len()
+    }
+    /// What the agents may look at before the next step.
+    pub fn context(&self) -> Context<'_> {
+        Context { solver: &self.solver, states: &self.states, actions: &self.actions }
+    }
+
+    /// Plays one timestep. Does nothing once the episode is over.
+    pub fn step(&mut self, action: JointAction) -> Option<Events> {
+        if self.outcome().is_some() {
+            return None;
+        }
+        let (next, ev) = step_events(self.solver.level(), self.state(), action);
+        self.states.push(next);
+        self.actions.push(action);
+        self.events.push(ev);
+        Some(ev)
+    }
+
+    /// Ends the episode early.
+    pub fn quit(&mut self) {
+        if self.outcome().is_none() {
+            self.quit = true;
+        }
+    }
+
+    /// How the episode ended, or `None` while it goes on.
+    pub fn outcome(&self) -> Option<Outcome> {
+        if self.state().is_done(self.level()) {
+            Some(Outcome::Success)
+        } else if self.quit {
+            Some(Outcome::Quit)
+        } else if self.t() >= self.level().max_steps as usize {
+            Some(Outcome::OutOfSteps)
+        } else {
+            None
+        }
+    }
+}

@@ -1,0 +1,333 @@
+//! The world of `RULES.md`: positions, actions, joint states and the pure step function.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+use crate::level::Level;
+
+/// A cell, as (x, y) = (column, row), (0, 0) top left.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct Pos {
+    pub x: u8,
+    pub y: u8,
+}
+
+impl Pos {
+    pub const fn new(x: u8, y: u8) -> Self {
+        Pos { x, y }
+    }
+}
+
+impl fmt::Display for Pos {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "({},{})", self.x, self.y)
+    }
+}
+
+/// One of the six actions of an agent.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Action {
+    Up,
+    Down,
+    Left,
+    Right,
+    Wait,
+    Interact,
+}
+
+impl Action {
+    pub const ALL: [Action; 6] = [
+        Action::Up,
+        Action::Down,
+        Action::Left,
+        Action::Right,
+        Action::Wait,
+        Action::Interact,
+    ];
+    pub const MOVES: [Action; 4] = [Action::Up, Action::Down, Action::Left, Action::Right];
+
+    /// The (dx, dy) of a move; (0, 0) for Wait and Interact.
+    pub const fn delta(self) -> (i8, i8) {
+        match self {
+            Action::Up => (0, -1),
+            Action::Down => (0, 1),
+            Action::Left => (-1, 0),
+            Action::Right => (1, 0),
+            Action::Wait | Action::Interact => (0, 0),
+        }
+    }
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            Action::Up => "Up",
+            Action::Down => "Down",
+            Action::Left => "Left",
+            Action::Right => "Right",
+            Action::Wait => "Wait",
+            Action::Interact => "Interact",
+        }
+    }
+
+    /// Index in [`Action::ALL`].
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+}
+
+impl fmt::Display for Action {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Action {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Action::ALL
+            .into_iter()
+            .find(|a| a.name().eq_ignore_ascii_case(s))
+            .ok_or_else(|| format!("unknown action '{s}' (expected Up Down Left Right Wait Interact)"))
+    }
+}
+
+/// The two agents of the kitchen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Agent {
+    Robot,
+    Human,
+}
+
+impl Agent {
+    pub const BOTH: [Agent; 2] = [Agent::Robot, Agent::Human];
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+    pub const fn other(self) -> Agent {
+        match self {
+            Agent::Robot => Agent::Human,
+            Agent::Human => Agent::Robot,
+        }
+    }
+    pub const fn name(self) -> &'static str {
+        match self {
+            Agent::Robot => "robot",
+            Agent::Human => "human",
+        }
+    }
+}
+
+impl fmt::Display for Agent {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Both agents' actions for one timestep.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct JointAction {
+    pub robot: Action,
+    pub human: Action,
+}
+
+impl JointAction {
+    pub const fn new(robot: Action, human: Action) -> Self {
+        JointAction { robot, human }
+    }
+    pub const fn of(self, agent: Agent) -> Action {
+        match agent {
+            Agent::Robot => self.robot,
+            Agent::Human => self.human,
+        }
+    }
+}
+
+/// Index of an item in [`Level::items`].
+pub type ItemId = u8;
+
+/// A set of items as a bit mask (bit i = item i); levels have at most 16 items.
+pub type ItemSet = u16;
+
+/// One agent on the grid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct AgentState {
+    pub pos: Pos,
+    pub holding: Option<ItemId>,
+}
+
+/// The whole state of the kitchen at one timestep.
+///
+/// An absent agent (`None`) is not on the grid: that is how a solo optimum and
+/// the thesis's Single Agent model are played.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct JointState {
+    pub robot: Option<AgentState>,
+    pub human: Option<AgentState>,
+    /// Items still lying on the floor at their start cell.
+    pub floor: ItemSet,
+    /// Items delivered to a goal.
+    pub delivered: ItemSet,
+}
+
+impl JointState {
+    /// The start state of a level, both agents present.
+    pub fn start(level: &Level) -> Self {
+        JointState {
+            robot: Some(AgentState { pos: level.robot_start, holding: None }),
+            human: Some(AgentState { pos: level.human_start, holding: None }),
+            floor: level.all_items(),
+            delivered: 0,
+        }
+    }
+
+    /// The start state with only `agent` on the grid.
+    pub fn start_solo(level: &Level, agent: Agent) -> Self {
+        let mut s = Self::start(level);
+        match agent {
+            Agent::Robot => s.human = None,
+            Agent::Human => s.robot = None,
+        }
+        s
+    }
+
+    pub fn agent(&self, agent: Agent) -> Option<&AgentState> {
+        match agent {
+            Agent::Robot => self.robot.as_ref(),
+            Agent::Human => self.human.as_ref(),
+        }
+    }
+
+    pub fn agent_mut(&mut self, agent: Agent) -> Option<&mut AgentState> {
+        match agent {
+            Agent::Robot => self.robot.as_mut(),
+            Agent::Human => self.human.as_mut(),
+        }
+    }
+
+    /// Every item is delivered.
+    pub fn is_done(&self, level: &Level) -> bool {
+        self.delivered == level.all_items()
+    }
+
+    /// Items held by either agent.
+    pub fn held(&self) -> ItemSet {
+        [self.robot, self.human]
+            .iter()
+            .flatten()
+            .filter_map(|a| a.holding)
+            .fold(0, |m, i| m | (1 << i))
+    }
+
+    /// A stable 64-bit hash of the state (FNV-1a over a fixed encoding), the
+    /// same on every platform and version: episode files store it.
+    pub fn hash64(&self) -> u64 {
+        let mut bytes = Vec::with_capacity(12);
+        for a in [self.robot, self.human] {
+            match a {
+                Some(a) => bytes.extend_from_slice(&[1, a.pos.x, a.pos.y, a.holding.map_or(255, |i| i)]),
+                None => bytes.extend_from_slice(&[0, 0, 0, 0]),
+            }
+        }
+        bytes.extend_from_slice(&self.floor.to_le_bytes());
+        bytes.extend_from_slice(&self.delivered.to_le_bytes());
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in bytes {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        h
+    }
+}
+
+/// What an interact did during a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Event {
+    PickedUp { agent: Agent, item: ItemId },
+    Delivered { agent: Agent, item: ItemId },
+}
+
+/// What a step's interacts did: at most one event per agent, robot first.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Events(pub [Option<Event>; 2]);
+
+impl Events {
+    pub fn iter(&self) -> impl Iterator<Item = &Event> {
+        self.0.iter().flatten()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.0.iter().all(Option::is_none)
+    }
+}
+
+/// The target cell of a move, or the same cell when it is off the grid or a wall.
+pub fn move_target(level: &Level, pos: Pos, action: Action) -> Pos {
+    let (dx, dy) = action.delta();
+    let nx = pos.x as i16 + dx as i16;
+    let ny = pos.y as i16 + dy as i16;
+    if nx < 0 || ny < 0 || nx >= level.width as i16 || ny >= level.height as i16 {
+        return pos;
+    }
+    let target = Pos::new(nx as u8, ny as u8);
+    if level.is_wall(target) { pos } else { target }
+}
+
+/// The interact of one agent, from its position at the start of the step.
+fn interact(level: &Level, agent: Agent, a: &mut AgentState, floor: &mut ItemSet, delivered: &mut ItemSet) -> Option<Event> {
+    match a.holding {
+        None => {
+            let item = level.item_at(a.pos)?;
+            if *floor & (1 << item) == 0 {
+                return None;
+            }
+            *floor &= !(1 << item);
+            a.holding = Some(item);
+            Some(Event::PickedUp { agent, item })
+        }
+        Some(item) if level.is_goal(a.pos) => {
+            *delivered |= 1 << item;
+            a.holding = None;
+            Some(Event::Delivered { agent, item })
+        }
+        Some(_) => None,
+    }
+}
+
+/// One timestep of RULES.md: interacts first (from the start positions), then
+/// moves; the same target cell or a swap means both stay. Returns the next
+/// state and what was picked up or delivered (robot first).
+pub fn step_events(level: &Level, state: &JointState, action: JointAction) -> (JointState, Events) {
+    let mut next = *state;
+    let mut events = Events::default();
+    for agent in Agent::BOTH {
+        let act = action.of(agent);
+        let JointState { robot, human, floor, delivered } = &mut next;
+        let slot = match agent {
+            Agent::Robot => robot,
+            Agent::Human => human,
+        };
+        if let (Some(a), Action::Interact) = (slot.as_mut(), act) {
+            events.0[agent.index()] = interact(level, agent, a, floor, delivered);
+        }
+    }
+    match (next.robot.as_mut(), next.human.as_mut()) {
+        (Some(r), Some(h)) => {
+            let rt = move_target(level, r.pos, action.robot);
+            let ht = move_target(level, h.pos, action.human);
+            let conflict = rt == ht || (rt == h.pos && ht == r.pos);
+            if !conflict {
+                r.pos = rt;
+                h.pos = ht;
+            }
+        }
+        (Some(r), None) => r.pos = move_target(level, r.pos, action.robot),
+        (None, Some(h)) => h.pos = move_target(level, h.pos, action.human),
+        (None, None) => {}
+    }
+    (next, events)
+}
+
+/// The pure step function `JointState × JointAction → JointState`.
+pub fn step(level: &Level, state: &JointState, action: JointAction) -> JointState {
+    step_events(level, state, action).0
+}
