@@ -179,13 +179,8 @@ impl Level {
     /// Builds a level from a map written as rows of characters (as in the
     /// `map` field); used by the generator and tests.
     pub fn from_map(name: &str, description: &str, max_steps: u32, map: &str, legend: BTreeMap<char, String>) -> Result<Level, LevelError> {
-        let mut level = Level {
-            name: name.into(),
-            description: description.into(),
-            max_steps,
-            legend,
-            ..Level::parse(&minimal_toml(map), "<map>")?
-        };
+        let mut level =
+            Level { name: name.into(), description: description.into(), max_steps, legend, ..Level::parse(&minimal_toml(map), "<map>")? };
         level.source = level.to_toml();
         Level::parse(&level.source, "<map>")
     }
@@ -312,7 +307,13 @@ fn map_chars(src: &str, map: &toml::Spanned<String>) -> Vec<Vec<MapChar>> {
     let value = map.get_ref();
     let (body, body_off) = if let Some(inner) = raw.strip_prefix("\"\"\"").or_else(|| raw.strip_prefix("'''")) {
         let inner = &inner[..inner.len().saturating_sub(3)];
-        let skip = if inner.starts_with("\r\n") { 2 } else if inner.starts_with('\n') { 1 } else { 0 };
+        let skip = if inner.starts_with("\r\n") {
+            2
+        } else if inner.starts_with('\n') {
+            1
+        } else {
+            0
+        };
         (&inner[skip..], span.start + 3 + skip)
     } else {
         let inner = raw.get(1..raw.len().saturating_sub(1)).unwrap_or("");
@@ -421,7 +422,9 @@ fn build(
         match found {
             [] => Err(err(ml, mc, format!("no {what} ({letter}) in the map; exactly one is needed"))),
             [(p, _)] => Ok(*p),
-            [(p1, _), (p2, m2), ..] => Err(err(m2.line, m2.col, format!("two {what}s ({letter}) at {p1} and {p2}; exactly one is allowed"))),
+            [(p1, _), (p2, m2), ..] => {
+                Err(err(m2.line, m2.col, format!("two {what}s ({letter}) at {p1} and {p2}; exactly one is allowed")))
+            }
         }
     };
     let robot_start = one(&robots, "robot", 'R')?;
@@ -488,13 +491,14 @@ fn build(
 /// Loads every `*.toml` file of a directory, sorted by file name; each entry
 /// is the path and the level or its error.
 pub fn load_dir(dir: &Path) -> std::io::Result<Vec<(std::path::PathBuf, Result<Level, LevelError>)>> {
-    let mut paths: Vec<_> = std::fs::read_dir(dir)?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
+    let mut paths: Vec<_> =
+        std::fs::read_dir(dir)?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|e| e == "toml")).collect();
     paths.sort();
-    Ok(paths.into_iter().map(|p| {
-        let l = Level::load(&p);
-        (p, l)
-    }).collect())
+    Ok(paths
+        .into_iter()
+        .map(|p| {
+            let l = Level::load(&p);
+            (p, l)
+        })
+        .collect())
 }

@@ -81,9 +81,8 @@ impl Solver {
                 }
             }
         }
-        let goal_dist: Vec<u32> = (0..cells)
-            .map(|c| level.goals.iter().map(|g| dist[c * cells + level.index(*g)]).min().unwrap_or(INF))
-            .collect();
+        let goal_dist: Vec<u32> =
+            (0..cells).map(|c| level.goals.iter().map(|g| dist[c * cells + level.index(*g)]).min().unwrap_or(INF)).collect();
         let item_cell: Vec<usize> = level.items.iter().map(|it| level.index(it.pos)).collect();
         let mut via_goal = vec![INF; cells * n];
         for p in 0..cells {

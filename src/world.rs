@@ -36,14 +36,7 @@ pub enum Action {
 }
 
 impl Action {
-    pub const ALL: [Action; 6] = [
-        Action::Up,
-        Action::Down,
-        Action::Left,
-        Action::Right,
-        Action::Wait,
-        Action::Interact,
-    ];
+    pub const ALL: [Action; 6] = [Action::Up, Action::Down, Action::Left, Action::Right, Action::Wait, Action::Interact];
     pub const MOVES: [Action; 4] = [Action::Up, Action::Down, Action::Left, Action::Right];
 
     /// The (dx, dy) of a move; (0, 0) for Wait and Interact.
@@ -211,11 +204,7 @@ impl JointState {
 
     /// Items held by either agent.
     pub fn held(&self) -> ItemSet {
-        [self.robot, self.human]
-            .iter()
-            .flatten()
-            .filter_map(|a| a.holding)
-            .fold(0, |m, i| m | (1 << i))
+        [self.robot, self.human].iter().flatten().filter_map(|a| a.holding).fold(0, |m, i| m | (1 << i))
     }
 
     /// A stable 64-bit hash of the state (FNV-1a over a fixed encoding), the
