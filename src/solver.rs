@@ -15,6 +15,9 @@ use crate::level::Level;
 use crate::world::{Action, Agent, AgentState, ItemSet, JointAction, JointState, Pos, step};
 
 const INF: u32 = 1 << 20;
+/// The order in which plans try actions: an agent with nothing useful to do
+/// waits rather than walks into a wall.
+const PLAN_ORDER: [Action; 6] = [Action::Wait, Action::Interact, Action::Up, Action::Down, Action::Left, Action::Right];
 /// Above this many entries the per-cell table is not built and costs are
 /// computed on the fly (large kitchens with many items).
 const TABLE_LIMIT: usize = 1 << 23;
@@ -206,10 +209,7 @@ impl Solver {
                 let mut best = (INF, 0);
                 let mut sub = f;
                 loop {
-                    let (a, b) = (self.solo_cost(r, sub), self.solo_cost(h, f & !sub));
-                    // Both finishing at once means both on the goal for the
-                    // last Interact: impossible with a single goal cell.
-                    let c = if a == b && a > 0 && single_goal { a + 1 } else { a.max(b) };
+                    let c = split_cost(self.solo_cost(r, sub), self.solo_cost(h, f & !sub), single_goal);
                     if c < best.0 || (c == best.0 && sub > best.1) {
                         best = (c, sub);
                     }
@@ -240,8 +240,8 @@ impl Solver {
     /// The distinct successor states of `s` with one joint action reaching
     /// each, in a fixed order.
     pub fn successors(&self, s: &JointState) -> Vec<(JointState, JointAction)> {
-        let robot_actions: &[Action] = if s.robot.is_some() { &Action::ALL } else { &[Action::Wait] };
-        let human_actions: &[Action] = if s.human.is_some() { &Action::ALL } else { &[Action::Wait] };
+        let robot_actions: &[Action] = if s.robot.is_some() { &PLAN_ORDER } else { &[Action::Wait] };
+        let human_actions: &[Action] = if s.human.is_some() { &PLAN_ORDER } else { &[Action::Wait] };
         let mut out: Vec<(JointState, JointAction)> = Vec::with_capacity(36);
         for &ra in robot_actions {
             for &ha in human_actions {
@@ -258,24 +258,12 @@ impl Solver {
     /// An optimal plan for the agents present in `start` (A*). With both
     /// present this is the joint optimum from that state.
     pub fn plan_from(&self, start: &JointState) -> Plan {
-        let path = pathfinding::directed::astar::astar(
-            start,
-            |s| self.successors(s).into_iter().map(|(n, _)| (n, 1u32)),
-            |s| self.heuristic(s),
-            Solver::is_finished,
-        );
-        let (states, _) = path.expect("validated levels are always solvable");
-        let steps = states
-            .windows(2)
-            .map(|w| {
-                self.successors(&w[0])
-                    .into_iter()
-                    .find(|(n, _)| *n == w[1])
-                    .map(|(_, ja)| ja)
-                    .expect("consecutive states of a path are one step apart")
-            })
-            .collect();
-        Plan { steps }
+        self.search(start).0
+    }
+
+    /// The plan of [`Solver::plan_from`] and the number of states A* expanded.
+    pub fn search(&self, start: &JointState) -> (Plan, usize) {
+        Search::new(self).run(start)
     }
 
     /// The joint optimum from the level's start.
@@ -294,6 +282,22 @@ impl Solver {
     }
 }
 
+/// The relaxed cost of one split: the later of the two solo costs, with
+/// one correction. With a single goal cell, an agent delivering at step t
+/// stands on it after steps t-1 and t, so the other agent's deliveries come
+/// at t+2 or later: two last deliveries are at least two steps apart.
+fn split_cost(robot: u32, human: u32, single_goal: bool) -> u32 {
+    let later = robot.max(human);
+    if !single_goal || robot == 0 || human == 0 {
+        return later;
+    }
+    match robot.abs_diff(human) {
+        0 => later + 2,
+        1 => later + 1,
+        _ => later,
+    }
+}
+
 /// T* and one optimal joint plan of a level.
 pub fn joint_optimum(level: &Level) -> Plan {
     Solver::new(level).joint_optimum()
@@ -302,4 +306,241 @@ pub fn joint_optimum(level: &Level) -> Plan {
 /// One agent's optimum alone (the other removed from the grid), with its plan.
 pub fn solo_optimum(level: &Level, agent: Agent) -> Plan {
     Solver::new(level).solo_plan_from(&JointState::start(level), agent)
+}
+
+/// A* specialised for joint states: states packed in a `u64`, a table of
+/// nodes, a binary heap ordered by f, then larger g (deeper first), then the
+/// newest node. Same rules as [`step`]: the tests check both against a plain
+/// breadth-first search.
+struct Search<'a> {
+    solver: &'a Solver,
+    /// `moves[cell * 4 + d]`: the cell after a move in direction d.
+    moves: Vec<u8>,
+    item_at: Vec<Option<u8>>,
+    goal_cell: Vec<bool>,
+    nodes: Vec<Node>,
+    index: rustc_hash::FxHashMap<u64, u32>,
+}
+
+#[derive(Clone, Copy)]
+struct Node {
+    key: u64,
+    parent: u32,
+    g: u32,
+    /// Robot action index * 6 + human action index (in `PLAN_ORDER`).
+    action: u8,
+    closed: bool,
+}
+
+// Packed layout: bits 0..16 floor set; per agent (robot at 16, human at 32):
+// bit 0 present, bits 1..6 holding (0 none, item + 1), bits 8..16 cell.
+const ROBOT_SHIFT: u32 = 16;
+const HUMAN_SHIFT: u32 = 32;
+
+fn pack_agent(level: &Level, a: &Option<AgentState>) -> u64 {
+    match a {
+        None => 0,
+        Some(a) => 1 | ((a.holding.map_or(0, |i| i as u64 + 1)) << 1) | ((level.index(a.pos) as u64) << 8),
+    }
+}
+
+fn unpack_agent(level: &Level, bits: u64) -> Option<AgentState> {
+    (bits & 1 == 1).then(|| AgentState {
+        pos: level.pos_of(((bits >> 8) & 0xff) as usize),
+        holding: match (bits >> 1) & 0x1f {
+            0 => None,
+            h => Some((h - 1) as u8),
+        },
+    })
+}
+
+/// One agent's part of a step: its interact's effect and its move target.
+#[derive(Clone, Copy)]
+struct Half {
+    /// Agent bits after the interact (cell unchanged).
+    bits: u64,
+    /// Items this agent removes from the floor.
+    picked: u16,
+    target: u8,
+}
+
+impl<'a> Search<'a> {
+    fn new(solver: &'a Solver) -> Search<'a> {
+        let level = &solver.level;
+        let mut moves = vec![0u8; solver.cells * 4];
+        for c in 0..solver.cells {
+            for (d, a) in Action::MOVES.iter().enumerate() {
+                moves[c * 4 + d] = level.index(crate::world::move_target(level, level.pos_of(c), *a)) as u8;
+            }
+        }
+        let item_at = (0..solver.cells).map(|c| level.item_at(level.pos_of(c))).collect();
+        let goal_cell = (0..solver.cells).map(|c| level.is_goal(level.pos_of(c))).collect();
+        Search { solver, moves, item_at, goal_cell, nodes: Vec::new(), index: Default::default() }
+    }
+
+    fn pack(&self, s: &JointState) -> u64 {
+        let level = &self.solver.level;
+        s.floor as u64 | pack_agent(level, &s.robot) << ROBOT_SHIFT | pack_agent(level, &s.human) << HUMAN_SHIFT
+    }
+
+    fn unpack(&self, key: u64, delivered: u16) -> JointState {
+        let level = &self.solver.level;
+        JointState {
+            robot: unpack_agent(level, (key >> ROBOT_SHIFT) & 0xffff),
+            human: unpack_agent(level, (key >> HUMAN_SHIFT) & 0xffff),
+            floor: key as u16,
+            delivered,
+        }
+    }
+
+    /// The six outcomes of one agent, in `PLAN_ORDER`.
+    fn halves(&self, bits: u64, floor: u16) -> [Half; 6] {
+        let cell = ((bits >> 8) & 0xff) as usize;
+        let hold = (bits >> 1) & 0x1f;
+        let mut interact = Half { bits, picked: 0, target: cell as u8 };
+        if hold == 0 {
+            if let Some(item) = self.item_at[cell] {
+                if floor & (1 << item) != 0 {
+                    interact.bits = (bits & !(0x1f << 1)) | ((item as u64 + 1) << 1);
+                    interact.picked = 1 << item;
+                }
+            }
+        } else if self.goal_cell[cell] {
+            interact.bits = bits & !(0x1f << 1);
+        }
+        let stay = Half { bits, picked: 0, target: cell as u8 };
+        let mv = |d: usize| Half { bits, picked: 0, target: self.moves[cell * 4 + d] };
+        // PLAN_ORDER: Wait, Interact, Up, Down, Left, Right (MOVES order).
+        [stay, interact, mv(0), mv(1), mv(2), mv(3)]
+    }
+
+    /// The relaxed bound of a packed state (see [`Solver::relaxed_split`]).
+    fn heuristic(&self, key: u64) -> u32 {
+        let s = self.solver;
+        let n = s.n;
+        let floor = key as u16;
+        let row = |bits: u64| -> Option<(usize, bool)> {
+            (bits & 1 == 1).then(|| (((bits >> 8) & 0xff) as usize, (bits >> 1) & 0x1f != 0))
+        };
+        let r = row((key >> ROBOT_SHIFT) & 0xffff);
+        let h = row((key >> HUMAN_SHIFT) & 0xffff);
+        let cost = |(c, hold): (usize, bool), set: u16| -> u32 {
+            match &s.table {
+                Some(t) => t[((c * 2 + hold as usize) << n) | set as usize],
+                None => s.solo_cost_raw(c, hold, set),
+            }
+        };
+        match (r, h) {
+            (Some(r), Some(h)) => {
+                let single_goal = s.level.goals.len() == 1;
+                let mut best = INF;
+                let mut sub = floor;
+                loop {
+                    best = best.min(split_cost(cost(r, sub), cost(h, floor & !sub), single_goal));
+                    if sub == 0 {
+                        break;
+                    }
+                    sub = (sub - 1) & floor;
+                }
+                best
+            }
+            (Some(a), None) | (None, Some(a)) => cost(a, floor),
+            (None, None) => 0,
+        }
+    }
+
+    fn finished(key: u64) -> bool {
+        // Nothing on the floor, nothing held.
+        key & 0xffff == 0 && (key >> ROBOT_SHIFT) & (0x1f << 1) == 0 && (key >> HUMAN_SHIFT) & (0x1f << 1) == 0
+    }
+
+    fn run(mut self, start: &JointState) -> (Plan, usize) {
+        use std::collections::BinaryHeap;
+        let start_key = self.pack(start);
+        let mut heap: BinaryHeap<u64> = BinaryHeap::new();
+        // Max-heap key: smallest f, then largest g, then newest node.
+        let heap_key = |f: u32, g: u32, idx: u32| ((0xffff - f as u64) << 48) | ((g as u64) << 32) | idx as u64;
+        self.nodes.push(Node { key: start_key, parent: u32::MAX, g: 0, action: 0, closed: false });
+        self.index.insert(start_key, 0);
+        heap.push(heap_key(self.heuristic(start_key), 0, 0));
+        let mut expanded = 0;
+        let goal_idx = loop {
+            let top = heap.pop().expect("validated levels are always solvable");
+            let idx = (top & 0xffff_ffff) as u32;
+            let g = ((top >> 32) & 0xffff) as u32;
+            let node = self.nodes[idx as usize];
+            if node.closed || node.g != g {
+                continue;
+            }
+            if Self::finished(node.key) {
+                break idx;
+            }
+            self.nodes[idx as usize].closed = true;
+            expanded += 1;
+            let floor = node.key as u16;
+            let rbits = (node.key >> ROBOT_SHIFT) & 0xffff;
+            let hbits = (node.key >> HUMAN_SHIFT) & 0xffff;
+            let rh = if rbits & 1 == 1 { self.halves(rbits, floor) } else { [Half { bits: 0, picked: 0, target: 0 }; 6] };
+            let hh = if hbits & 1 == 1 { self.halves(hbits, floor) } else { [Half { bits: 0, picked: 0, target: 0 }; 6] };
+            let ra = if rbits & 1 == 1 { 6 } else { 1 };
+            let ha = if hbits & 1 == 1 { 6 } else { 1 };
+            let (rcell, hcell) = (((rbits >> 8) & 0xff) as u8, ((hbits >> 8) & 0xff) as u8);
+            let mut seen = [0u64; 36];
+            let mut nseen = 0;
+            for (i, r) in rh.iter().take(ra).enumerate() {
+                for (j, h) in hh.iter().take(ha).enumerate() {
+                    let (rt, ht) = if rbits & 1 == 1 && hbits & 1 == 1 {
+                        let conflict = r.target == h.target || (r.target == hcell && h.target == rcell);
+                        if conflict { (rcell, hcell) } else { (r.target, h.target) }
+                    } else {
+                        (r.target, h.target)
+                    };
+                    let nr = if rbits & 1 == 1 { (r.bits & 0xff) | (rt as u64) << 8 } else { 0 };
+                    let nh = if hbits & 1 == 1 { (h.bits & 0xff) | (ht as u64) << 8 } else { 0 };
+                    let nfloor = floor & !r.picked & !h.picked;
+                    let key = nfloor as u64 | nr << ROBOT_SHIFT | nh << HUMAN_SHIFT;
+                    if seen[..nseen].contains(&key) {
+                        continue;
+                    }
+                    seen[nseen] = key;
+                    nseen += 1;
+                    let ng = g + 1;
+                    let action = (i * 6 + j) as u8;
+                    let child = match self.index.get(&key) {
+                        Some(&c) => {
+                            let cn = &mut self.nodes[c as usize];
+                            if cn.g <= ng {
+                                continue;
+                            }
+                            cn.g = ng;
+                            cn.parent = idx;
+                            cn.action = action;
+                            cn.closed = false;
+                            c
+                        }
+                        None => {
+                            let c = self.nodes.len() as u32;
+                            self.nodes.push(Node { key, parent: idx, g: ng, action, closed: false });
+                            self.index.insert(key, c);
+                            c
+                        }
+                    };
+                    heap.push(heap_key(ng + self.heuristic(key), ng, child));
+                }
+            }
+        };
+        let mut steps = Vec::new();
+        let mut at = goal_idx;
+        while self.nodes[at as usize].parent != u32::MAX {
+            let node = self.nodes[at as usize];
+            let (ri, hi) = (node.action as usize / 6, node.action as usize % 6);
+            let robot = if start.robot.is_some() { PLAN_ORDER[ri] } else { Action::Wait };
+            let human = if start.human.is_some() { PLAN_ORDER[hi] } else { Action::Wait };
+            steps.push(JointAction::new(robot, human));
+            at = node.parent;
+        }
+        steps.reverse();
+        debug_assert_eq!(self.unpack(start_key, start.delivered).floor, start.floor);
+        (Plan { steps }, expanded)
+    }
 }
