@@ -10,6 +10,7 @@ pub mod generate;
 pub mod human;
 pub mod level;
 pub mod session;
+pub mod shipped;
 pub mod solver;
 pub mod world;
 

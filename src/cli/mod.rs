@@ -9,6 +9,7 @@ use cobot::level::{Level, LevelError};
 mod generate;
 mod levels;
 mod solve;
+mod solver_bench;
 
 /// A failed command: what to print and the exit status.
 #[derive(Debug)]
@@ -67,6 +68,7 @@ pub enum Command {
     Solve(solve::Args),
     Levels(levels::Args),
     Gen(generate::Args),
+    SolverBench(solver_bench::Args),
 }
 
 pub fn run(cli: Cli) -> CliResult {
@@ -74,19 +76,25 @@ pub fn run(cli: Cli) -> CliResult {
         Some(Command::Solve(a)) => solve::run(a),
         Some(Command::Levels(a)) => levels::run(a),
         Some(Command::Gen(a)) => generate::run(a),
+        Some(Command::SolverBench(a)) => solver_bench::run(a),
         None => Err(CliError::Input("no command given; see `cobot --help`".into())),
     }
 }
 
 /// A level given on the command line: a file path, or the name of a shipped
-/// level (file stem such as `01-first-salad`, with or without `.toml`).
+/// level (file stem such as `01-first-salad`, with or without `.toml`). A
+/// shipped level is read from `levels/` when that file exists here, so edits
+/// show, and otherwise from the copy embedded in the binary.
 pub fn load_level(arg: &Path) -> Result<Level, CliError> {
     if arg.exists() {
         return Ok(Level::load(arg)?);
     }
-    let shipped = PathBuf::from("levels").join(arg).with_extension("toml");
-    if shipped.exists() {
-        return Ok(Level::load(&shipped)?);
+    let local = PathBuf::from("levels").join(arg).with_extension("toml");
+    if local.exists() {
+        return Ok(Level::load(&local)?);
     }
-    Err(CliError::Input(format!("{}: no such level file", arg.display())))
+    if let Some(shipped) = arg.to_str().and_then(cobot::shipped::find) {
+        return Ok(cobot::shipped::load(shipped)?);
+    }
+    Err(CliError::Input(format!("{}: no such level file, nor a shipped level of that name", arg.display())))
 }

@@ -1,0 +1,89 @@
+//! The levels shipped in `levels/`, embedded in the binary so that a level's
+//! name works from any directory. A test keeps this list equal to the files.
+
+use crate::level::{Level, LevelError};
+
+/// One shipped level: its file name in `levels/` and its text.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ShippedLevel {
+    /// File name, e.g. `01-first-salad.toml`.
+    pub file: &'static str,
+    pub text: &'static str,
+}
+
+impl ShippedLevel {
+    /// The file name without `.toml`, e.g. `01-first-salad`.
+    pub fn stem(&self) -> &'static str {
+        self.file.strip_suffix(".toml").unwrap_or(self.file)
+    }
+}
+
+macro_rules! shipped {
+    ($($file:literal),* $(,)?) => {
+        &[$(ShippedLevel { file: $file, text: include_str!(concat!("../levels/", $file)) }),*]
+    };
+}
+
+/// Every shipped level, in play order (file-name order).
+pub const LEVELS: &[ShippedLevel] = shipped![
+    "01-first-salad.toml",
+    "02-thesis-example.toml",
+    "03-split-the-work.toml",
+    "04-human-corner.toml",
+    "05-kitchen-counter.toml",
+    "06-narrow-corridor.toml",
+    "07-garden-salad.toml",
+    "08-two-goals.toml",
+    "09-seven-veg.toml",
+    "10-full-plate.toml",
+    "11-pantry.toml",
+    "12-big-kitchen.toml",
+    "13-banquet.toml",
+];
+
+/// The shipped level named by its file name (`01-first-salad.toml`) or stem
+/// (`01-first-salad`), optionally prefixed by `levels/`.
+pub fn find(name: &str) -> Option<&'static ShippedLevel> {
+    let name = name.strip_prefix("levels/").unwrap_or(name);
+    LEVELS.iter().find(|l| l.file == name || l.stem() == name)
+}
+
+/// Parses a shipped level; errors name it as `levels/<file>`.
+pub fn load(level: &ShippedLevel) -> Result<Level, LevelError> {
+    Level::parse(level.text, &format!("levels/{}", level.file))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_embedded_list_is_the_levels_directory() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/levels");
+        let mut files: Vec<String> = std::fs::read_dir(dir)
+            .expect("levels/ exists")
+            .map(|e| e.expect("readable entry").file_name().to_string_lossy().into_owned())
+            .filter(|f| f.ends_with(".toml"))
+            .collect();
+        files.sort();
+        let embedded: Vec<&str> = LEVELS.iter().map(|l| l.file).collect();
+        assert_eq!(embedded, files, "src/shipped.rs must list every file of levels/, in file-name order");
+    }
+
+    #[test]
+    fn every_shipped_level_loads() {
+        for l in LEVELS {
+            let level = load(l).unwrap_or_else(|e| panic!("{e}"));
+            assert!(!level.description.is_empty(), "{} has no description", l.file);
+        }
+    }
+
+    #[test]
+    fn find_takes_a_stem_a_file_name_or_a_levels_path() {
+        assert_eq!(find("01-first-salad").map(|l| l.file), Some("01-first-salad.toml"));
+        assert_eq!(find("01-first-salad.toml").map(|l| l.file), Some("01-first-salad.toml"));
+        assert_eq!(find("levels/02-thesis-example").map(|l| l.file), Some("02-thesis-example.toml"));
+        assert_eq!(find("no-such-level"), None);
+        assert_eq!(find(""), None);
+    }
+}
