@@ -1,0 +1,523 @@
+//! `bayes`: goal inference by inverse planning (beyond the thesis).
+//!
+//! The robot keeps a posterior over the human's sub-goal under the
+//! Boltzmann-rational human of [`super::human_model`]:
+//!
+//! - after each observed human action, P_t(g) ∝ P_{t−1}(g) · P(a_t | s_t, g);
+//! - then the human may change their mind: P(g) ← (1 − ε)·P(g) + ε·prior(g),
+//!   with ε the switch probability (a hidden-Markov goal);
+//! - a pick-up by the human resets it to `Deliver`, a delivery resets it to
+//!   the prior over the items left, and items the robot takes are dropped.
+//!
+//! The robot then picks the action minimising the expected team completion
+//! time under that posterior. For each robot action a_r (actions with the
+//! same effect as `Wait` are skipped) it computes
+//! E[a_r] = Σ_g P(g) Σ_{a_h} P(a_h | s, g) · (1 + V_g(step(s, a_r, a_h))),
+//! where V_g is the goal-conditioned relaxed joint optimum
+//! ([`goal_conditioned_value`]): the human first finishes g, then both agents
+//! split the remaining items as well as possible, ignoring collisions after
+//! this first (exactly simulated) step. Solo parts are exact (the solver's
+//! solo cost-to-go table); the exact joint A* is too slow to run 36 times per
+//! goal per step. Ties on team time go to the action with less total work
+//! (sum of both agents' costs), so the robot never idles while the human is
+//! the bottleneck.
+
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+use super::human_model::{action_probs, goal_cost, is_open, sub_goals};
+use super::{Context, Decision, Explanation, SubGoal};
+use crate::solver::Solver;
+use crate::world::{Action, AgentState, ItemSet, JointAction, JointState, move_target, step};
+
+/// Weight of total work against team time in the robot's choice: small, so
+/// it only breaks ties.
+pub const WORK_WEIGHT: f64 = 1e-3;
+/// Posterior mass below this is treated as zero when planning (not when
+/// updating), to keep decisions cheap.
+const NEGLIGIBLE: f64 = 1e-6;
+
+/// The prior over the human's sub-goals (after each delivery, and the
+/// target of a change of mind).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Prior {
+    /// Every item on the floor equally likely.
+    Uniform,
+    /// P(k) ∝ exp(−β · cost to reach and pick up k): nearer items are more
+    /// likely, as rational as the human model itself.
+    #[default]
+    Nearest,
+}
+
+/// The parameters of the belief (shared by `bayes` and `mcts`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BeliefParams {
+    /// Rationality β of the human model.
+    pub beta: f64,
+    /// Probability ε per step that the human changes sub-goal.
+    pub switch: f64,
+    pub prior: Prior,
+}
+
+impl Default for BeliefParams {
+    fn default() -> Self {
+        BeliefParams { beta: 2.0, switch: 0.1, prior: Prior::Nearest }
+    }
+}
+
+/// The robot's belief over the human's current sub-goal.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Belief {
+    params: BeliefParams,
+    /// The open sub-goals in a fixed order (items in reading order, or
+    /// `Deliver`), with probabilities summing to 1; empty with no human.
+    probs: Vec<(SubGoal, f64)>,
+}
+
+impl Belief {
+    /// The prior belief in `state`.
+    pub fn new(solver: &Solver, state: &JointState, params: BeliefParams) -> Belief {
+        Belief { params, probs: prior(solver, state, params) }
+    }
+
+    pub fn params(&self) -> BeliefParams {
+        self.params
+    }
+
+    /// The sub-goals with their probabilities.
+    pub fn probs(&self) -> &[(SubGoal, f64)] {
+        &self.probs
+    }
+
+    /// P(goal), 0 for a goal that is not open.
+    pub fn p(&self, goal: SubGoal) -> f64 {
+        self.probs.iter().find(|(g, _)| *g == goal).map_or(0.0, |(_, p)| *p)
+    }
+
+    /// The most likely sub-goal (the first one on a tie).
+    pub fn most_likely(&self) -> Option<SubGoal> {
+        let mut best: Option<(SubGoal, f64)> = None;
+        for &(g, p) in &self.probs {
+            if best.is_none_or(|(_, bp)| p > bp) {
+                best = Some((g, p));
+            }
+        }
+        best.map(|(g, _)| g)
+    }
+
+    /// Bayes' rule for the human's action in `before`, without the change of
+    /// mind and resets that [`Belief::observe`] applies afterwards.
+    pub fn likelihood_update(&mut self, solver: &Solver, before: &JointState, human_action: Action) {
+        let Some(h) = before.human else {
+            self.probs.clear();
+            return;
+        };
+        for (g, p) in self.probs.iter_mut() {
+            *p = if is_open(&h, before.floor, *g) {
+                *p * action_probs(solver, &h, before.floor, *g, self.params.beta)[human_action.index()]
+            } else {
+                0.0
+            };
+        }
+        if !normalise(&mut self.probs) {
+            // No open goal explains the action at all: start again.
+            self.probs = prior(solver, before, self.params);
+        }
+    }
+
+    /// Updates the belief with the human's action from `before`, which led to
+    /// `after`.
+    pub fn observe(&mut self, solver: &Solver, before: &JointState, human_action: Action, after: &JointState) {
+        self.likelihood_update(solver, before, human_action);
+        let (Some(hb), Some(ha)) = (before.human, after.human) else {
+            self.probs = prior(solver, after, self.params);
+            return;
+        };
+        let fresh = prior(solver, after, self.params);
+        if hb.holding != ha.holding {
+            // A pick-up (now `Deliver`) or a delivery (a new item to choose).
+            self.probs = fresh;
+            return;
+        }
+        self.probs.retain(|(g, _)| is_open(&ha, after.floor, *g));
+        if !normalise(&mut self.probs) {
+            self.probs = fresh;
+            return;
+        }
+        let eps = self.params.switch;
+        for (g, p) in self.probs.iter_mut() {
+            let q = fresh.iter().find(|(f, _)| f == g).map_or(0.0, |(_, q)| *q);
+            *p = (1.0 - eps) * *p + eps * q;
+        }
+        normalise(&mut self.probs);
+    }
+}
+
+/// Scales to sum 1; false when there is no mass to scale.
+fn normalise(probs: &mut [(SubGoal, f64)]) -> bool {
+    let total: f64 = probs.iter().map(|(_, p)| *p).sum();
+    if !(total > 0.0 && total.is_finite()) {
+        return false;
+    }
+    probs.iter_mut().for_each(|(_, p)| *p /= total);
+    true
+}
+
+/// The prior over the human's open sub-goals in `state`.
+pub fn prior(solver: &Solver, state: &JointState, params: BeliefParams) -> Vec<(SubGoal, f64)> {
+    let Some(h) = state.human else { return Vec::new() };
+    let goals = sub_goals(&h, state.floor);
+    let weights: Vec<f64> = match params.prior {
+        Prior::Uniform => vec![1.0; goals.len()],
+        Prior::Nearest => {
+            let costs: Vec<f64> = goals.iter().map(|g| goal_cost(solver, h.pos, *g) as f64).collect();
+            let min = costs.iter().cloned().fold(f64::INFINITY, f64::min);
+            costs.iter().map(|c| (-params.beta * (c - min)).exp()).collect()
+        }
+    };
+    let mut probs: Vec<(SubGoal, f64)> = goals.into_iter().zip(weights).collect();
+    normalise(&mut probs);
+    probs
+}
+
+/// A value of a state under the relaxation: team timesteps to finish and the
+/// total work of both agents, with the robot's share of the floor items.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RelaxedValue {
+    pub team: u32,
+    pub work: u32,
+    /// The items the robot takes in the best split.
+    pub robot_items: ItemSet,
+}
+
+impl RelaxedValue {
+    /// Team time with work as a tie-break.
+    pub fn cost(&self) -> f64 {
+        self.team as f64 + WORK_WEIGHT * self.work as f64
+    }
+}
+
+/// The relaxed joint optimum of `state` when the human first completes
+/// `goal` (if it is open) and both then split the rest optimally, ignoring
+/// collisions. Without a goal, or for `Deliver`, it is the solver's relaxed
+/// joint optimum; with one agent it is that agent's exact solo cost.
+pub fn goal_conditioned_value(solver: &Solver, state: &JointState, goal: Option<SubGoal>) -> RelaxedValue {
+    let floor = state.floor;
+    match (&state.robot, &state.human) {
+        (Some(r), Some(h)) => {
+            let level = solver.level();
+            let committed = match goal {
+                Some(SubGoal::Item(k)) if is_open(h, floor, SubGoal::Item(k)) => Some(k),
+                _ => None,
+            };
+            let (rest, human_first, human_after) = match committed {
+                Some(k) => {
+                    let pos = level.items[k as usize].pos;
+                    let first = solver.dist(h.pos, pos).map_or(u32::MAX / 4, |d| d + 1);
+                    (floor & !(1 << k), first, AgentState { pos, holding: Some(k) })
+                }
+                None => (floor, 0, *h),
+            };
+            let single_goal = level.goals.len() == 1;
+            let mut best = RelaxedValue { team: u32::MAX, work: u32::MAX, robot_items: 0 };
+            let mut sub = rest;
+            loop {
+                let a = solver.solo_cost(r, sub);
+                let b = human_first + solver.solo_cost(&human_after, rest & !sub);
+                let team = split_cost(a, b, single_goal);
+                let cand = RelaxedValue { team, work: a + b, robot_items: sub };
+                if (cand.team, cand.work) < (best.team, best.work) {
+                    best = cand;
+                }
+                if sub == 0 {
+                    break;
+                }
+                sub = (sub - 1) & rest;
+            }
+            best
+        }
+        (Some(r), None) => {
+            let c = solver.solo_cost(r, floor);
+            RelaxedValue { team: c, work: c, robot_items: floor }
+        }
+        (None, Some(h)) => {
+            let c = solver.solo_cost(h, floor);
+            RelaxedValue { team: c, work: c, robot_items: 0 }
+        }
+        (None, None) => RelaxedValue { team: 0, work: 0, robot_items: 0 },
+    }
+}
+
+/// The relaxed cost of one split, as the solver's: with a single goal cell
+/// the two last deliveries are at least two steps apart.
+fn split_cost(robot: u32, human: u32, single_goal: bool) -> u32 {
+    let later = robot.max(human);
+    if !single_goal || robot == 0 || human == 0 {
+        return later;
+    }
+    match robot.abs_diff(human) {
+        0 => later + 2,
+        1 => later + 1,
+        _ => later,
+    }
+}
+
+/// What the robot heads for when it takes `items` (exact solo order): the
+/// delivery while it carries, else the first item of its best order.
+pub fn robot_target(solver: &Solver, robot: &AgentState, items: ItemSet) -> Option<SubGoal> {
+    if robot.holding.is_some() {
+        return Some(SubGoal::Deliver);
+    }
+    let level = solver.level();
+    (0..16u8)
+        .filter(|k| items & (1 << k) != 0)
+        .filter_map(|k| {
+            let pos = level.items[k as usize].pos;
+            let first = solver.dist(robot.pos, pos)? + 1;
+            Some((first + solver.solo_cost(&AgentState { pos, holding: Some(k) }, items & !(1 << k)), k))
+        })
+        .min()
+        .map(|(_, k)| SubGoal::Item(k))
+}
+
+/// The robot's actions with distinct effects, `Wait` standing for every
+/// action that does nothing (a move into a wall, a useless Interact).
+pub fn distinct_robot_actions(solver: &Solver, state: &JointState) -> Vec<Action> {
+    let Some(r) = state.robot else { return vec![Action::Wait] };
+    let level = solver.level();
+    Action::ALL
+        .into_iter()
+        .filter(|&a| match a {
+            Action::Wait => true,
+            Action::Interact => match r.holding {
+                None => level.item_at(r.pos).is_some_and(|k| state.floor & (1 << k) != 0),
+                Some(_) => level.is_goal(r.pos),
+            },
+            _ => move_target(level, r.pos, a) != r.pos,
+        })
+        .collect()
+}
+
+/// The Bayesian goal-inference partner.
+pub struct Bayes {
+    solver: Arc<Solver>,
+    params: BeliefParams,
+    tracker: BeliefTracker,
+}
+
+/// Keeps a belief up to date with an episode's history, restarting when
+/// given another episode, so that a decision depends only on its context.
+#[derive(Clone, Debug)]
+pub struct BeliefTracker {
+    params: BeliefParams,
+    start: Option<JointState>,
+    seen: usize,
+    belief: Option<Belief>,
+}
+
+impl BeliefTracker {
+    pub fn new(params: BeliefParams) -> BeliefTracker {
+        BeliefTracker { params, start: None, seen: 0, belief: None }
+    }
+
+    /// The belief after every human action of `ctx`.
+    pub fn update(&mut self, ctx: &Context) -> &Belief {
+        let same_episode = self.start == Some(ctx.states[0]) && self.seen <= ctx.t();
+        if !same_episode || self.belief.is_none() {
+            self.start = Some(ctx.states[0]);
+            self.seen = 0;
+            self.belief = Some(Belief::new(ctx.solver, &ctx.states[0], self.params));
+        }
+        let belief = self.belief.as_mut().expect("set above");
+        for i in self.seen..ctx.t() {
+            belief.observe(ctx.solver, &ctx.states[i], ctx.actions[i].human, &ctx.states[i + 1]);
+        }
+        self.seen = ctx.t();
+        belief
+    }
+}
+
+impl Bayes {
+    pub fn new(solver: Arc<Solver>, params: BeliefParams) -> Bayes {
+        Bayes { solver, params, tracker: BeliefTracker::new(params) }
+    }
+
+    /// The robot's action for the coming step, with the posterior and the
+    /// expected team time of each robot action in the explanation.
+    pub fn decide_with(&mut self, ctx: &Context) -> Decision {
+        let belief = self.tracker.update(ctx).clone();
+        decide_by_expectation(&self.solver, ctx.state(), &belief)
+    }
+
+    pub fn params(&self) -> BeliefParams {
+        self.params
+    }
+}
+
+/// One-step expected team time under `belief` (see the module docs).
+pub fn decide_by_expectation(solver: &Solver, state: &JointState, belief: &Belief) -> Decision {
+    let level = solver.level();
+    let beta = belief.params().beta;
+    let robot_actions = distinct_robot_actions(solver, state);
+    // The goals worth planning for, each with its human action distribution.
+    let goals: Vec<(SubGoal, f64, [f64; 6])> = match state.human {
+        Some(h) => belief
+            .probs()
+            .iter()
+            .filter(|(_, p)| *p > NEGLIGIBLE)
+            .map(|&(g, p)| (g, p, action_probs(solver, &h, state.floor, g, beta)))
+            .collect(),
+        None => Vec::new(),
+    };
+    let mut values = Vec::with_capacity(robot_actions.len());
+    for &ar in &robot_actions {
+        let expected = if goals.is_empty() {
+            1.0 + goal_conditioned_value(solver, &step(level, state, JointAction::new(ar, Action::Wait)), None).cost()
+        } else {
+            let mut sum = 0.0;
+            let mut mass = 0.0;
+            for &(g, pg, ref pa) in &goals {
+                for ah in Action::ALL {
+                    let w = pg * pa[ah.index()];
+                    if w <= NEGLIGIBLE * NEGLIGIBLE {
+                        continue;
+                    }
+                    let next = step(level, state, JointAction::new(ar, ah));
+                    sum += w * (1.0 + goal_conditioned_value(solver, &next, Some(g)).cost());
+                    mass += w;
+                }
+            }
+            sum / mass
+        };
+        values.push(super::ActionValue { action: ar, visits: 0, value: expected });
+    }
+    // The first of the best in `Action::ALL` order: deterministic.
+    let best = values.iter().fold(None::<&super::ActionValue>, |b, v| match b {
+        Some(b) if b.value <= v.value + 1e-12 => Some(b),
+        _ => Some(v),
+    });
+    let action = best.map_or(Action::Wait, |v| v.action);
+    Decision { action, explanation: explain(solver, state, belief, values) }
+}
+
+/// The explanation shared by `bayes` and `mcts`: the posterior, the
+/// predicted goal and action, and the robot's target under that goal.
+pub fn explain(solver: &Solver, state: &JointState, belief: &Belief, action_values: Vec<super::ActionValue>) -> Explanation {
+    let predicted_goal = belief.most_likely();
+    let predicted_action = state.human.map(|h| {
+        let mut marginal = [0.0; 6];
+        for &(g, p) in belief.probs() {
+            let pa = action_probs(solver, &h, state.floor, g, belief.params().beta);
+            for a in Action::ALL {
+                marginal[a.index()] += p * pa[a.index()];
+            }
+        }
+        Action::ALL.into_iter().fold(Action::Wait, |b, a| if marginal[a.index()] > marginal[b.index()] + 1e-12 { a } else { b })
+    });
+    let target = state.robot.and_then(|r| robot_target(solver, &r, goal_conditioned_value(solver, state, predicted_goal).robot_items));
+    Explanation { predicted_action, predicted_goal, target, belief: belief.probs().to_vec(), action_values }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::level::Level;
+    use std::collections::BTreeMap;
+
+    fn solver(map: &str) -> Solver {
+        Solver::new(&Level::from_map("t", "", 200, map, BTreeMap::new()).unwrap())
+    }
+
+    fn sum(b: &Belief) -> f64 {
+        b.probs().iter().map(|(_, p)| p).sum()
+    }
+
+    #[test]
+    fn uniform_prior_and_update_toward_the_goal() {
+        // Carrot (0,0) = item 0 on the left, lettuce (4,0) = item 1 on the right.
+        let s = solver("c...l\n.....\n..H..\n.....\nR...G\n");
+        let params = BeliefParams { prior: Prior::Uniform, switch: 0.0, ..Default::default() };
+        let start = JointState::start(s.level());
+        let mut b = Belief::new(&s, &start, params);
+        assert_eq!(b.p(SubGoal::Item(0)), 0.5);
+        let next = step(s.level(), &start, JointAction::new(Action::Wait, Action::Right));
+        b.observe(&s, &start, Action::Right, &next);
+        assert!(b.p(SubGoal::Item(1)) > 0.9, "{:?}", b.probs());
+        assert!((sum(&b) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn switch_keeps_every_goal_possible() {
+        let s = solver("c...l\n.....\n..H..\n.....\nR...G\n");
+        let params = BeliefParams { prior: Prior::Uniform, switch: 0.1, ..Default::default() };
+        let mut state = JointState::start(s.level());
+        let mut b = Belief::new(&s, &state, params);
+        for a in [Action::Right, Action::Up, Action::Right] {
+            let next = step(s.level(), &state, JointAction::new(Action::Wait, a));
+            b.observe(&s, &state, a, &next);
+            state = next;
+        }
+        // At least ε·prior survives on the goal the human walks away from.
+        assert!(b.p(SubGoal::Item(0)) >= 0.1 * 0.5 - 1e-12);
+        assert_eq!(b.most_likely(), Some(SubGoal::Item(1)));
+    }
+
+    #[test]
+    fn pick_up_resets_to_deliver_and_robot_pick_up_drops_the_goal() {
+        let s = solver("cH..l\n.....\n.....\n.....\nR...G\n");
+        let params = BeliefParams::default();
+        let start = JointState::start(s.level());
+        let mut b = Belief::new(&s, &start, params);
+        let after_left = step(s.level(), &start, JointAction::new(Action::Wait, Action::Left));
+        b.observe(&s, &start, Action::Left, &after_left);
+        let picked = step(s.level(), &after_left, JointAction::new(Action::Wait, Action::Interact));
+        b.observe(&s, &after_left, Action::Interact, &picked);
+        assert_eq!(b.probs(), &[(SubGoal::Deliver, 1.0)]);
+
+        // The robot takes the carrot from under the human's nose.
+        let s = solver("Rc..l\n.....\n.....\n..H..\n....G\n");
+        let start = JointState::start(s.level());
+        let mut b = Belief::new(&s, &start, params);
+        let moved = step(s.level(), &start, JointAction::new(Action::Right, Action::Up));
+        b.observe(&s, &start, Action::Up, &moved);
+        let taken = step(s.level(), &moved, JointAction::new(Action::Interact, Action::Up));
+        b.observe(&s, &moved, Action::Up, &taken);
+        assert_eq!(b.probs().len(), 1);
+        assert_eq!(b.most_likely(), Some(SubGoal::Item(1)));
+    }
+
+    #[test]
+    fn goal_conditioned_value_leaves_the_humans_item_to_the_human() {
+        // Robot and human equally far from the carrot; the human heads for it.
+        let s = solver("..c..\n.....\nR...H\n.....\n..l.G\n");
+        let start = JointState::start(s.level());
+        let v = goal_conditioned_value(&s, &start, Some(SubGoal::Item(0)));
+        assert_eq!(v.robot_items & 1, 0);
+        let free = goal_conditioned_value(&s, &start, None);
+        assert!(free.team <= v.team);
+        assert_eq!(goal_conditioned_value(&s, &start, Some(SubGoal::Deliver)), free);
+    }
+
+    #[test]
+    fn the_robot_goes_for_the_item_the_human_is_not_heading_for() {
+        // Two items, both agents in the middle row; the human has stepped
+        // toward the lettuce (right), so the robot should head for the carrot.
+        let s = solver("c...l\n.....\n.RH..\n.....\n....G\n");
+        let start = JointState::start(s.level());
+        let next = step(s.level(), &start, JointAction::new(Action::Wait, Action::Right));
+        let states = [start, next];
+        let actions = [JointAction::new(Action::Wait, Action::Right)];
+        let ctx = Context { solver: &s, states: &states, actions: &actions };
+        let mut m = Bayes::new(Arc::new(s.clone()), BeliefParams::default());
+        let d = m.decide_with(&ctx);
+        assert_eq!(d.explanation.predicted_goal, Some(SubGoal::Item(1)));
+        assert_eq!(d.explanation.target, Some(SubGoal::Item(0)));
+        assert!(matches!(d.action, Action::Left | Action::Up), "{d:?}");
+        assert!((d.explanation.belief.iter().map(|(_, p)| p).sum::<f64>() - 1.0).abs() < 1e-9);
+        // Same context, same decision (the tracker restarts cleanly).
+        let mut again = Bayes::new(Arc::new(s.clone()), BeliefParams::default());
+        assert_eq!(again.decide_with(&ctx), d);
+        assert_eq!(m.decide_with(&ctx), d);
+    }
+}

@@ -1,0 +1,395 @@
+//! `mcts`: Monte Carlo tree search over the robot's actions (the future work
+//! of thesis 7.1), written here: no MCTS crate on crates.io is maintained.
+//!
+//! Each simulation draws the human's sub-goal from the `bayes` posterior
+//! ([`super::bayes::Belief`]), then walks down a tree of joint states: the
+//! robot's action by UCT (mean cost minus an exploration bonus), the
+//! human's action sampled from the Boltzmann human model toward the drawn
+//! goal, which changes as in the belief (a pick-up makes it `Deliver`, a
+//! delivery or a lost item draws a new one from the prior, and it switches
+//! with the switch probability). A new node is valued by its [`Leaf`]: the
+//! goal-conditioned relaxed joint optimum, or a short rollout followed by it.
+//! The robot plays the most visited action.
+//!
+//! Budget: `rollouts: Some(N)` runs exactly N simulations and is
+//! deterministic for a seed. Otherwise the search runs for `budget_ms` as
+//! measured by an injected [`Clock`] (the core has no clock: the binary
+//! passes one built on `Instant`); without a clock it runs
+//! [`SIMULATIONS_WITHOUT_CLOCK`] simulations. Every random draw comes from a
+//! `ChaCha8Rng` seeded by the model's seed, the timestep and the state, so a
+//! decision depends only on its inputs (and, with a clock, on how many
+//! simulations fit in the budget).
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::sync::Arc;
+
+use super::bayes::{Belief, BeliefParams, BeliefTracker, distinct_robot_actions, explain, goal_conditioned_value, prior, robot_target};
+use super::human_model::{action_probs, is_open};
+use super::{ActionValue, Context, Decision, SubGoal};
+use crate::solver::Solver;
+use crate::world::{Action, JointAction, JointState, move_target, step};
+
+/// Simulations per decision when neither `rollouts` nor a clock is given.
+pub const SIMULATIONS_WITHOUT_CLOCK: u32 = 1000;
+/// A bound on the tree's size whatever the budget (about 400 bytes a node).
+const MAX_SIMULATIONS: u32 = 200_000;
+/// Steps of a rollout before the relaxed value takes over.
+const ROLLOUT_STEPS: u32 = 8;
+
+/// A monotonic clock in microseconds, injected by the binary.
+#[derive(Clone)]
+pub struct Clock(Arc<dyn Fn() -> u64 + Send + Sync>);
+
+impl Clock {
+    pub fn new(micros: impl Fn() -> u64 + Send + Sync + 'static) -> Clock {
+        Clock(Arc::new(micros))
+    }
+    /// Microseconds since some fixed origin.
+    pub fn micros(&self) -> u64 {
+        (self.0)()
+    }
+}
+
+impl fmt::Debug for Clock {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("Clock")
+    }
+}
+
+impl PartialEq for Clock {
+    fn eq(&self, other: &Clock) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+/// How a new node of the tree is valued.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Leaf {
+    /// The goal-conditioned relaxed joint optimum of the solver.
+    #[default]
+    Solver,
+    /// A rollout of a few steps (robot toward its relaxed target, human
+    /// sampled), then the relaxed value.
+    Rollout,
+}
+
+/// The parameters of `mcts`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MctsParams {
+    pub belief: BeliefParams,
+    /// Time per decision, with a clock.
+    pub budget_ms: f64,
+    /// Exactly this many simulations per decision (no clock needed).
+    pub rollouts: Option<u32>,
+    pub leaf: Leaf,
+    /// UCT exploration constant, in timesteps.
+    pub exploration: f64,
+    /// Steps below the root after which a simulation stops at its leaf value.
+    pub depth: u32,
+}
+
+impl Default for MctsParams {
+    fn default() -> Self {
+        MctsParams { belief: BeliefParams::default(), budget_ms: 10.0, rollouts: None, leaf: Leaf::Solver, exploration: 1.0, depth: 12 }
+    }
+}
+
+struct Edge {
+    action: Action,
+    visits: u32,
+    total: f64,
+    children: Vec<(JointState, u32)>,
+}
+
+struct Node {
+    state: JointState,
+    visits: u32,
+    edges: Vec<Edge>,
+}
+
+/// The Monte Carlo tree search partner.
+pub struct Mcts {
+    solver: Arc<Solver>,
+    params: MctsParams,
+    clock: Option<Clock>,
+    seed: u64,
+    tracker: BeliefTracker,
+}
+
+impl Mcts {
+    pub fn new(solver: Arc<Solver>, params: MctsParams, clock: Option<Clock>, seed: u64) -> Mcts {
+        let tracker = BeliefTracker::new(params.belief);
+        Mcts { solver, params, clock, seed, tracker }
+    }
+
+    pub fn params(&self) -> &MctsParams {
+        &self.params
+    }
+
+    /// The robot's action for the coming step, with visit counts and mean
+    /// costs per action and the belief simulations drew from.
+    pub fn decide_with(&mut self, ctx: &Context) -> Decision {
+        let started = self.clock.as_ref().map(Clock::micros);
+        let belief = self.tracker.update(ctx).clone();
+        let state = *ctx.state();
+        let seed = self.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ state.hash64() ^ (ctx.t() as u64).rotate_left(32);
+        let mut search = Search::new(&self.solver, &self.params, &belief, state, ChaCha8Rng::seed_from_u64(seed));
+        match (self.params.rollouts, &self.clock, started) {
+            (Some(n), _, _) => (0..n.min(MAX_SIMULATIONS)).for_each(|_| search.simulate()),
+            (None, Some(clock), Some(t0)) => {
+                let budget_us = (self.params.budget_ms * 1000.0) as u64;
+                let mut n = 0;
+                // At least one simulation, so that every decision has values.
+                while n < MAX_SIMULATIONS && (n == 0 || clock.micros().saturating_sub(t0) < budget_us) {
+                    search.simulate();
+                    n += 1;
+                }
+            }
+            _ => (0..SIMULATIONS_WITHOUT_CLOCK).for_each(|_| search.simulate()),
+        }
+        let values = search.root_values();
+        // Most visits; among equals the lower mean cost, then `Action::ALL` order.
+        let best = values.iter().fold(None::<&ActionValue>, |b, v| match b {
+            Some(b) if (b.visits, -b.value) >= (v.visits, -v.value) => Some(b),
+            _ => Some(v),
+        });
+        let action = best.map_or(Action::Wait, |v| v.action);
+        Decision { action, explanation: explain(&self.solver, &state, &belief, values) }
+    }
+}
+
+struct Search<'a> {
+    solver: &'a Solver,
+    params: &'a MctsParams,
+    belief: &'a Belief,
+    nodes: Vec<Node>,
+    rng: ChaCha8Rng,
+}
+
+impl<'a> Search<'a> {
+    fn new(solver: &'a Solver, params: &'a MctsParams, belief: &'a Belief, root: JointState, rng: ChaCha8Rng) -> Search<'a> {
+        let mut s = Search { solver, params, belief, nodes: Vec::new(), rng };
+        s.add_node(root);
+        s
+    }
+
+    fn add_node(&mut self, state: JointState) -> u32 {
+        let edges = distinct_robot_actions(self.solver, &state)
+            .into_iter()
+            .map(|action| Edge { action, visits: 0, total: 0.0, children: Vec::new() })
+            .collect();
+        self.nodes.push(Node { state, visits: 0, edges });
+        (self.nodes.len() - 1) as u32
+    }
+
+    fn root_values(&self) -> Vec<ActionValue> {
+        self.nodes[0]
+            .edges
+            .iter()
+            .map(|e| ActionValue {
+                action: e.action,
+                visits: e.visits,
+                value: if e.visits == 0 { f64::NAN } else { e.total / e.visits as f64 },
+            })
+            .collect()
+    }
+
+    /// Draws from a discrete distribution; `None` when it is empty.
+    fn draw(&mut self, probs: &[(SubGoal, f64)]) -> Option<SubGoal> {
+        let mut u: f64 = self.rng.random::<f64>();
+        for &(g, p) in probs {
+            if u < p {
+                return Some(g);
+            }
+            u -= p;
+        }
+        probs.last().map(|(g, _)| *g)
+    }
+
+    fn human_action(&mut self, state: &JointState, goal: Option<SubGoal>) -> Action {
+        let (Some(h), Some(g)) = (state.human, goal) else { return Action::Wait };
+        let p = action_probs(self.solver, &h, state.floor, g, self.params.belief.beta);
+        let mut u: f64 = self.rng.random::<f64>();
+        for a in Action::ALL {
+            if u < p[a.index()] {
+                return a;
+            }
+            u -= p[a.index()];
+        }
+        Action::Wait
+    }
+
+    /// The human's sub-goal after a step, as the belief models it.
+    fn next_goal(&mut self, before: &JointState, after: &JointState, goal: Option<SubGoal>) -> Option<SubGoal> {
+        let (Some(hb), Some(ha)) = (before.human, after.human) else { return None };
+        if hb.holding != ha.holding || !goal.is_some_and(|g| is_open(&ha, after.floor, g)) {
+            return self.draw(&prior(self.solver, after, self.params.belief));
+        }
+        if self.rng.random::<f64>() < self.params.belief.switch {
+            return self.draw(&prior(self.solver, after, self.params.belief));
+        }
+        goal
+    }
+
+    fn select(&self, node: u32) -> usize {
+        let n = &self.nodes[node as usize];
+        if let Some(i) = n.edges.iter().position(|e| e.visits == 0) {
+            return i;
+        }
+        let ln = (n.visits.max(1) as f64).ln();
+        let mut best = (f64::INFINITY, 0);
+        for (i, e) in n.edges.iter().enumerate() {
+            let score = e.total / e.visits as f64 - self.params.exploration * (ln / e.visits as f64).sqrt();
+            if score < best.0 {
+                best = (score, i);
+            }
+        }
+        best.1
+    }
+
+    fn leaf_value(&mut self, state: &JointState, goal: Option<SubGoal>) -> f64 {
+        match self.params.leaf {
+            Leaf::Solver => goal_conditioned_value(self.solver, state, goal).cost(),
+            Leaf::Rollout => self.rollout(*state, goal),
+        }
+    }
+
+    /// A few steps of the robot heading for its relaxed target with the human
+    /// sampled, then the relaxed value.
+    fn rollout(&mut self, mut state: JointState, mut goal: Option<SubGoal>) -> f64 {
+        let level = self.solver.level();
+        let mut steps = 0.0;
+        for _ in 0..ROLLOUT_STEPS {
+            if state.is_done(level) {
+                return steps;
+            }
+            let ar = self.greedy_robot_action(&state, goal);
+            let ah = self.human_action(&state, goal);
+            let next = step(level, &state, JointAction::new(ar, ah));
+            goal = self.next_goal(&state, &next, goal);
+            state = next;
+            steps += 1.0;
+        }
+        steps + goal_conditioned_value(self.solver, &state, goal).cost()
+    }
+
+    fn greedy_robot_action(&self, state: &JointState, goal: Option<SubGoal>) -> Action {
+        let Some(r) = state.robot else { return Action::Wait };
+        let solver = self.solver;
+        let level = solver.level();
+        let items = goal_conditioned_value(solver, state, goal).robot_items;
+        let cost_from = |p| match robot_target(solver, &r, items) {
+            Some(SubGoal::Deliver) => solver.goal_dist(p),
+            Some(SubGoal::Item(k)) => solver.dist(p, level.items[k as usize].pos),
+            None => None,
+        };
+        match cost_from(r.pos) {
+            None => Action::Wait,
+            Some(0) => Action::Interact,
+            Some(d) => Action::MOVES.into_iter().find(|&a| cost_from(move_target(level, r.pos, a)) == Some(d - 1)).unwrap_or(Action::Wait),
+        }
+    }
+
+    fn simulate(&mut self) {
+        let level = self.solver.level();
+        let probs = self.belief.probs().to_vec();
+        let mut goal = self.draw(&probs);
+        let mut node = 0u32;
+        let mut path: Vec<(u32, usize)> = Vec::with_capacity(self.params.depth as usize);
+        let leaf = loop {
+            let state = self.nodes[node as usize].state;
+            if state.is_done(level) {
+                break 0.0;
+            }
+            if path.len() as u32 >= self.params.depth {
+                break self.leaf_value(&state, goal);
+            }
+            let e = self.select(node);
+            let ar = self.nodes[node as usize].edges[e].action;
+            let ah = self.human_action(&state, goal);
+            let next = step(level, &state, JointAction::new(ar, ah));
+            goal = self.next_goal(&state, &next, goal);
+            path.push((node, e));
+            let known = self.nodes[node as usize].edges[e].children.iter().find(|(s, _)| *s == next).map(|(_, c)| *c);
+            match known {
+                Some(child) => node = child,
+                None => {
+                    let child = self.add_node(next);
+                    self.nodes[node as usize].edges[e].children.push((next, child));
+                    break if next.is_done(level) { 0.0 } else { self.leaf_value(&next, goal) };
+                }
+            }
+        };
+        let mut value = leaf;
+        for &(n, e) in path.iter().rev() {
+            value += 1.0;
+            let node = &mut self.nodes[n as usize];
+            node.visits += 1;
+            node.edges[e].visits += 1;
+            node.edges[e].total += value;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::level::Level;
+    use std::collections::BTreeMap;
+
+    fn solver(map: &str) -> Arc<Solver> {
+        Arc::new(Solver::new(&Level::from_map("t", "", 200, map, BTreeMap::new()).unwrap()))
+    }
+
+    fn params(n: u32, leaf: Leaf) -> MctsParams {
+        MctsParams { rollouts: Some(n), leaf, ..Default::default() }
+    }
+
+    #[test]
+    fn rollouts_are_deterministic_for_a_seed() {
+        let s = solver("c...l\n.....\n.RH..\n.....\nm...G\n");
+        let states = [JointState::start(s.level())];
+        let ctx = Context { solver: &s, states: &states, actions: &[] };
+        for leaf in [Leaf::Solver, Leaf::Rollout] {
+            let a = Mcts::new(s.clone(), params(300, leaf), None, 7).decide_with(&ctx);
+            let b = Mcts::new(s.clone(), params(300, leaf), None, 7).decide_with(&ctx);
+            assert_eq!(a, b);
+            let visits: u32 = a.explanation.action_values.iter().map(|v| v.visits).sum();
+            assert_eq!(visits, 300);
+        }
+    }
+
+    #[test]
+    fn a_lone_robot_walks_to_its_item() {
+        // No human: the search is over the robot alone; Left reaches the carrot.
+        let s = solver(".cR..\n.....\n..H..\n.....\n....G\n");
+        let mut st = JointState::start(s.level());
+        st.human = None;
+        let states = [st];
+        let ctx = Context { solver: &s, states: &states, actions: &[] };
+        let d = Mcts::new(s.clone(), params(200, Leaf::Solver), None, 1).decide_with(&ctx);
+        assert_eq!(d.action, Action::Left, "{:?}", d.explanation.action_values);
+        assert!(d.explanation.belief.is_empty());
+    }
+
+    #[test]
+    fn the_budget_stops_the_search_by_the_clock() {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        // A fake clock that advances 100 µs per reading: a 1 ms budget stops
+        // after about ten simulations.
+        let ticks = Arc::new(AtomicU64::new(0));
+        let t = ticks.clone();
+        let clock = Clock::new(move || t.fetch_add(100, Ordering::Relaxed));
+        let s = solver("c...l\n.....\n.RH..\n.....\nm...G\n");
+        let states = [JointState::start(s.level())];
+        let ctx = Context { solver: &s, states: &states, actions: &[] };
+        let p = MctsParams { budget_ms: 1.0, ..Default::default() };
+        let d = Mcts::new(s.clone(), p, Some(clock), 3).decide_with(&ctx);
+        let visits: u32 = d.explanation.action_values.iter().map(|v| v.visits).sum();
+        assert!((5..=12).contains(&visits), "{visits}");
+    }
+}
