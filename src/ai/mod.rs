@@ -9,7 +9,13 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 use crate::solver::Solver;
-use crate::world::{Action, ItemId, JointAction, JointState};
+use crate::world::{Action, Agent, ItemId, JointAction, JointState};
+
+pub mod goal;
+pub mod joint;
+pub mod replan;
+pub mod solo;
+pub mod static_plan;
 
 /// A sub-goal of an agent: fetch an item, or deliver what it holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -130,9 +136,15 @@ impl ModelKind {
         }
     }
 
-    /// A new model for a level. `seed` feeds every random choice it makes.
+    /// A new model for a level. `seed` feeds every random choice it makes
+    /// (the thesis's models make none: they are deterministic).
     pub fn build(self, solver: Arc<Solver>, params: &ModelParams, seed: u64) -> Box<dyn AiModel> {
         let _ = (solver, params, seed);
-        unimplemented!("models are built in issue 3")
+        match self {
+            ModelKind::Static => Box::new(static_plan::StaticPlan::new(Agent::Robot)),
+            ModelKind::Replan => Box::new(replan::Replanning::new(Agent::Robot)),
+            ModelKind::Goal => Box::new(goal::GoalPredicting::new(Agent::Robot, true)),
+            ModelKind::Joint => Box::new(joint::JointFollower::new(Agent::Robot)),
+        }
     }
 }

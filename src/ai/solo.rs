@@ -1,0 +1,205 @@
+//! One agent's exact solo cost-to-go ([`Solver::solo_cost`]) read as a
+//! policy, plus the small geometric helpers the models and simulated humans
+//! share. Every tie is broken by the order of [`Action::ALL`], so the same
+//! state always gives the same action.
+
+use rustc_hash::FxHashMap;
+
+use crate::ai::{Context, SubGoal};
+use crate::solver::Solver;
+use crate::world::{Action, Agent, AgentState, ItemSet, JointAction, JointState, Pos, move_target, step};
+
+/// One agent alone: its own state and the items on the floor.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct SoloState {
+    pub agent: AgentState,
+    pub floor: ItemSet,
+}
+
+impl SoloState {
+    /// `me` in `state`, the other agent removed; `None` when `me` is absent.
+    pub fn of(state: &JointState, me: Agent) -> Option<SoloState> {
+        state.agent(me).map(|a| SoloState { agent: *a, floor: state.floor })
+    }
+
+    /// The exact solo cost-to-go.
+    pub fn cost(&self, solver: &Solver) -> u32 {
+        solver.solo_cost(&self.agent, self.floor)
+    }
+
+    /// One step alone, through the world's own step function.
+    pub fn step(&self, solver: &Solver, action: Action) -> SoloState {
+        let js = JointState { robot: Some(self.agent), human: None, floor: self.floor, delivered: 0 };
+        let next = step(solver.level(), &js, JointAction::new(action, Action::Wait));
+        SoloState { agent: next.robot.expect("the agent stays on the grid"), floor: next.floor }
+    }
+
+    /// The actions that start a solo-optimal plan, in [`Action::ALL`] order;
+    /// empty when nothing is left to do.
+    pub fn optimal_actions<'a>(&'a self, solver: &'a Solver) -> impl Iterator<Item = Action> + 'a {
+        let c = self.cost(solver);
+        Action::ALL.into_iter().filter(move |&a| c > 0 && self.step(solver, a).cost(solver) + 1 == c)
+    }
+
+    /// The first action of the solo-optimal plan that greedy descent on the
+    /// cost table gives (`Wait` when done).
+    pub fn greedy_action(&self, solver: &Solver) -> Action {
+        self.optimal_actions(solver).next().unwrap_or(Action::Wait)
+    }
+
+    /// A whole solo-optimal plan by greedy descent.
+    pub fn greedy_plan(&self, solver: &Solver) -> Vec<Action> {
+        let mut s = *self;
+        let mut out = Vec::new();
+        while s.cost(solver) > 0 {
+            let a = s.greedy_action(solver);
+            out.push(a);
+            s = s.step(solver, a);
+        }
+        out
+    }
+
+    /// The sub-goal the greedy solo plan is on: deliver what it holds, or
+    /// the item it will pick up next.
+    pub fn next_subgoal(&self, solver: &Solver) -> Option<SubGoal> {
+        if self.agent.holding.is_some() {
+            return Some(SubGoal::Deliver);
+        }
+        let mut s = *self;
+        while s.cost(solver) > 0 {
+            let next = s.step(solver, s.greedy_action(solver));
+            if let Some(item) = next.agent.holding {
+                return Some(SubGoal::Item(item));
+            }
+            s = next;
+        }
+        None
+    }
+}
+
+/// Counts solo-optimal paths (the least-commitment tie-break of thesis
+/// 5.4.3.B). A path is a sequence of actions; counts are `f64` because they
+/// outgrow any integer on big levels, and only their order matters. The
+/// memo survives across decisions: a count depends on the solo state only.
+#[derive(Clone, Debug, Default)]
+pub struct PathCounter {
+    memo: FxHashMap<(Pos, bool, ItemSet), f64>,
+}
+
+impl PathCounter {
+    pub fn count(&mut self, solver: &Solver, s: SoloState) -> f64 {
+        // Only whether an item is held matters to the cost, not which one.
+        let key = (s.agent.pos, s.agent.holding.is_some(), s.floor);
+        if let Some(&c) = self.memo.get(&key) {
+            return c;
+        }
+        let c = if s.cost(solver) == 0 {
+            1.0
+        } else {
+            let next: Vec<SoloState> = s.optimal_actions(solver).map(|a| s.step(solver, a)).collect();
+            next.into_iter().map(|n| self.count(solver, n)).sum()
+        };
+        self.memo.insert(key, c);
+        c
+    }
+}
+
+/// The cell an agent heads for to work on a sub-goal from `pos`: the item's
+/// cell, or the nearest goal to deliver.
+pub fn subgoal_cell(solver: &Solver, pos: Pos, goal: SubGoal) -> Pos {
+    let level = solver.level();
+    match goal {
+        SubGoal::Item(k) => level.items[k as usize].pos,
+        SubGoal::Deliver => *level
+            .goals
+            .iter()
+            .min_by_key(|g| (solver.dist(pos, **g).unwrap_or(u32::MAX), **g))
+            .expect("a level has a goal"),
+    }
+}
+
+/// Timesteps for one agent to finish a sub-goal alone: walk there and
+/// Interact. 0 once it is done (the item is held, or nothing is held for
+/// Deliver). A state in which the sub-goal cannot be reached this way (the
+/// agent holds another item) counts as far away.
+pub fn subgoal_cost(solver: &Solver, a: &AgentState, goal: SubGoal) -> u32 {
+    const FAR: u32 = 1 << 16;
+    match goal {
+        SubGoal::Item(k) => match a.holding {
+            Some(h) if h == k => 0,
+            Some(_) => FAR,
+            None => solver.dist(a.pos, solver.level().items[k as usize].pos).map_or(FAR, |d| d + 1),
+        },
+        SubGoal::Deliver => match a.holding {
+            None => 0,
+            Some(_) => solver.goal_dist(a.pos).map_or(FAR, |d| d + 1),
+        },
+    }
+}
+
+/// The first action (in [`Action::ALL`] order) that brings an agent alone
+/// closer to finishing `goal`: a shortest-path move, or Interact on the
+/// cell. `Wait` when the sub-goal is done or unreachable.
+pub fn toward(solver: &Solver, a: &AgentState, floor: ItemSet, goal: SubGoal) -> Action {
+    let c = subgoal_cost(solver, a, goal);
+    if c == 0 {
+        return Action::Wait;
+    }
+    let s = SoloState { agent: *a, floor };
+    Action::ALL
+        .into_iter()
+        .find(|&act| subgoal_cost(solver, &s.step(solver, act).agent, goal) + 1 == c)
+        .unwrap_or(Action::Wait)
+}
+
+/// The joint action with `mine` for `me` and `other` for the other agent.
+pub fn joint(me: Agent, mine: Action, other: Action) -> JointAction {
+    match me {
+        Agent::Robot => JointAction::new(mine, other),
+        Agent::Human => JointAction::new(other, mine),
+    }
+}
+
+/// Whether `me` playing `mine` stops the other agent's move `other`
+/// (it would have moved, and does not). False when the other is absent.
+pub fn blocks(solver: &Solver, state: &JointState, me: Agent, mine: Action, other: Action) -> bool {
+    let Some(o) = state.agent(me.other()) else { return false };
+    let want = move_target(solver.level(), o.pos, other);
+    let next = step(solver.level(), state, joint(me, mine, other));
+    next.agent(me.other()).is_some_and(|n| n.pos != want)
+}
+
+/// Whether `agent` tried a real move in step `t` (into free floor) and was
+/// stopped by the other agent.
+pub fn was_blocked(ctx: &Context, agent: Agent, t: usize) -> bool {
+    if t >= ctx.actions.len() {
+        return false;
+    }
+    let (Some(before), Some(after)) = (ctx.states[t].agent(agent), ctx.states[t + 1].agent(agent)) else { return false };
+    let target = move_target(ctx.solver.level(), before.pos, ctx.actions[t].of(agent));
+    target != before.pos && after.pos == before.pos
+}
+
+/// Whether `agent` was stopped by the other in the step just played.
+pub fn blocked_last_step(ctx: &Context, agent: Agent) -> bool {
+    ctx.t() > 0 && was_blocked(ctx, agent, ctx.t() - 1)
+}
+
+/// Whether either agent was stopped by the other in the step just played:
+/// the cue for the adaptive models to give way.
+pub fn collided_last_step(ctx: &Context) -> bool {
+    blocked_last_step(ctx, Agent::Robot) || blocked_last_step(ctx, Agent::Human)
+}
+
+/// What `me` is heading for when it plays `action` from `state` (predicted
+/// `other` for its partner): the item it picks up now, else the next
+/// sub-goal of its greedy solo plan from the state that follows.
+pub fn heading(solver: &Solver, state: &JointState, me: Agent, action: Action, other: Action) -> Option<SubGoal> {
+    let next = step(solver.level(), state, joint(me, action, other));
+    let (before, after) = (state.agent(me)?, next.agent(me)?);
+    match (before.holding, after.holding) {
+        (None, Some(k)) => Some(SubGoal::Item(k)),
+        (Some(_), _) => Some(SubGoal::Deliver),
+        _ => SoloState::of(&next, me)?.next_subgoal(solver),
+    }
+}

@@ -1,0 +1,104 @@
+//! `static`: the Single Agent and Simple Multi-Agent models (thesis 5.4.1,
+//! 5.4.2). At its first decision the agent plans alone, a solo-optimal plan
+//! (the same cost as [`Solver::solo_plan_from`]), and follows it without
+//! looking at its partner.
+//!
+//! The plan is kept as its legs: pick up item k, deliver it at goal g, in
+//! the plan's order. The agent walks each leg along a shortest path, so
+//! alone it plays exactly a solo-optimal plan. A blocked move is retried
+//! (the same state gives the same move). When the item of the next pick-up
+//! is no longer on the floor (the partner took it), that pick-up and its
+//! delivery are skipped, and with them the moves to the item: the agent
+//! heads straight for the next leg. When the plan is done it waits.
+
+use crate::ai::solo::SoloState;
+use crate::ai::{AiModel, Context, Decision, Explanation, ModelKind, SubGoal};
+use crate::solver::Solver;
+use crate::world::{Action, Agent, ItemId, Pos};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Leg {
+    Pick(ItemId),
+    Deliver(Pos),
+}
+
+/// A plan made once, alone, and followed.
+pub struct StaticPlan {
+    me: Agent,
+    legs: Option<Vec<Leg>>,
+    cursor: usize,
+}
+
+impl StaticPlan {
+    pub fn new(me: Agent) -> StaticPlan {
+        StaticPlan { me, legs: None, cursor: 0 }
+    }
+
+    /// The legs of a solo-optimal plan from `s`.
+    fn plan(solver: &Solver, s: SoloState) -> Vec<Leg> {
+        let mut legs = Vec::new();
+        let mut cur = s;
+        for a in s.greedy_plan(solver) {
+            let next = cur.step(solver, a);
+            match (cur.agent.holding, next.agent.holding) {
+                (None, Some(k)) => legs.push(Leg::Pick(k)),
+                // A model built mid-episode may start holding an item: its
+                // first leg is then this delivery.
+                (Some(_), None) => legs.push(Leg::Deliver(cur.agent.pos)),
+                _ => {}
+            }
+            cur = next;
+        }
+        legs
+    }
+
+    pub fn decide(&mut self, ctx: &Context) -> Decision {
+        let solver = ctx.solver;
+        let state = ctx.state();
+        let Some(me) = SoloState::of(state, self.me) else {
+            return Decision { action: Action::Wait, explanation: Explanation::default() };
+        };
+        let legs = self.legs.get_or_insert_with(|| StaticPlan::plan(solver, me));
+        // Pass the legs that are done or whose item is gone.
+        while let Some(&leg) = legs.get(self.cursor) {
+            match leg {
+                Leg::Pick(k) if me.agent.holding == Some(k) => self.cursor += 1,
+                Leg::Pick(k) if state.floor & (1 << k) == 0 => {
+                    self.cursor += 1;
+                    if matches!(legs.get(self.cursor), Some(Leg::Deliver(_))) {
+                        self.cursor += 1;
+                    }
+                }
+                Leg::Deliver(_) if me.agent.holding.is_none() => self.cursor += 1,
+                _ => break,
+            }
+        }
+        let (cell, target) = match legs.get(self.cursor) {
+            None => return Decision { action: Action::Wait, explanation: Explanation::default() },
+            Some(&Leg::Pick(k)) => (solver.level().items[k as usize].pos, SubGoal::Item(k)),
+            Some(&Leg::Deliver(g)) => (g, SubGoal::Deliver),
+        };
+        let action = if me.agent.pos == cell {
+            Action::Interact
+        } else {
+            let d = solver.dist(me.agent.pos, cell).unwrap_or(u32::MAX);
+            Action::MOVES
+                .into_iter()
+                .find(|&a| {
+                    let p = crate::world::move_target(solver.level(), me.agent.pos, a);
+                    solver.dist(p, cell).is_some_and(|e| e + 1 == d)
+                })
+                .unwrap_or(Action::Wait)
+        };
+        Decision { action, explanation: Explanation { target: Some(target), ..Explanation::default() } }
+    }
+}
+
+impl AiModel for StaticPlan {
+    fn kind(&self) -> ModelKind {
+        ModelKind::Static
+    }
+    fn decide(&mut self, ctx: &Context) -> Decision {
+        StaticPlan::decide(self, ctx)
+    }
+}
