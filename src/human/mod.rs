@@ -7,6 +7,11 @@ use crate::ai::Context;
 use crate::solver::Solver;
 use crate::world::Action;
 
+pub mod boltzmann;
+pub mod greedy;
+pub mod planning;
+pub mod random;
+
 /// A simulated human. Like the robot, it does not see the other agent's
 /// action of the current step.
 pub trait SimHuman: Send {
@@ -39,4 +44,49 @@ pub enum HumanKind {
     Joint,
     Boltzmann,
     Random,
+}
+
+impl HumanKind {
+    pub const ALL: &'static [HumanKind] = &[
+        HumanKind::None,
+        HumanKind::Static,
+        HumanKind::Greedy,
+        HumanKind::Goal,
+        HumanKind::Joint,
+        HumanKind::Boltzmann,
+        HumanKind::Random,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            HumanKind::None => "none",
+            HumanKind::Static => "static",
+            HumanKind::Greedy => "greedy",
+            HumanKind::Goal => "goal",
+            HumanKind::Joint => "joint",
+            HumanKind::Boltzmann => "boltzmann",
+            HumanKind::Random => "random",
+        }
+    }
+
+    /// Whether this human is on the grid.
+    pub fn present(self) -> bool {
+        self != HumanKind::None
+    }
+
+    /// A new simulated human for a level; `None` for [`HumanKind::None`],
+    /// who is not on the grid. `seed` feeds every random choice it makes.
+    pub fn build(self, solver: Arc<Solver>, params: &HumanParams, seed: u64) -> Option<Box<dyn SimHuman>> {
+        // Every human reads the level through the context it is given.
+        let _ = solver;
+        Some(match self {
+            HumanKind::None => return None,
+            HumanKind::Static => Box::new(planning::StaticHuman::new()),
+            HumanKind::Greedy => Box::new(greedy::Greedy),
+            HumanKind::Goal => Box::new(planning::GoalHuman::new()),
+            HumanKind::Joint => Box::new(planning::JointHuman::new()),
+            HumanKind::Boltzmann => Box::new(boltzmann::Boltzmann::new(params.beta, seed)),
+            HumanKind::Random => Box::new(random::Random::new(seed)),
+        })
+    }
 }

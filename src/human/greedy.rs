@@ -1,0 +1,21 @@
+//! `greedy`: the thesis's "optimal individual strategy". Each step it plays
+//! the first action of its own solo-optimal plan from the current state
+//! (greedy descent on the exact solo cost table, ties in [`Action::ALL`]
+//! order), as if the robot were not there. It never gives way.
+
+use crate::ai::Context;
+use crate::ai::solo::SoloState;
+use crate::human::{HumanKind, SimHuman};
+use crate::world::{Action, Agent};
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Greedy;
+
+impl SimHuman for Greedy {
+    fn kind(&self) -> HumanKind {
+        HumanKind::Greedy
+    }
+    fn act(&mut self, ctx: &Context) -> Action {
+        SoloState::of(ctx.state(), Agent::Human).map_or(Action::Wait, |s| s.greedy_action(ctx.solver))
+    }
+}

@@ -1,0 +1,72 @@
+//! The humans played by the planning models from the human's side:
+//! `static` (plans alone at T=0 and follows it), `goal` (the collaborating
+//! user of thesis 5.4.4: the same sub-goal strategy, never giving way) and
+//! `joint` (follows the joint-optimal plan: the ideal partner).
+
+use crate::ai::Context;
+use crate::ai::goal::GoalPredicting;
+use crate::ai::joint::JointFollower;
+use crate::ai::static_plan::StaticPlan;
+use crate::human::{HumanKind, SimHuman};
+use crate::world::{Action, Agent};
+
+pub struct StaticHuman(StaticPlan);
+pub struct GoalHuman(GoalPredicting);
+pub struct JointHuman(JointFollower);
+
+impl StaticHuman {
+    pub fn new() -> StaticHuman {
+        StaticHuman(StaticPlan::new(Agent::Human))
+    }
+}
+impl GoalHuman {
+    pub fn new() -> GoalHuman {
+        GoalHuman(GoalPredicting::new(Agent::Human, false))
+    }
+}
+impl JointHuman {
+    pub fn new() -> JointHuman {
+        JointHuman(JointFollower::new(Agent::Human))
+    }
+}
+
+impl Default for StaticHuman {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+impl Default for GoalHuman {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+impl Default for JointHuman {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl SimHuman for StaticHuman {
+    fn kind(&self) -> HumanKind {
+        HumanKind::Static
+    }
+    fn act(&mut self, ctx: &Context) -> Action {
+        self.0.decide(ctx).action
+    }
+}
+impl SimHuman for GoalHuman {
+    fn kind(&self) -> HumanKind {
+        HumanKind::Goal
+    }
+    fn act(&mut self, ctx: &Context) -> Action {
+        self.0.decide(ctx).action
+    }
+}
+impl SimHuman for JointHuman {
+    fn kind(&self) -> HumanKind {
+        HumanKind::Joint
+    }
+    fn act(&mut self, ctx: &Context) -> Action {
+        self.0.decide(ctx).action
+    }
+}
