@@ -1,0 +1,339 @@
+//! The benchmark of thesis chapter 6, pure: the problem set, the episodes
+//! of each level, and the statistics. The binary times the decisions (the
+//! core has no clock) and runs the levels in parallel; every figure other
+//! than a time depends only on the levels and the seed.
+
+use serde::Serialize;
+use std::sync::Arc;
+
+use crate::ai::{ModelKind, ModelParams};
+use crate::generate::{self, problem_seed};
+use crate::human::{HumanKind, HumanParams};
+use crate::level::{Level, LevelError};
+use crate::sim::{Sim, Timer, untimed};
+use crate::solver::Solver;
+
+/// An AI model playing with a simulated human.
+pub type Pairing = (ModelKind, HumanKind);
+
+/// The columns of the thesis's tables 6.1 and 6.2, and ours beside them.
+pub const THESIS_COLUMNS: [(ModelKind, HumanKind, &str); 5] = [
+    (ModelKind::Static, HumanKind::None, "Single Agent"),
+    (ModelKind::Static, HumanKind::Static, "Simple Multi-Agent"),
+    (ModelKind::Replan, HumanKind::Greedy, "Replanning"),
+    (ModelKind::Goal, HumanKind::Goal, "Goal-Predicting"),
+    (ModelKind::Joint, HumanKind::Goal, "Best Shared-Reward"),
+];
+
+/// Table 6.1 of the thesis: C for n = 2..8 (Single, Simple Multi,
+/// Replanning, Goal-Predicting).
+pub const THESIS_C: [[f64; 4]; 7] = [
+    [0.60, 0.67, 1.00, 1.00],
+    [0.62, 0.68, 0.87, 1.00],
+    [0.51, 0.53, 0.83, 0.83],
+    [0.44, 0.48, 0.85, 1.00],
+    [0.50, 0.53, 0.86, 0.97],
+    [0.49, 0.62, 1.00, 1.00],
+    [0.57, 0.70, 1.00, 1.00],
+];
+
+/// Table 6.2 of the thesis: t in seconds for n = 2..8, same columns.
+pub const THESIS_T: [[f64; 4]; 7] = [
+    [0.06, 0.06, 0.63, 0.07],
+    [0.01, 0.01, 0.23, 0.13],
+    [0.10, 0.10, 1.54, 0.40],
+    [0.07, 0.07, 1.67, 0.60],
+    [0.10, 0.11, 3.51, 1.33],
+    [0.10, 0.11, 3.52, 1.34],
+    [0.06, 0.08, 2.23, 1.07],
+];
+
+/// The thesis's C and t for a column and n, when it has them.
+pub fn thesis_figures(column: usize, n: usize) -> Option<(f64, f64)> {
+    let row = n.checked_sub(2).filter(|&r| r < 7)?;
+    (column < 4).then(|| (THESIS_C[row][column], THESIS_T[row][column]))
+}
+
+/// The pairings of the default report.
+pub fn thesis_pairings() -> Vec<Pairing> {
+    THESIS_COLUMNS.iter().map(|&(a, h, _)| (a, h)).collect()
+}
+
+/// Every registered model with every registered human.
+pub fn matrix_pairings() -> Vec<Pairing> {
+    ModelKind::ALL.iter().flat_map(|&a| HumanKind::ALL.iter().map(move |&h| (a, h))).collect()
+}
+
+/// One level of the benchmark: its item count (the table's row), the seed
+/// of its episodes, and the level.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    pub n: usize,
+    pub seed: u64,
+    pub level: Level,
+}
+
+/// The thesis's problem set (6.1): `per_n` random `width`×`height` levels
+/// for each item count; each level's episode seed is its generator seed.
+pub fn problem_set(
+    width: u8,
+    height: u8,
+    items: std::ops::RangeInclusive<usize>,
+    per_n: usize,
+    seed: u64,
+) -> Result<Vec<Problem>, LevelError> {
+    let levels = generate::problem_set(width, height, items, per_n, seed)?;
+    let mut index = 0;
+    let mut last_n = None;
+    Ok(levels
+        .into_iter()
+        .map(|(n, level)| {
+            if last_n != Some(n) {
+                (index, last_n) = (0, Some(n));
+            }
+            let p = Problem { n, seed: problem_seed(seed, n, index), level };
+            index += 1;
+            p
+        })
+        .collect())
+}
+
+/// Given levels (e.g. the shipped ones): n is each level's item count.
+pub fn problems_from_levels(levels: Vec<Level>, seed: u64) -> Vec<Problem> {
+    levels
+        .into_iter()
+        .enumerate()
+        .map(|(i, level)| Problem { n: level.n_items(), seed: problem_seed(seed, level.n_items(), i), level })
+        .collect()
+}
+
+/// What one episode gave.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EpisodeFigures {
+    pub ai: ModelKind,
+    pub human: HumanKind,
+    pub steps: usize,
+    pub success: bool,
+    /// C = T*/T.
+    pub c: f64,
+    /// C_bsr = t_ideal/T, t_ideal the `joint` model's episode with the same
+    /// human (T* for the `none` human).
+    pub c_bsr: f64,
+    /// The model's decision times.
+    pub decide_ns: Vec<u64>,
+}
+
+/// Every episode of one level.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LevelFigures {
+    pub n: usize,
+    pub joint_optimum: u32,
+    pub episodes: Vec<EpisodeFigures>,
+}
+
+/// Plays every pairing on one level, timing the model with `time`, plus the
+/// untimed `joint` episodes that C_bsr needs and the pairings lack.
+pub fn run_level(
+    problem: &Problem,
+    pairings: &[Pairing],
+    model_params: &ModelParams,
+    human_params: &HumanParams,
+    time: Timer,
+) -> LevelFigures {
+    let solver = Arc::new(Solver::new(&problem.level));
+    let joint_optimum = solver.joint_optimum().cost();
+    let play = |ai, human, time: Timer| {
+        let mut sim = Sim::build(solver.clone(), ai, human, model_params, human_params, problem.seed);
+        sim.run(time);
+        let summary = sim.summary(joint_optimum);
+        (summary.steps, summary.success, sim.decide_ns().to_vec())
+    };
+    let played: Vec<(usize, bool, Vec<u64>)> = pairings.iter().map(|&(a, h)| play(a, h, &mut *time)).collect();
+    let ideal = |human: HumanKind| -> usize {
+        if !human.present() {
+            return joint_optimum as usize;
+        }
+        match pairings.iter().position(|&p| p == (ModelKind::Joint, human)) {
+            Some(i) => played[i].0,
+            None => play(ModelKind::Joint, human, &mut untimed).0,
+        }
+    };
+    let episodes = pairings
+        .iter()
+        .zip(&played)
+        .map(|(&(ai, human), (steps, success, decide_ns))| EpisodeFigures {
+            ai,
+            human,
+            steps: *steps,
+            success: *success,
+            c: crate::sim::score(joint_optimum, *steps),
+            c_bsr: if *steps == 0 { 1.0 } else { ideal(human) as f64 / *steps as f64 },
+            decide_ns: decide_ns.clone(),
+        })
+        .collect();
+    LevelFigures { n: problem.n, joint_optimum, episodes }
+}
+
+/// The mean (0 for no values).
+pub fn mean(xs: &[f64]) -> f64 {
+    if xs.is_empty() { 0.0 } else { xs.iter().sum::<f64>() / xs.len() as f64 }
+}
+
+/// Half-width of the 95% confidence interval of the mean (normal
+/// approximation, 1.96 sample standard errors; 0 below two values).
+pub fn ci95(xs: &[f64]) -> f64 {
+    if xs.len() < 2 {
+        return 0.0;
+    }
+    let m = mean(xs);
+    let var = xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (xs.len() - 1) as f64;
+    1.96 * (var / xs.len() as f64).sqrt()
+}
+
+/// The p-th percentile (0..=100) of sorted values, nearest rank; 0 when empty.
+pub fn percentile(sorted: &[u64], p: f64) -> u64 {
+    if sorted.is_empty() {
+        return 0;
+    }
+    let rank = ((p / 100.0) * sorted.len() as f64).ceil() as usize;
+    sorted[rank.clamp(1, sorted.len()) - 1]
+}
+
+/// One line of a report: a pairing over the levels with `n` items, or over
+/// all levels (`n` = None). Field names are the CSV columns.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Row {
+    #[serde(serialize_with = "serialize_n")]
+    pub n: Option<usize>,
+    pub ai: ModelKind,
+    pub human: HumanKind,
+    pub levels: usize,
+    pub mean_c: f64,
+    pub ci95_c: f64,
+    pub mean_c_bsr: f64,
+    pub success_rate: f64,
+    pub mean_steps: f64,
+    pub decision_p50_us: f64,
+    pub decision_p99_us: f64,
+    pub episode_ai_ms: f64,
+}
+
+fn serialize_n<S: serde::Serializer>(n: &Option<usize>, s: S) -> Result<S::Ok, S::Error> {
+    match n {
+        Some(n) => s.serialize_u64(*n as u64),
+        None => s.serialize_str("all"),
+    }
+}
+
+impl Row {
+    /// The CSV header, exactly as the issue specifies.
+    pub const CSV_HEADER: &'static str = "n,ai,human,levels,mean_c,ci95_c,mean_c_bsr,success_rate,mean_steps,decision_p50_us,decision_p99_us,episode_ai_ms";
+
+    /// The `n` column: the item count or `all`.
+    pub fn n_label(&self) -> String {
+        self.n.map_or_else(|| "all".to_string(), |n| n.to_string())
+    }
+
+    pub fn to_csv(&self) -> String {
+        format!(
+            "{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.2},{:.1},{:.1},{:.3}",
+            self.n_label(),
+            self.ai.name(),
+            self.human.name(),
+            self.levels,
+            self.mean_c,
+            self.ci95_c,
+            self.mean_c_bsr,
+            self.success_rate,
+            self.mean_steps,
+            self.decision_p50_us,
+            self.decision_p99_us,
+            self.episode_ai_ms
+        )
+    }
+
+    fn of(n: Option<usize>, (ai, human): Pairing, episodes: &[&EpisodeFigures]) -> Row {
+        let cs: Vec<f64> = episodes.iter().map(|e| e.c).collect();
+        let bsr: Vec<f64> = episodes.iter().map(|e| e.c_bsr).collect();
+        let mut times: Vec<u64> = episodes.iter().flat_map(|e| e.decide_ns.iter().copied()).collect();
+        times.sort_unstable();
+        let k = episodes.len().max(1) as f64;
+        Row {
+            n,
+            ai,
+            human,
+            levels: episodes.len(),
+            mean_c: mean(&cs),
+            ci95_c: ci95(&cs),
+            mean_c_bsr: mean(&bsr),
+            success_rate: episodes.iter().filter(|e| e.success).count() as f64 / k,
+            mean_steps: episodes.iter().map(|e| e.steps as f64).sum::<f64>() / k,
+            decision_p50_us: percentile(&times, 50.0) as f64 / 1e3,
+            decision_p99_us: percentile(&times, 99.0) as f64 / 1e3,
+            episode_ai_ms: episodes.iter().map(|e| e.decide_ns.iter().sum::<u64>() as f64).sum::<f64>() / k / 1e6,
+        }
+    }
+}
+
+/// The rows of a report: for each n present (ascending) every pairing, then
+/// every pairing over all levels.
+pub fn aggregate(levels: &[LevelFigures], pairings: &[Pairing]) -> Vec<Row> {
+    let mut ns: Vec<usize> = levels.iter().map(|l| l.n).collect();
+    ns.sort_unstable();
+    ns.dedup();
+    let pick = |n: Option<usize>, p: Pairing| -> Vec<&EpisodeFigures> {
+        levels
+            .iter()
+            .filter(|l| n.is_none_or(|n| l.n == n))
+            .flat_map(|l| l.episodes.iter().filter(move |e| (e.ai, e.human) == p))
+            .collect()
+    };
+    let mut rows = Vec::new();
+    for n in ns.into_iter().map(Some).chain([None]) {
+        for &p in pairings {
+            rows.push(Row::of(n, p, &pick(n, p)));
+        }
+    }
+    rows
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn statistics() {
+        assert_eq!(mean(&[1.0, 2.0, 3.0]), 2.0);
+        assert_eq!(mean(&[]), 0.0);
+        // Sample variance 2/3 over 4 values.
+        let xs = [1.0, 2.0, 3.0, 2.0];
+        let sd = ((1.0 + 0.0 + 1.0 + 0.0) / 3.0f64).sqrt();
+        assert!((ci95(&xs) - 1.96 * sd / 2.0).abs() < 1e-12);
+        assert_eq!(ci95(&[5.0]), 0.0);
+        let v: Vec<u64> = (1..=100).collect();
+        assert_eq!(percentile(&v, 50.0), 50);
+        assert_eq!(percentile(&v, 99.0), 99);
+        assert_eq!(percentile(&v, 100.0), 100);
+        assert_eq!(percentile(&[7], 99.0), 7);
+        assert_eq!(percentile(&[], 50.0), 0);
+    }
+
+    #[test]
+    fn thesis_values_in_place() {
+        assert_eq!(thesis_figures(2, 3), Some((0.87, 0.23)));
+        assert_eq!(thesis_figures(0, 8), Some((0.57, 0.06)));
+        assert_eq!(thesis_figures(4, 3), None);
+        assert_eq!(thesis_figures(0, 9), None);
+    }
+
+    #[test]
+    fn matrix_covers_the_registries() {
+        let m = matrix_pairings();
+        assert_eq!(m.len(), ModelKind::ALL.len() * HumanKind::ALL.len());
+        for &a in ModelKind::ALL {
+            for &h in HumanKind::ALL {
+                assert!(m.contains(&(a, h)));
+            }
+        }
+    }
+}
