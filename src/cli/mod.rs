@@ -6,8 +6,10 @@ use std::path::{Path, PathBuf};
 
 use cobot::level::{Level, LevelError};
 
+mod episodes;
 mod generate;
 mod levels;
+mod replay;
 mod solve;
 mod solver_bench;
 
@@ -69,6 +71,8 @@ pub enum Command {
     Levels(levels::Args),
     Gen(generate::Args),
     SolverBench(solver_bench::Args),
+    Replay(replay::Args),
+    Episodes(episodes::Args),
 }
 
 pub fn run(cli: Cli) -> CliResult {
@@ -77,6 +81,8 @@ pub fn run(cli: Cli) -> CliResult {
         Some(Command::Levels(a)) => levels::run(a),
         Some(Command::Gen(a)) => generate::run(a),
         Some(Command::SolverBench(a)) => solver_bench::run(a),
+        Some(Command::Replay(a)) => replay::run(a),
+        Some(Command::Episodes(a)) => episodes::run(a),
         None => Err(CliError::Input("no command given; see `cobot --help`".into())),
     }
 }

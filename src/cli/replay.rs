@@ -1,0 +1,180 @@
+//! `cobot replay`: a recorded episode, shown or checked.
+
+use std::path::PathBuf;
+
+use cobot::ai::{Explanation, SubGoal};
+use cobot::episode::{Completeness, Episode, EventRecord, HumanSpec, check, load};
+use cobot::level::Level;
+use cobot::session::Outcome;
+use cobot::world::{Event, step_events};
+
+use super::solve::describe_events;
+use super::{CliError, CliResult};
+
+/// Replay a recorded episode (`*.jsonl`).
+///
+/// The episode is re-simulated from the level embedded in the file and the
+/// recorded actions (the AI models' planners are not run, so old files
+/// survive model changes) and every recorded state is compared. A file cut
+/// short (no footer, torn last line) replays up to its last whole step.
+///
+/// With --check, only the check: T, T*, C and the outcome, or the step
+/// where the file and the rules disagree (exit status 2).
+///
+/// Example: cobot replay assets/sample-thesis-example.jsonl --check
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Episode file.
+    pub file: PathBuf,
+    /// Check every state and the footer, print T, T*, C and the outcome.
+    #[arg(long)]
+    pub check: bool,
+}
+
+pub fn run(args: Args) -> CliResult {
+    let episode = load(&args.file).map_err(|e| CliError::Input(e.to_string()))?;
+    if args.check {
+        return check_episode(&episode);
+    }
+    show(&episode)
+}
+
+/// The replay of an episode without `--check`. The replay screen of the
+/// terminal game (`src/tui/`) takes over here; without it, the step table.
+fn show(episode: &Episode) -> CliResult {
+    print!("{}", describe(episode));
+    Ok(())
+}
+
+fn outcome_name(o: Outcome) -> &'static str {
+    match o {
+        Outcome::Success => "success",
+        Outcome::OutOfSteps => "out of steps",
+        Outcome::Quit => "quit",
+    }
+}
+
+fn human_name(h: &HumanSpec) -> String {
+    match h {
+        HumanSpec::Person => "a person".into(),
+        HumanSpec::Simulated { params, .. } => format!("simulated {} (beta {})", h.name(), params.beta),
+    }
+}
+
+fn check_episode(ep: &Episode) -> CliResult {
+    let r = check(ep).map_err(|e| CliError::Input(e.to_string()))?;
+    let restarts = if r.attempts > 1 { format!(" in {} attempts", r.attempts) } else { String::new() };
+    println!("{}: {} steps{restarts} re-simulated, every recorded state matches", ep.file, r.steps_checked);
+    println!(
+        "level \"{}\", model {}, human: {}, seed {}",
+        ep.level.name,
+        ep.header.model.name(),
+        human_name(&ep.header.human),
+        ep.header.seed
+    );
+    let c = r.c.map_or("-".into(), |c| format!("{c:.3}"));
+    match r.outcome {
+        Some(o) if r.complete => println!("outcome {}   T = {}   T* = {}   C = {c}", outcome_name(o), r.t, r.t_star),
+        _ => println!("outcome none: incomplete ({})   T = {} so far   T* = {}", incomplete_reason(ep), r.t, r.t_star),
+    }
+    Ok(())
+}
+
+fn incomplete_reason(ep: &Episode) -> &str {
+    match &ep.completeness {
+        Completeness::Incomplete(w) => w,
+        Completeness::Complete => "complete",
+    }
+}
+
+fn goal_name(level: &Level, g: SubGoal) -> String {
+    match g {
+        SubGoal::Item(i) if (i as usize) < level.n_items() => level.item_name(i).to_string(),
+        SubGoal::Item(i) => format!("item #{i}"),
+        SubGoal::Deliver => "deliver".into(),
+    }
+}
+
+fn explain(level: &Level, e: &Explanation) -> String {
+    let mut parts = Vec::new();
+    if let Some(t) = e.target {
+        parts.push(format!("-> {}", goal_name(level, t)));
+    }
+    match (e.predicted_action, e.predicted_goal) {
+        (Some(a), Some(g)) => parts.push(format!("human: {a} to {}", goal_name(level, g))),
+        (Some(a), None) => parts.push(format!("human: {a}")),
+        (None, Some(g)) => parts.push(format!("human to {}", goal_name(level, g))),
+        (None, None) => {}
+    }
+    parts.join(", ")
+}
+
+fn event_line(e: &EventRecord) -> String {
+    match e {
+        EventRecord::ModelChange { from, to, .. } => format!("-- model {} -> {}", from.name(), to.name()),
+        EventRecord::Restart { .. } => "-- restart".into(),
+        EventRecord::Pause { .. } => "-- pause".into(),
+        EventRecord::Resume { .. } => "-- resume".into(),
+    }
+}
+
+/// The episode as text: header, one table per attempt, events where they
+/// happened, the outcome.
+fn describe(ep: &Episode) -> String {
+    let level = &ep.level;
+    let mut out = String::new();
+    out.push_str(&format!(
+        "{} ({}x{}, {} items), started {}\nmodel {}, human: {}, seed {}\n",
+        level.name,
+        level.width,
+        level.height,
+        level.n_items(),
+        ep.header.start_time,
+        ep.header.model.name(),
+        human_name(&ep.header.human),
+        ep.header.seed
+    ));
+    for (k, attempt) in ep.attempts.iter().enumerate() {
+        out.push('\n');
+        if ep.attempts.len() > 1 {
+            out.push_str(&format!("attempt {}\n", k + 1));
+        }
+        out.push_str(&format!("{:<6} {:<9} {:<9} {:<7} {:>7}  {:<30} {}\n", "T", "robot", "human", "model", "us", "explanation", "events"));
+        out.push_str(&format!("{}\n", "-".repeat(90)));
+        for (t, s) in attempt.steps.iter().enumerate() {
+            for e in attempt.events_at(t as u32) {
+                out.push_str(&event_line(e));
+                out.push('\n');
+            }
+            let before = &attempt.states[t];
+            let (_, ev) = step_events(level, before, s.action());
+            let evs: Vec<Event> = ev.iter().copied().collect();
+            let human = if before.human.is_some() { s.human.name() } else { "-" };
+            let row = format!(
+                "{:<6} {:<9} {:<9} {:<7} {:>7}  {:<30} {}",
+                format!("T={t}"),
+                s.robot.name(),
+                human,
+                s.model.name(),
+                s.decision_us,
+                explain(level, &s.explanation),
+                describe_events(level, &evs)
+            );
+            out.push_str(row.trim_end());
+            out.push('\n');
+        }
+        for e in attempt.events_at(attempt.t()) {
+            out.push_str(&event_line(e));
+            out.push('\n');
+        }
+    }
+    out.push('\n');
+    match (&ep.footer, &ep.completeness) {
+        (Some(f), Completeness::Complete) => {
+            let c = f.c.map_or("-".into(), |c| format!("{c:.3}"));
+            out.push_str(&format!("outcome {}   T = {}   T* = {}   C = {c}\n", outcome_name(f.outcome), f.t, f.t_star));
+        }
+        _ => out.push_str(&format!("incomplete ({}): {} whole steps\n", incomplete_reason(ep), ep.last().t())),
+    }
+    out
+}

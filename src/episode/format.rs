@@ -1,0 +1,211 @@
+//! The lines of an episode file. Every line is one JSON object whose
+//! `"kind"` field says what it is; `assets/EPISODES.md` documents each field.
+
+use serde::{Deserialize, Serialize};
+
+use crate::ai::{Explanation, ModelKind, ModelParams};
+use crate::human::{HumanKind, HumanParams};
+use crate::level::Level;
+use crate::session::Outcome;
+use crate::world::{Action, JointAction, JointState};
+
+/// The format this cobot writes, and the newest it reads.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Who played the human's part.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum HumanSpec {
+    /// A person at the keyboard.
+    Person,
+    /// A simulated human (`HumanKind::None`: no human on the grid).
+    Simulated { model: HumanKind, params: HumanParams },
+}
+
+impl HumanSpec {
+    /// Whether the human is on the grid.
+    pub fn present(&self) -> bool {
+        !matches!(self, HumanSpec::Simulated { model: HumanKind::None, .. })
+    }
+
+    /// A short name: `person`, or the simulated human's registry name.
+    pub fn name(&self) -> String {
+        match self {
+            HumanSpec::Person => "person".into(),
+            HumanSpec::Simulated { model, .. } => serde_json::to_value(model)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_else(|| format!("{model:?}").to_lowercase()),
+        }
+    }
+}
+
+/// The first line: everything needed to replay without any other file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// [`FORMAT_VERSION`] of the writer.
+    pub format: u32,
+    /// The cobot version that wrote the file.
+    pub cobot: String,
+    /// When the episode started (RFC 3339), as given by the caller.
+    pub start_time: String,
+    /// The seed every random choice of the episode derives from.
+    pub seed: u64,
+    /// The AI model at the start.
+    pub model: ModelKind,
+    pub model_params: ModelParams,
+    pub human: HumanSpec,
+    /// The level file the episode was played from, if any.
+    pub level_path: Option<String>,
+    /// [`level_hash`] of `level`.
+    #[serde(with = "hex64")]
+    pub level_hash: u64,
+    /// The level file's TOML text, whole.
+    pub level: String,
+}
+
+impl Header {
+    /// A header for `level` written by this cobot.
+    pub fn new(
+        level: &Level,
+        level_path: Option<String>,
+        model: ModelKind,
+        model_params: ModelParams,
+        human: HumanSpec,
+        seed: u64,
+        start_time: String,
+    ) -> Header {
+        Header {
+            format: FORMAT_VERSION,
+            cobot: env!("CARGO_PKG_VERSION").to_string(),
+            start_time,
+            seed,
+            model,
+            model_params,
+            human,
+            level_path,
+            level_hash: level_hash(&level.source),
+            level: level.source.clone(),
+        }
+    }
+}
+
+/// One timestep: both actions and the state they led to.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StepRecord {
+    /// The timestep, from 0 in each attempt: this step leads from state `t`
+    /// to state `t + 1`.
+    pub t: u32,
+    pub robot: Action,
+    pub human: Action,
+    /// The AI model that chose the robot's action.
+    pub model: ModelKind,
+    #[serde(default)]
+    pub explanation: Explanation,
+    /// How long the robot's decision took, in microseconds.
+    pub decision_us: u64,
+    /// [`JointState::hash64`] of `state`.
+    #[serde(with = "hex64")]
+    pub hash: u64,
+    /// The joint state after the step.
+    pub state: JointState,
+}
+
+impl StepRecord {
+    pub fn action(&self) -> JointAction {
+        JointAction::new(self.robot, self.human)
+    }
+}
+
+/// Something that happened between steps; `t` is the number of steps taken
+/// in the current attempt when it happened.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum EventRecord {
+    /// The AI model was switched (the game's hotkeys).
+    ModelChange {
+        t: u32,
+        from: ModelKind,
+        to: ModelKind,
+    },
+    /// The episode was started again from the level's start: the steps that
+    /// follow are a new attempt, from t = 0.
+    Restart {
+        t: u32,
+    },
+    Pause {
+        t: u32,
+    },
+    Resume {
+        t: u32,
+    },
+}
+
+impl EventRecord {
+    pub fn t(&self) -> u32 {
+        match *self {
+            EventRecord::ModelChange { t, .. } | EventRecord::Restart { t } | EventRecord::Pause { t } | EventRecord::Resume { t } => t,
+        }
+    }
+}
+
+/// The last line: how the (last attempt of the) episode ended.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Footer {
+    pub outcome: Outcome,
+    /// The episode's length in timesteps.
+    #[serde(rename = "T")]
+    pub t: u32,
+    /// The joint optimum of the level.
+    #[serde(rename = "T*")]
+    pub t_star: u32,
+    /// The collaboration score T* / T; only for a success.
+    #[serde(rename = "C")]
+    pub c: Option<f64>,
+}
+
+impl Footer {
+    /// The footer of an episode of `t` steps that ended with `outcome`.
+    pub fn new(outcome: Outcome, t: u32, t_star: u32) -> Footer {
+        let c = (outcome == Outcome::Success && t > 0).then(|| t_star as f64 / t as f64);
+        Footer { outcome, t, t_star, c }
+    }
+}
+
+/// One line of an episode file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Record {
+    Header(Header),
+    Step(StepRecord),
+    Event(EventRecord),
+    Footer(Footer),
+}
+
+/// A stable 64-bit hash of a level's text (FNV-1a), the same everywhere.
+pub fn level_hash(text: &str) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// Hashes as 16 hex digits: JSON readers that hold numbers in doubles
+/// would lose the low bits of a `u64`.
+mod hex64 {
+    use serde::{Deserialize, Deserializer, Serializer, de::Error};
+
+    pub fn serialize<S: Serializer>(v: &u64, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&format!("{v:016x}"))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+        let s = String::deserialize(d)?;
+        if s.len() != 16 {
+            return Err(D::Error::custom(format!("hash \"{s}\" is not 16 hex digits")));
+        }
+        u64::from_str_radix(&s, 16).map_err(|_| D::Error::custom(format!("hash \"{s}\" is not 16 hex digits")))
+    }
+}
