@@ -1,0 +1,160 @@
+//! The solver is exact: its optima equal a plain breadth-first search over
+//! joint states built from `cobot::step` alone, and its plans replay.
+
+use cobot::generate::{GenParams, generate};
+use cobot::world::{Action, Agent, JointAction, JointState, step};
+use cobot::{Level, Plan, Solver, solo_optimum};
+use pathfinding::prelude::bfs;
+use proptest::prelude::*;
+
+/// Every joint action (36), or the 6 of the one agent present.
+fn joint_actions(s: &JointState) -> Vec<JointAction> {
+    let of = |present: bool| if present { Action::ALL.to_vec() } else { vec![Action::Wait] };
+    let (robot, human) = (of(s.robot.is_some()), of(s.human.is_some()));
+    robot.iter().flat_map(|&r| human.iter().map(move |&h| JointAction::new(r, h))).collect()
+}
+
+/// The fewest timesteps to deliver every item from `start`, by plain BFS,
+/// with the states of one optimal path; `None` when no joint plan exists.
+fn try_bfs_optimum(level: &Level, start: &JointState) -> Option<(u32, Vec<JointState>)> {
+    let path = bfs(start, |s| joint_actions(s).into_iter().map(|a| step(level, s, a)).collect::<Vec<_>>(), |s| s.is_done(level))?;
+    Some(((path.len() - 1) as u32, path))
+}
+
+fn bfs_optimum(level: &Level, start: &JointState) -> (u32, Vec<JointState>) {
+    try_bfs_optimum(level, start).unwrap_or_else(|| panic!("no joint plan exists for\n{}", level.map_string()))
+}
+
+/// Plays the plan from `start`: it must deliver everything on its last step and not before.
+fn replay(level: &Level, start: &JointState, plan: &Plan) -> Result<(), TestCaseError> {
+    let mut s = *start;
+    for (t, a) in plan.steps.iter().enumerate() {
+        prop_assert!(!s.is_done(level), "done before T={t}, the plan is too long");
+        s = step(level, &s, *a);
+    }
+    prop_assert!(s.is_done(level), "the plan of {} steps does not deliver everything", plan.cost());
+    Ok(())
+}
+
+/// A small random level: at most 20 cells, 1 to 4 items (fewer on bigger
+/// grids, to keep the plain BFS quick), some walls.
+fn small_level(width: u8, height: u8, items: usize, walls: usize, seed: u64) -> Option<Level> {
+    let cells = width as usize * height as usize;
+    let max_items = if cells <= 12 { 4 } else { 3 };
+    let items = 1 + items % max_items;
+    let walls = walls % (cells - 3 - items).min(4);
+    generate(GenParams { width, height, items, walls, seed }).ok()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    #[test]
+    fn the_joint_optimum_equals_breadth_first_search(
+        width in 3u8..=5, height in 3u8..=4, items in 0usize..4, walls in 0usize..4, seed in any::<u64>(),
+    ) {
+        let Some(level) = small_level(width, height, items, walls, seed) else {
+            return Err(TestCaseError::reject("no valid level"));
+        };
+        let start = JointState::start(&level);
+        // The level checks only see walls, so in a corridor the agents can
+        // block each other for good: no plan exists and the solver cannot
+        // answer (see the report on issue 2). Those levels are left out here.
+        let Some((t_bfs, path)) = try_bfs_optimum(&level, &start) else {
+            return Err(TestCaseError::reject("the agents block each other for good"));
+        };
+        let solver = Solver::new(&level);
+        let plan = solver.joint_optimum();
+        prop_assert_eq!(plan.cost(), t_bfs, "T* of\n{}", level.map_string());
+        replay(&level, &start, &plan)?;
+        // The heuristic never overestimates along an optimal path.
+        for (i, s) in path.iter().enumerate() {
+            prop_assert!(solver.heuristic(s) <= t_bfs - i as u32, "h overestimates at step {} of\n{}", i, level.map_string());
+        }
+    }
+
+    #[test]
+    fn the_solo_optima_equal_breadth_first_search(
+        width in 3u8..=5, height in 3u8..=4, items in 0usize..4, walls in 0usize..4, seed in any::<u64>(),
+    ) {
+        let Some(level) = small_level(width, height, items, walls, seed) else {
+            return Err(TestCaseError::reject("no valid level"));
+        };
+        let solver = Solver::new(&level);
+        for agent in Agent::BOTH {
+            let start = JointState::start_solo(&level, agent);
+            let (t_bfs, _) = bfs_optimum(&level, &start);
+            let plan = solo_optimum(&level, agent);
+            prop_assert_eq!(plan.cost(), t_bfs, "{} solo optimum of\n{}", agent, level.map_string());
+            replay(&level, &start, &plan)?;
+            prop_assert!(plan.actions(agent.other()).all(|a| a == Action::Wait), "the absent agent only waits");
+            let me = start.agent(agent).expect("present");
+            prop_assert_eq!(solver.solo_cost(me, start.floor), t_bfs, "{} solo cost-to-go", agent);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 100, ..ProptestConfig::default() })]
+
+    /// The joint optimum from a state in the middle of an episode (items held,
+    /// some delivered), as the replanning models use it.
+    #[test]
+    fn plans_from_any_reached_state_are_optimal(
+        width in 3u8..=4, height in 3u8..=4, items in 0usize..4, seed in any::<u64>(),
+        actions in prop::collection::vec((0usize..6, 0usize..6), 0..30),
+    ) {
+        let Some(level) = small_level(width, height, items, 0, seed) else {
+            return Err(TestCaseError::reject("no valid level"));
+        };
+        let mid = actions.iter().fold(JointState::start(&level), |s, &(r, h)| {
+            step(&level, &s, JointAction::new(Action::ALL[r], Action::ALL[h]))
+        });
+        let (t_bfs, _) = bfs_optimum(&level, &mid);
+        let plan = Solver::new(&level).plan_from(&mid);
+        prop_assert_eq!(plan.cost(), t_bfs);
+        replay(&level, &mid, &plan)?;
+    }
+}
+
+#[test]
+fn the_thesis_example_alone_takes_twenty_timesteps() {
+    // Figure 5.6: the robot alone fetches the broccoli, then the carrot: 20 timesteps.
+    let level = cobot::shipped::load(cobot::shipped::find("02-thesis-example").expect("shipped")).expect("valid");
+    let plan = solo_optimum(&level, Agent::Robot);
+    assert_eq!(plan.cost(), 20);
+    let first_pick = plan.steps.iter().position(|a| a.robot == Action::Interact).expect("picks something up");
+    assert_eq!(first_pick, 1, "broccoli first, one step Up");
+    assert_eq!(plan.steps[0].robot, Action::Up);
+}
+
+/// The optimum of the relaxation where the agents ignore each other: the best
+/// split of the items, each agent alone on its share.
+fn relaxed_bound(solver: &Solver, s: &JointState) -> u32 {
+    let (robot, human) = (s.robot.as_ref().expect("robot"), s.human.as_ref().expect("human"));
+    let mut best = u32::MAX;
+    let mut share = s.floor;
+    loop {
+        best = best.min(solver.solo_cost(robot, share).max(solver.solo_cost(human, s.floor & !share)));
+        if share == 0 {
+            return best;
+        }
+        share = (share - 1) & s.floor;
+    }
+}
+
+#[test]
+fn collisions_cost_time_in_a_dead_end_corridor() {
+    // The goal ends a corridor one cell wide: the agents cannot pass in it
+    // and only one fits on the goal, so the exact optimum exceeds the
+    // relaxation that lets them walk through each other.
+    let level = Level::from_map("corridor", "", 200, "b..##\nR...G\nc.H##", Default::default()).expect("valid");
+    let start = JointState::start(&level);
+    let (t_bfs, _) = bfs_optimum(&level, &start);
+    let solver = Solver::new(&level);
+    let plan = solver.joint_optimum();
+    assert_eq!(plan.cost(), t_bfs);
+    let relaxed = relaxed_bound(&solver, &start);
+    assert!(t_bfs > relaxed + 1, "T* {t_bfs}, relaxation {relaxed}");
+    assert!(solver.heuristic(&start) <= t_bfs);
+}
