@@ -28,7 +28,7 @@ use std::sync::Arc;
 use super::human_model::{action_probs, goal_cost, is_open, sub_goals};
 use super::{Context, Decision, Explanation, SubGoal};
 use crate::solver::Solver;
-use crate::world::{Action, AgentState, ItemSet, JointAction, JointState, move_target, step};
+use crate::world::{Action, AgentState, ItemSet, JointAction, JointState, Pos, move_target, step};
 
 /// Weight of total work against team time in the robot's choice: small, so
 /// it only breaks ties.
@@ -205,6 +205,15 @@ impl RelaxedValue {
 pub fn goal_conditioned_value(solver: &Solver, state: &JointState, goal: Option<SubGoal>) -> RelaxedValue {
     let floor = state.floor;
     match (&state.robot, &state.human) {
+        (Some(r), Some(h)) if floor == 0 && h.holding.is_none() => {
+            // The human has nothing left to do and stays put: the robot's
+            // last delivery must go around them.
+            let c = match r.holding {
+                Some(_) => delivery_around(solver, r.pos, h.pos).unwrap_or_else(|| solver.solo_cost(r, 0)),
+                None => 0,
+            };
+            RelaxedValue { team: c, work: c, robot_items: 0 }
+        }
         (Some(r), Some(h)) => {
             let level = solver.level();
             let committed = match goal {
@@ -263,6 +272,29 @@ fn split_cost(robot: u32, human: u32, single_goal: bool) -> u32 {
     }
 }
 
+/// Steps to reach a goal cell from `from` and deliver, with `blocked` a
+/// wall (breadth-first search); `None` when no goal is reachable so.
+fn delivery_around(solver: &Solver, from: Pos, blocked: Pos) -> Option<u32> {
+    let level = solver.level();
+    let mut dist = vec![u32::MAX; level.cells()];
+    let mut queue = std::collections::VecDeque::from([from]);
+    dist[level.index(from)] = 0;
+    while let Some(p) = queue.pop_front() {
+        let d = dist[level.index(p)];
+        if level.is_goal(p) {
+            return Some(d + 1);
+        }
+        for a in Action::MOVES {
+            let q = move_target(level, p, a);
+            if q != blocked && dist[level.index(q)] == u32::MAX {
+                dist[level.index(q)] = d + 1;
+                queue.push_back(q);
+            }
+        }
+    }
+    None
+}
+
 /// What the robot heads for when it takes `items` (exact solo order): the
 /// delivery while it carries, else the first item of its best order.
 pub fn robot_target(solver: &Solver, robot: &AgentState, items: ItemSet) -> Option<SubGoal> {
@@ -297,6 +329,52 @@ pub fn distinct_robot_actions(solver: &Solver, state: &JointState) -> Vec<Action
             _ => move_target(level, r.pos, a) != r.pos,
         })
         .collect()
+}
+
+/// Weight of "the human repeats its last move" in the predicted human action
+/// right after the robot blocked that move: the human model ignores the
+/// robot, and without this a human who insists and a robot that expects
+/// them to give way would block each other forever.
+pub const PERSISTENCE: f64 = 0.9;
+
+/// The human's last action when the robot blocked it (a move into a free
+/// cell that did not happen), which the human is then likely to repeat.
+pub fn blocked_human_move(ctx: &Context) -> Option<Action> {
+    let t = ctx.t();
+    if t == 0 {
+        return None;
+    }
+    let (before, after) = (ctx.states[t - 1].human?, ctx.states[t].human?);
+    let a = ctx.actions[t - 1].human;
+    let blocked = Action::MOVES.contains(&a) && move_target(ctx.solver.level(), before.pos, a) != before.pos && after.pos == before.pos;
+    blocked.then_some(a)
+}
+
+/// The extra cost of a step that changes nothing while the human insists on
+/// a blocked move: the relaxed value ignores collisions and would rate the
+/// standoff as free, so it is charged what giving way costs one agent (a
+/// step aside and a step back).
+pub const STANDOFF: f64 = 2.0;
+
+/// [`STANDOFF`] when `next` repeats `state` during a standoff, else 0.
+pub fn standoff(state: &JointState, next: &JointState, persist: Option<Action>) -> f64 {
+    if persist.is_some() && next == state { STANDOFF } else { 0.0 }
+}
+
+/// The predicted human action distribution toward `goal`: the Boltzmann
+/// model, mixed with repeating a blocked move.
+pub fn predicted_human_actions(solver: &Solver, state: &JointState, goal: SubGoal, beta: f64, persist: Option<Action>) -> [f64; 6] {
+    let Some(h) = state.human else {
+        let mut wait = [0.0; 6];
+        wait[Action::Wait.index()] = 1.0;
+        return wait;
+    };
+    let mut p = action_probs(solver, &h, state.floor, goal, beta);
+    if let Some(a) = persist {
+        p.iter_mut().for_each(|x| *x *= 1.0 - PERSISTENCE);
+        p[a.index()] += PERSISTENCE;
+    }
+    p
 }
 
 /// The Bayesian goal-inference partner.
@@ -347,7 +425,7 @@ impl Bayes {
     /// expected team time of each robot action in the explanation.
     pub fn decide_with(&mut self, ctx: &Context) -> Decision {
         let belief = self.tracker.update(ctx).clone();
-        decide_by_expectation(&self.solver, ctx.state(), &belief)
+        decide_by_expectation(&self.solver, ctx.state(), &belief, blocked_human_move(ctx))
     }
 
     pub fn params(&self) -> BeliefParams {
@@ -356,17 +434,18 @@ impl Bayes {
 }
 
 /// One-step expected team time under `belief` (see the module docs).
-pub fn decide_by_expectation(solver: &Solver, state: &JointState, belief: &Belief) -> Decision {
+/// `persist` is a blocked human move ([`blocked_human_move`]).
+pub fn decide_by_expectation(solver: &Solver, state: &JointState, belief: &Belief, persist: Option<Action>) -> Decision {
     let level = solver.level();
     let beta = belief.params().beta;
     let robot_actions = distinct_robot_actions(solver, state);
     // The goals worth planning for, each with its human action distribution.
     let goals: Vec<(SubGoal, f64, [f64; 6])> = match state.human {
-        Some(h) => belief
+        Some(_) => belief
             .probs()
             .iter()
             .filter(|(_, p)| *p > NEGLIGIBLE)
-            .map(|&(g, p)| (g, p, action_probs(solver, &h, state.floor, g, beta)))
+            .map(|&(g, p)| (g, p, predicted_human_actions(solver, state, g, beta, persist)))
             .collect(),
         None => Vec::new(),
     };
@@ -384,7 +463,7 @@ pub fn decide_by_expectation(solver: &Solver, state: &JointState, belief: &Belie
                         continue;
                     }
                     let next = step(level, state, JointAction::new(ar, ah));
-                    sum += w * (1.0 + goal_conditioned_value(solver, &next, Some(g)).cost());
+                    sum += w * (1.0 + goal_conditioned_value(solver, &next, Some(g)).cost() + standoff(state, &next, persist));
                     mass += w;
                 }
             }
@@ -398,17 +477,23 @@ pub fn decide_by_expectation(solver: &Solver, state: &JointState, belief: &Belie
         _ => Some(v),
     });
     let action = best.map_or(Action::Wait, |v| v.action);
-    Decision { action, explanation: explain(solver, state, belief, values) }
+    Decision { action, explanation: explain(solver, state, belief, persist, values) }
 }
 
 /// The explanation shared by `bayes` and `mcts`: the posterior, the
 /// predicted goal and action, and the robot's target under that goal.
-pub fn explain(solver: &Solver, state: &JointState, belief: &Belief, action_values: Vec<super::ActionValue>) -> Explanation {
+pub fn explain(
+    solver: &Solver,
+    state: &JointState,
+    belief: &Belief,
+    persist: Option<Action>,
+    action_values: Vec<super::ActionValue>,
+) -> Explanation {
     let predicted_goal = belief.most_likely();
-    let predicted_action = state.human.map(|h| {
+    let predicted_action = state.human.map(|_| {
         let mut marginal = [0.0; 6];
         for &(g, p) in belief.probs() {
-            let pa = action_probs(solver, &h, state.floor, g, belief.params().beta);
+            let pa = predicted_human_actions(solver, state, g, belief.params().beta, persist);
             for a in Action::ALL {
                 marginal[a.index()] += p * pa[a.index()];
             }

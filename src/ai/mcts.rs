@@ -26,8 +26,11 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::sync::Arc;
 
-use super::bayes::{Belief, BeliefParams, BeliefTracker, distinct_robot_actions, explain, goal_conditioned_value, prior, robot_target};
-use super::human_model::{action_probs, is_open};
+use super::bayes::{
+    Belief, BeliefParams, BeliefTracker, blocked_human_move, distinct_robot_actions, explain, goal_conditioned_value,
+    predicted_human_actions, prior, robot_target, standoff,
+};
+use super::human_model::is_open;
 use super::{ActionValue, Context, Decision, SubGoal};
 use crate::solver::Solver;
 use crate::world::{Action, JointAction, JointState, move_target, step};
@@ -137,7 +140,8 @@ impl Mcts {
         let belief = self.tracker.update(ctx).clone();
         let state = *ctx.state();
         let seed = self.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ state.hash64() ^ (ctx.t() as u64).rotate_left(32);
-        let mut search = Search::new(&self.solver, &self.params, &belief, state, ChaCha8Rng::seed_from_u64(seed));
+        let persist = blocked_human_move(ctx);
+        let mut search = Search::new(&self.solver, &self.params, &belief, state, persist, ChaCha8Rng::seed_from_u64(seed));
         match (self.params.rollouts, &self.clock, started) {
             (Some(n), _, _) => (0..n.min(MAX_SIMULATIONS)).for_each(|_| search.simulate()),
             (None, Some(clock), Some(t0)) => {
@@ -158,7 +162,7 @@ impl Mcts {
             _ => Some(v),
         });
         let action = best.map_or(Action::Wait, |v| v.action);
-        Decision { action, explanation: explain(&self.solver, &state, &belief, values) }
+        Decision { action, explanation: explain(&self.solver, &state, &belief, persist, values) }
     }
 }
 
@@ -166,13 +170,22 @@ struct Search<'a> {
     solver: &'a Solver,
     params: &'a MctsParams,
     belief: &'a Belief,
+    /// A blocked human move the human is likely to repeat at the root.
+    persist: Option<Action>,
     nodes: Vec<Node>,
     rng: ChaCha8Rng,
 }
 
 impl<'a> Search<'a> {
-    fn new(solver: &'a Solver, params: &'a MctsParams, belief: &'a Belief, root: JointState, rng: ChaCha8Rng) -> Search<'a> {
-        let mut s = Search { solver, params, belief, nodes: Vec::new(), rng };
+    fn new(
+        solver: &'a Solver,
+        params: &'a MctsParams,
+        belief: &'a Belief,
+        root: JointState,
+        persist: Option<Action>,
+        rng: ChaCha8Rng,
+    ) -> Search<'a> {
+        let mut s = Search { solver, params, belief, persist, nodes: Vec::new(), rng };
         s.add_node(root);
         s
     }
@@ -210,9 +223,10 @@ impl<'a> Search<'a> {
         probs.last().map(|(g, _)| *g)
     }
 
-    fn human_action(&mut self, state: &JointState, goal: Option<SubGoal>) -> Action {
-        let (Some(h), Some(g)) = (state.human, goal) else { return Action::Wait };
-        let p = action_probs(self.solver, &h, state.floor, g, self.params.belief.beta);
+    fn human_action(&mut self, state: &JointState, goal: Option<SubGoal>, at_root: bool) -> Action {
+        let (Some(_), Some(g)) = (state.human, goal) else { return Action::Wait };
+        let persist = if at_root { self.persist } else { None };
+        let p = predicted_human_actions(self.solver, state, g, self.params.belief.beta, persist);
         let mut u: f64 = self.rng.random::<f64>();
         for a in Action::ALL {
             if u < p[a.index()] {
@@ -268,7 +282,7 @@ impl<'a> Search<'a> {
                 return steps;
             }
             let ar = self.greedy_robot_action(&state, goal);
-            let ah = self.human_action(&state, goal);
+            let ah = self.human_action(&state, goal, false);
             let next = step(level, &state, JointAction::new(ar, ah));
             goal = self.next_goal(&state, &next, goal);
             state = next;
@@ -299,7 +313,8 @@ impl<'a> Search<'a> {
         let probs = self.belief.probs().to_vec();
         let mut goal = self.draw(&probs);
         let mut node = 0u32;
-        let mut path: Vec<(u32, usize)> = Vec::with_capacity(self.params.depth as usize);
+        // (node, edge, cost of the step)
+        let mut path: Vec<(u32, usize, f64)> = Vec::with_capacity(self.params.depth as usize);
         let leaf = loop {
             let state = self.nodes[node as usize].state;
             if state.is_done(level) {
@@ -310,10 +325,12 @@ impl<'a> Search<'a> {
             }
             let e = self.select(node);
             let ar = self.nodes[node as usize].edges[e].action;
-            let ah = self.human_action(&state, goal);
+            let at_root = path.is_empty();
+            let ah = self.human_action(&state, goal, at_root);
             let next = step(level, &state, JointAction::new(ar, ah));
             goal = self.next_goal(&state, &next, goal);
-            path.push((node, e));
+            let cost = 1.0 + if at_root { standoff(&state, &next, self.persist) } else { 0.0 };
+            path.push((node, e, cost));
             let known = self.nodes[node as usize].edges[e].children.iter().find(|(s, _)| *s == next).map(|(_, c)| *c);
             match known {
                 Some(child) => node = child,
@@ -325,8 +342,8 @@ impl<'a> Search<'a> {
             }
         };
         let mut value = leaf;
-        for &(n, e) in path.iter().rev() {
-            value += 1.0;
+        for &(n, e, cost) in path.iter().rev() {
+            value += cost;
             let node = &mut self.nodes[n as usize];
             node.visits += 1;
             node.edges[e].visits += 1;

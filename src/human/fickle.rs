@@ -2,7 +2,8 @@
 //! uniformly from those on the floor) along a shortest path, and each step,
 //! with probability `switch`, turns to another item still on the floor
 //! (uniformly). Once it holds an item it delivers it to the nearest goal;
-//! after a delivery, or when its item is taken, it draws a new one.
+//! after a delivery, or when its item is taken, it draws a new one. With
+//! nothing left to fetch it steps off the goal cells and waits.
 //!
 //! Every draw comes from a `ChaCha8Rng` seeded by the seed and the timestep,
 //! so an episode is the same for the same seed.
@@ -55,7 +56,8 @@ impl Fickle {
         }
         let floor = state.floor;
         if floor == 0 {
-            return Action::Wait;
+            // Nothing left to fetch: keep the goal cells free for the robot.
+            return if level.is_goal(h.pos) { self.step_toward(h.pos, |p| Some(level.is_goal(p) as u32), &mut rng) } else { Action::Wait };
         }
         match self.target {
             Some(k) if floor & (1 << k) != 0 => {
