@@ -137,7 +137,12 @@ impl Level {
             LevelError { file: file.to_string(), line: Some(line), col: Some(col), message }
         };
         let raw: RawLevel = toml::from_str(src).map_err(|e| {
-            let message = e.message().trim().to_string();
+            let message = e.message().trim().replace("expected i64", "expected a whole number");
+            // A missing key has no place in the file: toml points at the whole document.
+            if let Some(key) = message.strip_prefix("missing field ") {
+                let message = format!("missing key {key} (a level needs at least `name` and `map`, see RULES.md)");
+                return LevelError { file: file.to_string(), line: None, col: None, message };
+            }
             match e.span() {
                 Some(span) => err_at(span.start, message),
                 None => LevelError { file: file.to_string(), line: None, col: None, message },
