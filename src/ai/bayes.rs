@@ -433,6 +433,15 @@ impl Bayes {
     }
 }
 
+impl super::AiModel for Bayes {
+    fn kind(&self) -> super::ModelKind {
+        super::ModelKind::Bayes
+    }
+    fn decide(&mut self, ctx: &Context) -> Decision {
+        self.decide_with(ctx)
+    }
+}
+
 /// One-step expected team time under `belief` (see the module docs).
 /// `persist` is a blocked human move ([`blocked_human_move`]).
 pub fn decide_by_expectation(solver: &Solver, state: &JointState, belief: &Belief, persist: Option<Action>) -> Decision {

@@ -166,6 +166,15 @@ impl Mcts {
     }
 }
 
+impl super::AiModel for Mcts {
+    fn kind(&self) -> super::ModelKind {
+        super::ModelKind::Mcts
+    }
+    fn decide(&mut self, ctx: &Context) -> Decision {
+        self.decide_with(ctx)
+    }
+}
+
 struct Search<'a> {
     solver: &'a Solver,
     params: &'a MctsParams,

@@ -11,8 +11,11 @@ use std::sync::Arc;
 use crate::solver::Solver;
 use crate::world::{Action, Agent, ItemId, JointAction, JointState};
 
+pub mod bayes;
 pub mod goal;
+pub mod human_model;
 pub mod joint;
+pub mod mcts;
 pub mod replan;
 pub mod solo;
 pub mod static_plan;
@@ -92,14 +95,56 @@ pub trait AiModel: Send {
 
 /// Parameters of the models that have them (documented defaults).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct ModelParams {
     /// Rationality of the human model of `bayes` and `mcts`.
     pub beta: f64,
+    /// `bayes`/`mcts`: probability per step that the human changes sub-goal.
+    pub switch: f64,
+    /// `bayes`/`mcts`: the prior over the human's sub-goals.
+    pub prior: bayes::Prior,
+    /// `mcts`: search time per decision, measured by `clock`.
+    pub budget_ms: f64,
+    /// `mcts`: exactly this many simulations per decision (deterministic).
+    pub rollouts: Option<u32>,
+    /// `mcts`: how a new node of the tree is valued.
+    pub leaf: mcts::Leaf,
+    /// `mcts`: the clock for `budget_ms`, set by the binary (the core has
+    /// none); not saved.
+    #[serde(skip)]
+    pub clock: Option<mcts::Clock>,
 }
 
 impl Default for ModelParams {
     fn default() -> Self {
-        ModelParams { beta: 2.0 }
+        let b = bayes::BeliefParams::default();
+        let m = mcts::MctsParams::default();
+        ModelParams {
+            beta: b.beta,
+            switch: b.switch,
+            prior: b.prior,
+            budget_ms: m.budget_ms,
+            rollouts: m.rollouts,
+            leaf: m.leaf,
+            clock: None,
+        }
+    }
+}
+
+impl ModelParams {
+    /// The belief parameters of `bayes` and `mcts`.
+    pub fn belief(&self) -> bayes::BeliefParams {
+        bayes::BeliefParams { beta: self.beta, switch: self.switch, prior: self.prior }
+    }
+    /// The parameters of `mcts`.
+    pub fn mcts(&self) -> mcts::MctsParams {
+        mcts::MctsParams {
+            belief: self.belief(),
+            budget_ms: self.budget_ms,
+            rollouts: self.rollouts,
+            leaf: self.leaf,
+            ..Default::default()
+        }
     }
 }
 
@@ -112,10 +157,13 @@ pub enum ModelKind {
     Replan,
     Goal,
     Joint,
+    Bayes,
+    Mcts,
 }
 
 impl ModelKind {
-    pub const ALL: &'static [ModelKind] = &[ModelKind::Static, ModelKind::Replan, ModelKind::Goal, ModelKind::Joint];
+    pub const ALL: &'static [ModelKind] =
+        &[ModelKind::Static, ModelKind::Replan, ModelKind::Goal, ModelKind::Joint, ModelKind::Bayes, ModelKind::Mcts];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -123,6 +171,8 @@ impl ModelKind {
             ModelKind::Replan => "replan",
             ModelKind::Goal => "goal",
             ModelKind::Joint => "joint",
+            ModelKind::Bayes => "bayes",
+            ModelKind::Mcts => "mcts",
         }
     }
 
@@ -133,18 +183,21 @@ impl ModelKind {
             ModelKind::Replan => "Replanning Agent",
             ModelKind::Goal => "Goal-Predicting Agent",
             ModelKind::Joint => "Best Shared-Reward Agent",
+            ModelKind::Bayes => "Bayesian goal inference (beyond the thesis)",
+            ModelKind::Mcts => "Monte Carlo tree search (thesis 7.1)",
         }
     }
 
     /// A new model for a level. `seed` feeds every random choice it makes
     /// (the thesis's models make none: they are deterministic).
     pub fn build(self, solver: Arc<Solver>, params: &ModelParams, seed: u64) -> Box<dyn AiModel> {
-        let _ = (solver, params, seed);
         match self {
             ModelKind::Static => Box::new(static_plan::StaticPlan::new(Agent::Robot)),
             ModelKind::Replan => Box::new(replan::Replanning::new(Agent::Robot)),
             ModelKind::Goal => Box::new(goal::GoalPredicting::new(Agent::Robot, true)),
             ModelKind::Joint => Box::new(joint::JointFollower::new(Agent::Robot)),
+            ModelKind::Bayes => Box::new(bayes::Bayes::new(solver, params.belief())),
+            ModelKind::Mcts => Box::new(mcts::Mcts::new(solver, params.mcts(), params.clock.clone(), seed)),
         }
     }
 }
