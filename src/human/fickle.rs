@@ -87,6 +87,15 @@ impl Fickle {
     }
 }
 
+impl super::SimHuman for Fickle {
+    fn kind(&self) -> super::HumanKind {
+        super::HumanKind::Fickle
+    }
+    fn act(&mut self, ctx: &Context) -> Action {
+        self.act_with(ctx)
+    }
+}
+
 /// A uniform draw from a non-empty item set.
 fn draw(items: ItemSet, rng: &mut ChaCha8Rng) -> ItemId {
     let n = items.count_ones() as usize;

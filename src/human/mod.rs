@@ -8,6 +8,7 @@ use crate::solver::Solver;
 use crate::world::Action;
 
 pub mod boltzmann;
+pub mod fickle;
 pub mod greedy;
 pub mod planning;
 pub mod random;
@@ -21,14 +22,17 @@ pub trait SimHuman: Send {
 
 /// Parameters of the simulated humans that have them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct HumanParams {
     /// Rationality of `boltzmann`: P(a) ∝ exp(−β · cost-to-go).
     pub beta: f64,
+    /// Probability per step that `fickle` turns to another item.
+    pub switch: f64,
 }
 
 impl Default for HumanParams {
     fn default() -> Self {
-        HumanParams { beta: 2.0 }
+        HumanParams { beta: 2.0, switch: fickle::DEFAULT_SWITCH }
     }
 }
 
@@ -44,6 +48,8 @@ pub enum HumanKind {
     Joint,
     Boltzmann,
     Random,
+    /// Heads for one item and switches with probability `switch` per step.
+    Fickle,
 }
 
 impl HumanKind {
@@ -55,6 +61,7 @@ impl HumanKind {
         HumanKind::Joint,
         HumanKind::Boltzmann,
         HumanKind::Random,
+        HumanKind::Fickle,
     ];
 
     pub fn name(self) -> &'static str {
@@ -66,6 +73,7 @@ impl HumanKind {
             HumanKind::Joint => "joint",
             HumanKind::Boltzmann => "boltzmann",
             HumanKind::Random => "random",
+            HumanKind::Fickle => "fickle",
         }
     }
 
@@ -87,6 +95,7 @@ impl HumanKind {
             HumanKind::Joint => Box::new(planning::JointHuman::new()),
             HumanKind::Boltzmann => Box::new(boltzmann::Boltzmann::new(params.beta, seed)),
             HumanKind::Random => Box::new(random::Random::new(seed)),
+            HumanKind::Fickle => Box::new(fickle::Fickle::new(solver.clone(), params.switch, seed)),
         })
     }
 }
