@@ -159,7 +159,7 @@ pub struct Footer {
     /// The joint optimum of the level.
     #[serde(rename = "T*")]
     pub t_star: u32,
-    /// The collaboration score T* / T; only for a success.
+    /// The collaboration score T\* / T, to six decimals; only for a success.
     #[serde(rename = "C")]
     pub c: Option<f64>,
 }
@@ -167,7 +167,9 @@ pub struct Footer {
 impl Footer {
     /// The footer of an episode of `t` steps that ended with `outcome`.
     pub fn new(outcome: Outcome, t: u32, t_star: u32) -> Footer {
-        let c = (outcome == Outcome::Success && t > 0).then(|| t_star as f64 / t as f64);
+        // Six decimals: they read back exactly (serde_json's float parsing is
+        // exact only for short numbers), so a footer compares equal on reload.
+        let c = (outcome == Outcome::Success && t > 0).then(|| (t_star as f64 / t as f64 * 1e6).round() / 1e6);
         Footer { outcome, t, t_star, c }
     }
 }
