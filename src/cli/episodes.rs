@@ -4,7 +4,10 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use cobot::episode::{Header, RecordingSession, Summary, default_dir, list};
+use cobot::ai::{ModelKind, ModelParams};
+use cobot::episode::{Header, HumanSpec, RecordingSession, Summary, default_dir, list};
+use cobot::human::{HumanKind, HumanParams};
+use cobot::sim::Played;
 use cobot::solver::Solver;
 
 use super::{CliError, CliResult};
@@ -40,11 +43,35 @@ pub struct RecordArgs {
     pub episodes: Option<PathBuf>,
 }
 
-// `sim --record` uses these; the game will too.
-#[allow(dead_code)]
 impl RecordArgs {
     pub fn enabled(&self) -> bool {
         self.record.is_some()
+    }
+
+    /// Starts recording a `sim` episode if `--record` was given; `level_arg`
+    /// is the level as given on the command line.
+    #[allow(clippy::too_many_arguments)]
+    pub fn start_sim(
+        &self,
+        level_arg: &Path,
+        solver: &Arc<Solver>,
+        model: ModelKind,
+        model_params: &ModelParams,
+        human: HumanKind,
+        human_params: &HumanParams,
+        seed: u64,
+    ) -> Result<SimRecording, CliError> {
+        if !self.enabled() {
+            return Ok(SimRecording(None));
+        }
+        let level = solver.level();
+        let level_path = match cobot::shipped::find(&level_arg.to_string_lossy()) {
+            Some(s) if !level_arg.exists() => format!("levels/{}", s.file),
+            _ => level_arg.display().to_string(),
+        };
+        let human = HumanSpec::Simulated { model: human, params: human_params.clone() };
+        let header = Header::new(level, Some(level_path), model, model_params.clone(), human, seed, now_rfc3339());
+        Ok(SimRecording(self.open(solver.clone(), header)?))
     }
 
     /// Starts recording if `--record` was given.
@@ -58,6 +85,31 @@ impl RecordArgs {
     }
 }
 
+/// The recording of one `sim` episode (nothing without `--record`).
+pub struct SimRecording(Option<RecordingSession>);
+
+impl SimRecording {
+    /// Records a step the sim played (its actions were already chosen).
+    pub fn step(&mut self, played: &Played) -> CliResult {
+        if let Some(rec) = &mut self.0 {
+            rec.step(played.action, &played.decision.explanation, played.decide_ns / 1000)
+                .map_err(|e| CliError::Other(format!("cannot record the episode: {e}")))?;
+        }
+        Ok(())
+    }
+
+    /// Writes the footer and says where the episode went (on stderr, so
+    /// that `--json` output stays one object).
+    pub fn finish(self, joint_optimum: u32) -> CliResult {
+        if let Some(rec) = self.0 {
+            let path = rec.path().to_path_buf();
+            rec.finish_with(joint_optimum).map_err(|e| CliError::Other(format!("cannot record the episode: {e}")))?;
+            eprintln!("episode recorded in {}", path.display());
+        }
+        Ok(())
+    }
+}
+
 /// `--episodes DIR`, or the platform's episodes directory.
 pub fn episodes_dir(dir: Option<&Path>) -> Result<PathBuf, CliError> {
     match dir {
@@ -67,7 +119,6 @@ pub fn episodes_dir(dir: Option<&Path>) -> Result<PathBuf, CliError> {
     }
 }
 
-#[allow(dead_code)]
 /// The current time as RFC 3339 in UTC, to the second: an episode's start
 /// time (the library reads no clock).
 pub fn now_rfc3339() -> String {

@@ -42,6 +42,10 @@ pub fn run(args: Args) -> CliResult {
 /// The replay of an episode without `--check`. The replay screen of the
 /// terminal game (`src/tui/`) takes over here; without it, the step table.
 fn show(episode: &Episode) -> CliResult {
+    #[cfg(feature = "tui")]
+    if std::io::IsTerminal::is_terminal(&std::io::stdout()) {
+        return super::play::replay_screen(episode, false);
+    }
     print!("{}", describe(episode));
     Ok(())
 }
@@ -139,8 +143,8 @@ fn describe(ep: &Episode) -> String {
         if ep.attempts.len() > 1 {
             out.push_str(&format!("attempt {}\n", k + 1));
         }
-        out.push_str(&format!("{:<6} {:<9} {:<9} {:<7} {:>7}  {:<30} {}\n", "T", "robot", "human", "model", "us", "explanation", "events"));
-        out.push_str(&format!("{}\n", "-".repeat(90)));
+        out.push_str(&format!("{:<6} {:<9} {:<9} {:<7} {:>7}  {:<40} {}\n", "T", "robot", "human", "model", "us", "explanation", "events"));
+        out.push_str(&format!("{}\n", "-".repeat(100)));
         for (t, s) in attempt.steps.iter().enumerate() {
             for e in attempt.events_at(t as u32) {
                 out.push_str(&event_line(e));
@@ -151,7 +155,7 @@ fn describe(ep: &Episode) -> String {
             let evs: Vec<Event> = ev.iter().copied().collect();
             let human = if before.human.is_some() { s.human.name() } else { "-" };
             let row = format!(
-                "{:<6} {:<9} {:<9} {:<7} {:>7}  {:<30} {}",
+                "{:<6} {:<9} {:<9} {:<7} {:>7}  {:<40} {}",
                 format!("T={t}"),
                 s.robot.name(),
                 human,

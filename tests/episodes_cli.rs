@@ -1,0 +1,195 @@
+//! Episodes through the real binary: `sim --record`, `replay [--check]`,
+//! `episodes`, and the samples shipped in `assets/`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn cobot(args: &[&str], data_home: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cobot"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("XDG_DATA_HOME", data_home)
+        .env("HOME", data_home)
+        .output()
+        .expect("runs cobot")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("episodes_cli").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn samples() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "jsonl"))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn the_sample_episodes_replay_with_check() {
+    let home = scratch("samples");
+    let samples = samples();
+    assert!(samples.len() >= 2, "assets/ ships sample episodes: {samples:?}");
+    for s in &samples {
+        let o = cobot(&["replay", s.to_str().unwrap(), "--check"], &home);
+        assert!(o.status.success(), "{}: {}", s.display(), stderr(&o));
+        let out = stdout(&o);
+        assert!(out.contains("every recorded state matches"), "{out}");
+        assert!(out.contains("T* = ") && out.contains("C = ") && out.contains("outcome "), "{out}");
+        // Without --check: the step table and the outcome.
+        let o = cobot(&["replay", s.to_str().unwrap()], &home);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let out = stdout(&o);
+        assert!(out.contains("T=0 ") && out.contains("outcome "), "{out}");
+    }
+}
+
+#[test]
+fn a_tampered_or_missing_file_fails_with_the_line() {
+    let home = scratch("tampered");
+    let sample = &samples()[0];
+    let text = std::fs::read_to_string(sample).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut v: serde_json::Value = serde_json::from_str(&lines[3]).unwrap();
+    v["human"] = if v["human"] == "Wait" { "Interact".into() } else { "Wait".into() };
+    lines[3] = serde_json::to_string(&v).unwrap();
+    let bad = home.join("bad.jsonl");
+    std::fs::write(&bad, lines.join("\n") + "\n").unwrap();
+    let o = cobot(&["replay", bad.to_str().unwrap(), "--check"], &home);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("bad.jsonl:4: step t=2") && err.contains("re-simulated"), "{err}");
+    let o = cobot(&["replay", home.join("nope.jsonl").to_str().unwrap(), "--check"], &home);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("nope.jsonl: no such episode file"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_cut_file_replays_as_incomplete() {
+    let home = scratch("cut");
+    let sample = &samples()[0];
+    let bytes = std::fs::read(sample).unwrap();
+    let cut = home.join("cut.jsonl");
+    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
+    let o = cobot(&["replay", cut.to_str().unwrap(), "--check"], &home);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("incomplete (the last line"), "{}", stdout(&o));
+}
+
+/// The file's lines with what differs between two runs of the same seed
+/// (the start time, the measured decision times) blanked.
+fn masked(path: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+            for key in ["start_time", "decision_us"] {
+                if v.get(key).is_some() {
+                    v[key] = serde_json::Value::Null;
+                }
+            }
+            v
+        })
+        .collect()
+}
+
+#[test]
+fn sim_record_writes_a_file_that_checks_and_lists() {
+    let home = scratch("sim_record");
+    let a = home.join("a.jsonl");
+    let b = home.join("b.jsonl");
+    for f in [&a, &b] {
+        let o = cobot(
+            &["sim", "03-split-the-work", "--model", "goal", "--human", "boltzmann", "--seed", "4", "--record", f.to_str().unwrap()],
+            &home,
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(stderr(&o).contains("episode recorded in"), "{}", stderr(&o));
+    }
+    assert_eq!(masked(&a), masked(&b), "the same seed records the same episode");
+    // Never overwrites.
+    let o = cobot(&["sim", "03-split-the-work", "--record", a.to_str().unwrap()], &home);
+    assert_ne!(o.status.code(), Some(0));
+    assert!(stderr(&o).contains("already exists"), "{}", stderr(&o));
+    assert_eq!(masked(&a), masked(&b));
+
+    // --record without a file: the episodes directory, named after the level.
+    let dir = home.join("eps");
+    let o = cobot(&["sim", "02-thesis-example", "--record", "--episodes", dir.to_str().unwrap()], &home);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let files: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(files.len(), 1);
+    assert!(files[0].starts_with("02-thesis-example-") && files[0].ends_with(".jsonl"), "{files:?}");
+    let o = cobot(&["replay", dir.join(&files[0]).to_str().unwrap(), "--check"], &home);
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    // Without --episodes: under $XDG_DATA_HOME.
+    let o = cobot(&["sim", "01-first-salad", "--record"], &home);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let default_dir = home.join("cobot").join("episodes");
+    assert_eq!(std::fs::read_dir(&default_dir).unwrap().count(), 1);
+    let o = cobot(&["episodes", "--json"], &home);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let list: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(list.as_array().unwrap().len(), 1);
+    assert_eq!(list[0]["outcome"], "success");
+}
+
+#[test]
+fn episodes_lists_newest_first_and_flags_bad_files() {
+    let home = scratch("list");
+    let dir = home.join("eps");
+    std::fs::create_dir_all(&dir).unwrap();
+    // The samples, given start times in an order unlike their names.
+    let times = ["2026-01-02T10:00:00Z", "2026-03-01T09:00:00+02:00", "2025-12-31T23:59:59Z"];
+    let samples = samples();
+    for (k, s) in samples.iter().enumerate() {
+        let text = std::fs::read_to_string(s).unwrap();
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let mut h: serde_json::Value = serde_json::from_str(&lines[0]).unwrap();
+        h["start_time"] = times[k % times.len()].into();
+        lines[0] = serde_json::to_string(&h).unwrap();
+        std::fs::write(dir.join(format!("ep{k}.jsonl")), lines.join("\n") + "\n").unwrap();
+    }
+    let o = cobot(&["episodes", dir.to_str().unwrap(), "--json"], &home);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let list: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let got: Vec<&str> = list.as_array().unwrap().iter().map(|e| e["start_time"].as_str().unwrap()).collect();
+    let mut expected: Vec<&str> = times.iter().take(samples.len()).copied().collect();
+    expected.sort_by_key(|t| std::cmp::Reverse(cobot::episode::Timestamp::parse(t).unwrap().instant()));
+    assert_eq!(got, expected);
+    for e in list.as_array().unwrap() {
+        for key in ["level", "models", "human", "outcome", "T", "T*", "C", "file"] {
+            assert!(e.get(key).is_some(), "{key} in {e}");
+        }
+    }
+    let o = cobot(&["episodes", dir.to_str().unwrap()], &home);
+    assert!(o.status.success());
+    let table = stdout(&o);
+    assert!(table.starts_with("date ") && table.contains("ep0.jsonl"), "{table}");
+
+    std::fs::write(dir.join("broken.jsonl"), "not an episode\n").unwrap();
+    let o = cobot(&["episodes", dir.to_str().unwrap()], &home);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stdout(&o).contains("INVALID broken.jsonl"), "{}", stdout(&o));
+    assert!(stderr(&o).contains("1 of"), "{}", stderr(&o));
+
+    let o = cobot(&["episodes", home.join("nowhere").to_str().unwrap()], &home);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no such directory"), "{}", stderr(&o));
+}
