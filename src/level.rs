@@ -7,7 +7,7 @@ use std::collections::{BTreeMap, VecDeque};
 use std::fmt;
 use std::path::Path;
 
-use crate::world::{ItemId, ItemSet, Pos};
+use crate::world::{Action, Agent, ItemId, ItemSet, JointAction, JointState, Pos, step};
 
 /// The most items a level may hold ([`ItemSet`] is 16 bits).
 pub const MAX_ITEMS: usize = 16;
@@ -475,7 +475,8 @@ fn build(
             return Err(err(m.line, m.col, format!("no goal (G) can be reached from the {who}'s start {start}")));
         }
     }
-    Ok(Level {
+    let items_src = items;
+    let level = Level {
         name,
         description,
         max_steps,
@@ -484,13 +485,71 @@ fn build(
         walls,
         goal_cells,
         goals,
-        items: items.into_iter().map(|(it, _)| it).collect(),
+        items: items_src.iter().map(|(it, _)| it.clone()).collect(),
         item_at,
         robot_start,
         human_start,
         legend,
         source: src.to_string(),
-    })
+    };
+    // The agents can block each other for good in a corridor. Moves can
+    // always be undone, so the joint positions reachable from the start are
+    // one connected set; every item and each agent's way to a goal must lie
+    // in it, or some episode could never end.
+    let (agent_at, item_touched) = joint_reach(&level);
+    for (agent, start, m) in [(Agent::Robot, robot_start, robots[0].1), (Agent::Human, human_start, humans[0].1)] {
+        if !level.goals.iter().any(|g| agent_at[agent.index()][level.index(*g)]) {
+            return Err(err(
+                m.line,
+                m.col,
+                format!("the {agent} at {start} can never reach a goal: the robot and the human block each other's way"),
+            ));
+        }
+    }
+    for (i, (it, imc)) in items_src.iter().enumerate() {
+        if !item_touched[i] {
+            return Err(err(
+                imc.line,
+                imc.col,
+                format!("item '{}' at {} can never be picked up: the robot and the human block each other's way to it", it.letter, it.pos),
+            ));
+        }
+    }
+    Ok(level)
+}
+
+/// Breadth-first search over the two agents' joint positions under the move
+/// rules of [`crate::world::step`]: for each agent, the cells it can stand
+/// on, and for each item, whether some agent can reach its cell.
+fn joint_reach(level: &Level) -> ([Vec<bool>; 2], Vec<bool>) {
+    let cells = level.cells();
+    let mut seen = vec![false; cells * cells];
+    let start = JointState::start(level);
+    let key = |s: &JointState| {
+        let (r, h) = (s.robot.expect("both present"), s.human.expect("both present"));
+        level.index(r.pos) * cells + level.index(h.pos)
+    };
+    seen[key(&start)] = true;
+    let mut queue = VecDeque::from([start]);
+    let mut agent_at = [vec![false; cells], vec![false; cells]];
+    let moves = [Action::Wait, Action::Up, Action::Down, Action::Left, Action::Right];
+    while let Some(s) = queue.pop_front() {
+        for agent in Agent::BOTH {
+            agent_at[agent.index()][level.index(s.agent(agent).expect("both present").pos)] = true;
+        }
+        for r in moves {
+            for h in moves {
+                let next = step(level, &s, JointAction::new(r, h));
+                let k = key(&next);
+                if !seen[k] {
+                    seen[k] = true;
+                    queue.push_back(next);
+                }
+            }
+        }
+    }
+    let touched = level.items.iter().map(|it| agent_at.iter().any(|a| a[level.index(it.pos)])).collect();
+    (agent_at, touched)
 }
 
 /// Loads every `*.toml` file of a directory, sorted by file name; each entry

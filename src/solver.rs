@@ -465,7 +465,9 @@ impl<'a> Search<'a> {
         heap.push(heap_key(self.heuristic(start_key), 0, 0));
         let mut expanded = 0;
         let goal_idx = loop {
-            let top = heap.pop().expect("validated levels are always solvable");
+            // Level validation guarantees a plan from every reachable state
+            // (each agent can reach a goal, someone can reach each item).
+            let top = heap.pop().expect("no plan: the state is not reachable in a valid level");
             let idx = (top & 0xffff_ffff) as u32;
             let g = ((top >> 32) & 0xffff) as u32;
             let node = self.nodes[idx as usize];

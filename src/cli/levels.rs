@@ -10,21 +10,29 @@ use super::{CliError, CliResult};
 /// List every level of a directory (file, name, size, items, T*) and flag
 /// each invalid file with its error, without stopping at the first.
 ///
+/// Without DIR: `./levels` when it exists, else the levels built into cobot.
 /// Exits with status 2 when any file is invalid.
 ///
 /// Example: cobot levels levels/
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Directory of `*.toml` level files.
-    #[arg(default_value = "levels")]
-    pub dir: PathBuf,
+    pub dir: Option<PathBuf>,
 }
 
 pub fn run(args: Args) -> CliResult {
-    let entries = load_dir(&args.dir).map_err(|e| CliError::Input(format!("{}: {e}", args.dir.display())))?;
-    if entries.is_empty() {
-        return Err(CliError::Input(format!("{}: no *.toml level files", args.dir.display())));
-    }
+    let local = PathBuf::from("levels");
+    let entries = match args.dir {
+        Some(dir) => {
+            let entries = load_dir(&dir).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
+            if entries.is_empty() {
+                return Err(CliError::Input(format!("{}: no *.toml level files", dir.display())));
+            }
+            entries
+        }
+        None if local.is_dir() => load_dir(&local)?,
+        None => cobot::shipped::LEVELS.iter().map(|l| (PathBuf::from(l.file), cobot::shipped::load(l))).collect(),
+    };
     println!("{:<28} {:<26} {:>5} {:>5} {:>4}", "file", "name", "size", "items", "T*");
     let mut bad = 0;
     for (path, level) in &entries {
