@@ -30,6 +30,11 @@ use super::{Context, Decision, Explanation, SubGoal};
 use crate::solver::Solver;
 use crate::world::{Action, AgentState, ItemSet, JointAction, JointState, Pos, move_target, step};
 
+/// The prior probability that the human acts at random, toward no
+/// sub-goal (a partner who wanders, or is not playing). Without it the robot
+/// would wait forever for a human who never fetches "their" item.
+pub const IDLE_PRIOR: f64 = 0.05;
+
 /// Weight of total work against team time in the robot's choice: small, so
 /// it only breaks ties.
 pub const WORK_WEIGHT: f64 = 1e-3;
@@ -71,14 +76,24 @@ impl Default for BeliefParams {
 pub struct Belief {
     params: BeliefParams,
     /// The open sub-goals in a fixed order (items in reading order, or
-    /// `Deliver`), with probabilities summing to 1; empty with no human.
+    /// `Deliver`), with probabilities summing to 1 given that the human
+    /// pursues one; empty with no human.
     probs: Vec<(SubGoal, f64)>,
+    /// P(the human pursues no sub-goal at all and acts at random).
+    idle: f64,
 }
 
 impl Belief {
     /// The prior belief in `state`.
     pub fn new(solver: &Solver, state: &JointState, params: BeliefParams) -> Belief {
-        Belief { params, probs: prior(solver, state, params) }
+        let idle = if state.human.is_some() { IDLE_PRIOR } else { 0.0 };
+        Belief { params, probs: prior(solver, state, params), idle }
+    }
+
+    /// P(the human acts at random, toward no sub-goal); the sub-goal
+    /// probabilities of [`Belief::probs`] are given that they do not.
+    pub fn idle(&self) -> f64 {
+        self.idle
     }
 
     pub fn params(&self) -> BeliefParams {
@@ -111,6 +126,7 @@ impl Belief {
     pub fn likelihood_update(&mut self, solver: &Solver, before: &JointState, human_action: Action) {
         let Some(h) = before.human else {
             self.probs.clear();
+            self.idle = 0.0;
             return;
         };
         for (g, p) in self.probs.iter_mut() {
@@ -119,6 +135,15 @@ impl Belief {
             } else {
                 0.0
             };
+        }
+        let purposeful: f64 = self.probs.iter().map(|(_, p)| *p).sum();
+        if !self.probs.is_empty() {
+            // A random human takes each of the six actions with P = 1/6.
+            let idle = self.idle / 6.0;
+            let total = idle + (1.0 - self.idle) * purposeful;
+            if total > 0.0 {
+                self.idle = idle / total;
+            }
         }
         if !normalise(&mut self.probs) {
             // No open goal explains the action at all: start again.
@@ -131,9 +156,13 @@ impl Belief {
     pub fn observe(&mut self, solver: &Solver, before: &JointState, human_action: Action, after: &JointState) {
         self.likelihood_update(solver, before, human_action);
         let (Some(hb), Some(ha)) = (before.human, after.human) else {
-            self.probs = prior(solver, after, self.params);
+            *self = Belief::new(solver, after, self.params);
             return;
         };
+        let eps = self.params.switch;
+        // Whether the human acts with a purpose is about the person, not
+        // the sub-goal: it survives resets, and drifts back to its prior.
+        self.idle = (1.0 - eps) * self.idle + eps * IDLE_PRIOR;
         let fresh = prior(solver, after, self.params);
         if hb.holding != ha.holding {
             // A pick-up (now `Deliver`) or a delivery (a new item to choose).
@@ -145,7 +174,6 @@ impl Belief {
             self.probs = fresh;
             return;
         }
-        let eps = self.params.switch;
         for (g, p) in self.probs.iter_mut() {
             let q = fresh.iter().find(|(f, _)| f == g).map_or(0.0, |(_, q)| *q);
             *p = (1.0 - eps) * *p + eps * q;
@@ -442,22 +470,59 @@ impl super::AiModel for Bayes {
     }
 }
 
+/// What the human may be doing: pursuing a sub-goal, or nothing at all.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Hypothesis {
+    Goal(SubGoal),
+    Idle,
+}
+
+/// Every hypothesis of `belief` with its probability (summing to 1; empty
+/// when the human is absent or has nothing left to do).
+pub fn hypotheses(belief: &Belief) -> Vec<(Hypothesis, f64)> {
+    let idle = belief.idle();
+    let mut out: Vec<(Hypothesis, f64)> = belief.probs().iter().map(|&(g, p)| (Hypothesis::Goal(g), (1.0 - idle) * p)).collect();
+    if !out.is_empty() && idle > 0.0 {
+        out.push((Hypothesis::Idle, idle));
+    }
+    out
+}
+
+/// The predicted human action distribution under a hypothesis.
+pub fn hypothesis_actions(solver: &Solver, state: &JointState, h: Hypothesis, beta: f64, persist: Option<Action>) -> [f64; 6] {
+    match h {
+        Hypothesis::Goal(g) => predicted_human_actions(solver, state, g, beta, persist),
+        // β = 0: every action alike.
+        Hypothesis::Idle => predicted_human_actions(solver, state, SubGoal::Deliver, 0.0, persist),
+    }
+}
+
+/// The relaxed value of `state` under a hypothesis: [`goal_conditioned_value`]
+/// for a sub-goal (or none: the human helps optimally), and the robot doing
+/// every floor item alone for an idle human.
+pub fn hypothesis_value(solver: &Solver, state: &JointState, h: Option<Hypothesis>) -> RelaxedValue {
+    match (h, &state.robot, &state.human) {
+        (Some(Hypothesis::Idle), Some(r), Some(hu)) if hu.holding.is_none() => {
+            let c = solver.solo_cost(r, state.floor);
+            RelaxedValue { team: c, work: c, robot_items: state.floor }
+        }
+        (Some(Hypothesis::Goal(g)), _, _) => goal_conditioned_value(solver, state, Some(g)),
+        _ => goal_conditioned_value(solver, state, None),
+    }
+}
+
 /// One-step expected team time under `belief` (see the module docs).
 /// `persist` is a blocked human move ([`blocked_human_move`]).
 pub fn decide_by_expectation(solver: &Solver, state: &JointState, belief: &Belief, persist: Option<Action>) -> Decision {
     let level = solver.level();
     let beta = belief.params().beta;
     let robot_actions = distinct_robot_actions(solver, state);
-    // The goals worth planning for, each with its human action distribution.
-    let goals: Vec<(SubGoal, f64, [f64; 6])> = match state.human {
-        Some(_) => belief
-            .probs()
-            .iter()
-            .filter(|(_, p)| *p > NEGLIGIBLE)
-            .map(|&(g, p)| (g, p, predicted_human_actions(solver, state, g, beta, persist)))
-            .collect(),
-        None => Vec::new(),
-    };
+    // The hypotheses worth planning for, each with its human action distribution.
+    let goals: Vec<(Hypothesis, f64, [f64; 6])> = hypotheses(belief)
+        .into_iter()
+        .filter(|(_, p)| *p > NEGLIGIBLE)
+        .map(|(g, p)| (g, p, hypothesis_actions(solver, state, g, beta, persist)))
+        .collect();
     let mut values = Vec::with_capacity(robot_actions.len());
     for &ar in &robot_actions {
         let expected = if goals.is_empty() {
@@ -472,7 +537,7 @@ pub fn decide_by_expectation(solver: &Solver, state: &JointState, belief: &Belie
                         continue;
                     }
                     let next = step(level, state, JointAction::new(ar, ah));
-                    sum += w * (1.0 + goal_conditioned_value(solver, &next, Some(g)).cost() + standoff(state, &next, persist));
+                    sum += w * (1.0 + hypothesis_value(solver, &next, Some(g)).cost() + standoff(state, &next, persist));
                     mass += w;
                 }
             }
@@ -501,15 +566,16 @@ pub fn explain(
     let predicted_goal = belief.most_likely();
     let predicted_action = state.human.map(|_| {
         let mut marginal = [0.0; 6];
-        for &(g, p) in belief.probs() {
-            let pa = predicted_human_actions(solver, state, g, belief.params().beta, persist);
+        for (g, p) in hypotheses(belief) {
+            let pa = hypothesis_actions(solver, state, g, belief.params().beta, persist);
             for a in Action::ALL {
                 marginal[a.index()] += p * pa[a.index()];
             }
         }
         Action::ALL.into_iter().fold(Action::Wait, |b, a| if marginal[a.index()] > marginal[b.index()] + 1e-12 { a } else { b })
     });
-    let target = state.robot.and_then(|r| robot_target(solver, &r, goal_conditioned_value(solver, state, predicted_goal).robot_items));
+    let hypothesis = if belief.idle() > 0.5 { Some(Hypothesis::Idle) } else { predicted_goal.map(Hypothesis::Goal) };
+    let target = state.robot.and_then(|r| robot_target(solver, &r, hypothesis_value(solver, state, hypothesis).robot_items));
     Explanation { predicted_action, predicted_goal, target, belief: belief.probs().to_vec(), action_values }
 }
 

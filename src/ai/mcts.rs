@@ -27,8 +27,8 @@ use std::fmt;
 use std::sync::Arc;
 
 use super::bayes::{
-    Belief, BeliefParams, BeliefTracker, blocked_human_move, distinct_robot_actions, explain, goal_conditioned_value,
-    predicted_human_actions, prior, robot_target, standoff,
+    Belief, BeliefParams, BeliefTracker, Hypothesis, blocked_human_move, distinct_robot_actions, explain, hypotheses, hypothesis_actions,
+    hypothesis_value, prior, robot_target, standoff,
 };
 use super::human_model::is_open;
 use super::{ActionValue, Context, Decision, SubGoal};
@@ -221,7 +221,7 @@ impl<'a> Search<'a> {
     }
 
     /// Draws from a discrete distribution; `None` when it is empty.
-    fn draw(&mut self, probs: &[(SubGoal, f64)]) -> Option<SubGoal> {
+    fn draw<T: Copy>(&mut self, probs: &[(T, f64)]) -> Option<T> {
         let mut u: f64 = self.rng.random::<f64>();
         for &(g, p) in probs {
             if u < p {
@@ -232,10 +232,14 @@ impl<'a> Search<'a> {
         probs.last().map(|(g, _)| *g)
     }
 
-    fn human_action(&mut self, state: &JointState, goal: Option<SubGoal>, at_root: bool) -> Action {
+    fn draw_goal(&mut self, state: &JointState) -> Option<Hypothesis> {
+        self.draw(&prior(self.solver, state, self.params.belief)).map(Hypothesis::Goal)
+    }
+
+    fn human_action(&mut self, state: &JointState, goal: Option<Hypothesis>, at_root: bool) -> Action {
         let (Some(_), Some(g)) = (state.human, goal) else { return Action::Wait };
         let persist = if at_root { self.persist } else { None };
-        let p = predicted_human_actions(self.solver, state, g, self.params.belief.beta, persist);
+        let p = hypothesis_actions(self.solver, state, g, self.params.belief.beta, persist);
         let mut u: f64 = self.rng.random::<f64>();
         for a in Action::ALL {
             if u < p[a.index()] {
@@ -247,13 +251,15 @@ impl<'a> Search<'a> {
     }
 
     /// The human's sub-goal after a step, as the belief models it.
-    fn next_goal(&mut self, before: &JointState, after: &JointState, goal: Option<SubGoal>) -> Option<SubGoal> {
+    fn next_goal(&mut self, before: &JointState, after: &JointState, goal: Option<Hypothesis>) -> Option<Hypothesis> {
         let (Some(hb), Some(ha)) = (before.human, after.human) else { return None };
-        if hb.holding != ha.holding || !goal.is_some_and(|g| is_open(&ha, after.floor, g)) {
-            return self.draw(&prior(self.solver, after, self.params.belief));
-        }
-        if self.rng.random::<f64>() < self.params.belief.switch {
-            return self.draw(&prior(self.solver, after, self.params.belief));
+        let open = match goal {
+            Some(Hypothesis::Idle) => return goal,
+            Some(Hypothesis::Goal(g)) => is_open(&ha, after.floor, g),
+            None => false,
+        };
+        if hb.holding != ha.holding || !open || self.rng.random::<f64>() < self.params.belief.switch {
+            return self.draw_goal(after);
         }
         goal
     }
@@ -274,16 +280,16 @@ impl<'a> Search<'a> {
         best.1
     }
 
-    fn leaf_value(&mut self, state: &JointState, goal: Option<SubGoal>) -> f64 {
+    fn leaf_value(&mut self, state: &JointState, goal: Option<Hypothesis>) -> f64 {
         match self.params.leaf {
-            Leaf::Solver => goal_conditioned_value(self.solver, state, goal).cost(),
+            Leaf::Solver => hypothesis_value(self.solver, state, goal).cost(),
             Leaf::Rollout => self.rollout(*state, goal),
         }
     }
 
     /// A few steps of the robot heading for its relaxed target with the human
     /// sampled, then the relaxed value.
-    fn rollout(&mut self, mut state: JointState, mut goal: Option<SubGoal>) -> f64 {
+    fn rollout(&mut self, mut state: JointState, mut goal: Option<Hypothesis>) -> f64 {
         let level = self.solver.level();
         let mut steps = 0.0;
         for _ in 0..ROLLOUT_STEPS {
@@ -297,14 +303,14 @@ impl<'a> Search<'a> {
             state = next;
             steps += 1.0;
         }
-        steps + goal_conditioned_value(self.solver, &state, goal).cost()
+        steps + hypothesis_value(self.solver, &state, goal).cost()
     }
 
-    fn greedy_robot_action(&self, state: &JointState, goal: Option<SubGoal>) -> Action {
+    fn greedy_robot_action(&self, state: &JointState, goal: Option<Hypothesis>) -> Action {
         let Some(r) = state.robot else { return Action::Wait };
         let solver = self.solver;
         let level = solver.level();
-        let items = goal_conditioned_value(solver, state, goal).robot_items;
+        let items = hypothesis_value(solver, state, goal).robot_items;
         let cost_from = |p| match robot_target(solver, &r, items) {
             Some(SubGoal::Deliver) => solver.goal_dist(p),
             Some(SubGoal::Item(k)) => solver.dist(p, level.items[k as usize].pos),
@@ -319,8 +325,8 @@ impl<'a> Search<'a> {
 
     fn simulate(&mut self) {
         let level = self.solver.level();
-        let probs = self.belief.probs().to_vec();
-        let mut goal = self.draw(&probs);
+        let hypotheses = hypotheses(self.belief);
+        let mut goal = self.draw(&hypotheses);
         let mut node = 0u32;
         // (node, edge, cost of the step)
         let mut path: Vec<(u32, usize, f64)> = Vec::with_capacity(self.params.depth as usize);
