@@ -1,0 +1,195 @@
+//! `cobot play` (and `cobot` alone): the terminal game.
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use cobot::ai::ModelKind;
+use cobot::episode::Episode;
+use cobot::level::Level;
+use cobot::shipped;
+use cobot::tui::bench::{self, Stats};
+use cobot::tui::robot::registry_factory;
+use cobot::tui::{App, LevelEntry, Pace, Replay, Settings, Theme};
+
+use super::{CliError, CliResult};
+
+/// Play a level with an AI partner in the terminal.
+///
+/// Without a level, a picker of the shipped levels opens. You are the human
+/// (H): each action key is one timestep and the robot (R) moves at the same
+/// time; its move is decided from the state before your key. Keys: arrows,
+/// WASD or hjkl move; Space or e interacts; . waits; 1-9 choose the AI model,
+/// Tab the next; r restarts; n / p next / previous level; ? help; q quits.
+///
+/// Every episode is recorded (person as human, with each model switch).
+///
+/// Example: cobot play 07-garden-salad --model goal
+#[derive(clap::Args, Debug, Default)]
+pub struct Args {
+    /// Level: a shipped level's name (e.g. 01-first-salad) or a level file.
+    pub level: Option<PathBuf>,
+    /// The AI partner (default: joint).
+    #[arg(long, value_enum)]
+    pub model: Option<ModelKind>,
+    /// Advance the world every MS milliseconds, your last key (or Wait) being
+    /// your action, instead of one step per key.
+    #[arg(long, value_name = "MS", value_parser = clap::value_parser!(u64).range(20..=60_000))]
+    pub realtime: Option<u64>,
+    /// Only ASCII characters on screen (colour stays unless NO_COLOR is set).
+    #[arg(long)]
+    pub ascii: bool,
+    /// Directory of the recorded episodes (default: the platform's data
+    /// directory, e.g. ~/.local/share/cobot/episodes).
+    #[arg(long, value_name = "DIR")]
+    pub episodes: Option<PathBuf>,
+    /// Record nothing.
+    #[arg(long, conflicts_with = "episodes")]
+    pub no_record: bool,
+    /// Log file (default: $XDG_STATE_HOME/cobot/cobot.log); levels from RUST_LOG.
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
+    /// Seed of the AI partner's random choices (default: from the clock;
+    /// it is recorded in the episode either way).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Instead of playing: render frames into a test backend with every
+    /// model and print render and key-to-frame times.
+    #[arg(long)]
+    pub bench_render: bool,
+    /// Key presses per model for --bench-render.
+    #[arg(long, value_name = "N", default_value_t = 300, requires = "bench_render")]
+    pub bench_keys: usize,
+}
+
+/// The picker's levels: every shipped level, and the level given on the
+/// command line (selected) when it is not one of them.
+fn picker_levels(arg: Option<&Path>) -> Result<(Vec<LevelEntry>, Option<usize>), CliError> {
+    let mut levels: Vec<(Level, Option<String>)> = Vec::new();
+    for s in shipped::LEVELS {
+        levels.push((shipped::load(s)?, Some(format!("levels/{}", s.file))));
+    }
+    let mut selected = None;
+    if let Some(arg) = arg {
+        let by_name = arg.to_str().and_then(shipped::find).filter(|_| !arg.is_file());
+        match by_name {
+            Some(s) => selected = shipped::LEVELS.iter().position(|l| l.file == s.file),
+            None => {
+                let level = super::load_level(arg)?;
+                levels.insert(0, (level, Some(arg.display().to_string())));
+                selected = Some(0);
+            }
+        }
+    }
+    let entries = levels.iter().map(|(l, p)| LevelEntry::new(l, p.clone())).collect();
+    Ok((entries, selected))
+}
+
+/// The player's best C on each level, from the recorded episodes.
+fn best_scores(levels: &mut [LevelEntry], dir: &Path) {
+    let Ok(list) = cobot::episode::list(dir) else { return };
+    for (_, summary) in list {
+        let Ok(s) = summary else { continue };
+        if s.human != "person" {
+            continue;
+        }
+        let Some(c) = s.c else { continue };
+        for e in levels.iter_mut().filter(|e| e.level().name == s.level) {
+            e.best_c = Some(e.best_c.map_or(c, |b| b.max(c)));
+        }
+    }
+}
+
+fn clock_seed() -> u64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
+}
+
+fn start_logging(log: Option<&Path>) -> CliResult {
+    let path = match log {
+        Some(p) => p.to_path_buf(),
+        None => match cobot::tui::default_log_path() {
+            Some(p) => p,
+            None => return Ok(()),
+        },
+    };
+    cobot::tui::init_logging(&path).map_err(CliError::Input)
+}
+
+pub fn run(args: Args) -> CliResult {
+    let (mut levels, selected) = picker_levels(args.level.as_deref())?;
+    let model = args.model.unwrap_or(ModelKind::Joint);
+    if args.bench_render {
+        let entry = &levels[selected.unwrap_or(0)];
+        return run_bench(entry, args.model, args.bench_keys);
+    }
+    let episodes = if args.no_record {
+        None
+    } else {
+        match args.episodes.clone().or_else(cobot::episode::default_dir) {
+            Some(dir) => Some(dir),
+            None => return Err(CliError::Input("no data directory on this platform: give --episodes DIR or --no-record".into())),
+        }
+    };
+    start_logging(args.log.as_deref())?;
+    if let Some(dir) = &episodes {
+        best_scores(&mut levels, dir);
+    }
+    let pace = args.realtime.map_or(Pace::TurnBased, |ms| Pace::Realtime(Duration::from_millis(ms)));
+    let settings = Settings { theme: Theme::from_env(args.ascii), pace, episodes, seed: args.seed.unwrap_or_else(clock_seed) };
+    let mut app = App::new(levels, model, settings, registry_factory());
+    if let Some(i) = selected {
+        app.select(i);
+    }
+    let start = if args.level.is_some() || args.model.is_some() { Some(selected.unwrap_or(0)) } else { None };
+    cobot::tui::run(app, start).map_err(|e| CliError::Other(format!("{e:#}")))
+}
+
+/// The replay screen of a loaded episode: the hook of `cobot replay FILE`.
+pub fn replay_screen(episode: &Episode, ascii: bool) -> CliResult {
+    start_logging(None)?;
+    cobot::tui::run_replay(Replay::from_episode(episode), Theme::from_env(ascii)).map_err(|e| CliError::Other(format!("{e:#}")))
+}
+
+fn ms(us: f64) -> String {
+    format!("{:.3}", us / 1e3)
+}
+
+fn run_bench(entry: &LevelEntry, model: Option<ModelKind>, keys: usize) -> CliResult {
+    let models: Vec<ModelKind> = match model {
+        Some(m) => vec![m],
+        None => ModelKind::ALL.to_vec(),
+    };
+    let size = (100, 30);
+    println!(
+        "render benchmark: {} ({}x{}, {} items), {}x{} TestBackend, {keys} key presses per model",
+        entry.level().name,
+        entry.level().width,
+        entry.level().height,
+        entry.level().n_items(),
+        size.0,
+        size.1
+    );
+    println!(
+        "{:<8} {:>5}  {:>13} {:>10}  {:>15} {:>12}  {:>14} {:>11}",
+        "model", "keys", "render med ms", "p99 ms", "key->frame med", "p99 ms", "decision med", "p99 ms"
+    );
+    for row in bench::run(entry, &models, registry_factory(), keys, size) {
+        let Stats { median_us: rm, p99_us: rp, .. } = row.render;
+        let Stats { median_us: km, p99_us: kp, .. } = row.key_to_frame;
+        let Stats { median_us: dm, p99_us: dp, .. } = row.decision;
+        println!(
+            "{:<8} {:>5}  {:>13} {:>10}  {:>15} {:>12}  {:>14} {:>11}",
+            row.model.name(),
+            row.keys,
+            ms(rm),
+            ms(rp),
+            ms(km),
+            ms(kp),
+            ms(dm),
+            ms(dp)
+        );
+        if let Some(e) = row.error {
+            println!("         stopped: {e}");
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,424 @@
+//! One level being played by a person with an AI partner: the episode, the
+//! robot's pending decision, the keys waiting for it, model switches.
+//!
+//! No terminal code here: the screens read a `Game`, the event loop feeds it.
+
+use std::collections::VecDeque;
+use std::sync::Arc;
+use std::time::Duration;
+
+use time::OffsetDateTime;
+use time::format_description::well_known::Rfc3339;
+
+use crate::ai::{Decision, Explanation, ModelKind, ModelParams};
+use crate::episode::{Header, HumanSpec, RecordingSession};
+use crate::session::{Outcome, Session};
+use crate::solver::Solver;
+use crate::world::{Action, JointAction, JointState};
+
+use super::robot::{Answer, ModelFactory, Robot, Waker};
+
+/// What the robot had in mind at one step of the episode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepInfo {
+    pub model: ModelKind,
+    pub explanation: Explanation,
+    pub decision_us: u64,
+}
+
+/// The robot's state for the coming step.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RobotStatus {
+    /// Its decision is being computed.
+    Thinking,
+    Ready {
+        decision: Decision,
+        decision_us: u64,
+    },
+    /// The model could not decide (e.g. it panicked); switch to another.
+    Failed(String),
+}
+
+/// How the game advances.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pace {
+    /// Each human action key is one timestep.
+    TurnBased,
+    /// The world advances every period; the human's last key (or Wait) is its action.
+    Realtime(Duration),
+}
+
+/// The episode being played: recorded to a file, or not (benchmarks, tests).
+/// Every change of the episode goes through here.
+enum Play {
+    Plain(Session),
+    Recorded(RecordingSession),
+    /// A recorded episode after its footer is written.
+    Finished {
+        session: Session,
+        path: String,
+    },
+}
+
+fn io_err(e: std::io::Error) -> String {
+    e.to_string()
+}
+
+impl Play {
+    fn recorded(solver: Arc<Solver>, to: &RecordTo, model: ModelKind, seed: u64) -> Result<Play, String> {
+        let start_time = OffsetDateTime::now_local()
+            .unwrap_or_else(|_| OffsetDateTime::now_utc())
+            .format(&Rfc3339)
+            .map_err(|e| format!("cannot write the start time: {e}"))?;
+        let header = Header::new(solver.level(), to.level_path.clone(), model, ModelParams::default(), HumanSpec::Person, seed, start_time);
+        RecordingSession::create_in(&to.dir, solver, header).map(Play::Recorded).map_err(io_err)
+    }
+
+    fn session(&self) -> &Session {
+        match self {
+            Play::Plain(s) | Play::Finished { session: s, .. } => s,
+            Play::Recorded(r) => r,
+        }
+    }
+
+    fn path(&self) -> Option<&str> {
+        match self {
+            Play::Plain(_) => None,
+            Play::Recorded(r) => r.path().to_str(),
+            Play::Finished { path, .. } => Some(path),
+        }
+    }
+
+    /// Plays and records one step; a write error is returned after the step is played.
+    fn step(&mut self, action: JointAction, info: &StepInfo) -> Result<(), String> {
+        match self {
+            Play::Plain(s) => {
+                s.step(action);
+                Ok(())
+            }
+            Play::Recorded(r) => r.step(action, &info.explanation, info.decision_us).map(|_| ()).map_err(io_err),
+            Play::Finished { .. } => Ok(()),
+        }
+    }
+
+    fn set_model(&mut self, to: ModelKind) -> Result<(), String> {
+        match self {
+            Play::Recorded(r) => r.set_model(to).map_err(io_err),
+            Play::Plain(_) | Play::Finished { .. } => Ok(()),
+        }
+    }
+
+    fn restart(&mut self) -> Result<(), String> {
+        match self {
+            Play::Plain(s) => {
+                *s = Session::new(s.solver().clone(), true);
+                Ok(())
+            }
+            Play::Recorded(r) => r.restart().map_err(io_err),
+            Play::Finished { .. } => Ok(()),
+        }
+    }
+
+    /// Ends the episode (as quit when it is not over) and writes its footer;
+    /// returns the file it is in.
+    fn finish(&mut self, t_star: u32) -> Result<Option<String>, String> {
+        let mut session = self.session().clone();
+        session.quit();
+        match std::mem::replace(self, Play::Plain(session.clone())) {
+            Play::Plain(_) => Ok(None),
+            Play::Recorded(r) => {
+                let path = r.path().display().to_string();
+                *self = Play::Finished { session, path: path.clone() };
+                r.finish_with(t_star).map(|_| Some(path)).map_err(io_err)
+            }
+            Play::Finished { session, path } => {
+                *self = Play::Finished { session, path: path.clone() };
+                Ok(Some(path))
+            }
+        }
+    }
+}
+
+/// How a game records its episodes.
+#[derive(Clone, Debug)]
+pub struct RecordTo {
+    /// The episodes directory.
+    pub dir: std::path::PathBuf,
+    /// The level file, as the header names it.
+    pub level_path: Option<String>,
+}
+
+pub struct Game {
+    solver: Arc<Solver>,
+    par: u32,
+    play: Play,
+    model: ModelKind,
+    seed: u64,
+    robot: Robot,
+    /// The id of the decision asked for the current state.
+    waiting: u64,
+    status: RobotStatus,
+    queued: VecDeque<Action>,
+    last_key: Option<Action>,
+    pace: Pace,
+    steps: Vec<StepInfo>,
+    recorded: Option<String>,
+    record_error: Option<String>,
+    finished: bool,
+    restarts: u32,
+}
+
+impl Game {
+    /// A new game at the level's start; `par` is its T*. With `record`, the
+    /// episode is written to a new file there as it is played.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        solver: Arc<Solver>,
+        par: u32,
+        model: ModelKind,
+        factory: ModelFactory,
+        seed: u64,
+        pace: Pace,
+        record: Option<&RecordTo>,
+        waker: Option<Waker>,
+    ) -> Result<Game, String> {
+        let play = match record {
+            None => Play::Plain(Session::new(solver.clone(), true)),
+            Some(r) => Play::recorded(solver.clone(), r, model, seed)?,
+        };
+        let mut robot = Robot::spawn(solver.clone(), factory, waker);
+        robot.use_model(model, seed);
+        let waiting = robot.decide(play.session().states(), play.session().actions());
+        Ok(Game {
+            solver,
+            par,
+            play,
+            model,
+            seed,
+            robot,
+            waiting,
+            status: RobotStatus::Thinking,
+            queued: VecDeque::new(),
+            last_key: None,
+            pace,
+            steps: Vec::new(),
+            recorded: None,
+            record_error: None,
+            finished: false,
+            restarts: 0,
+        })
+    }
+
+    pub fn solver(&self) -> &Arc<Solver> {
+        &self.solver
+    }
+    pub fn session(&self) -> &Session {
+        self.play.session()
+    }
+    pub fn state(&self) -> &JointState {
+        self.session().state()
+    }
+    pub fn par(&self) -> u32 {
+        self.par
+    }
+    pub fn model(&self) -> ModelKind {
+        self.model
+    }
+    pub fn pace(&self) -> Pace {
+        self.pace
+    }
+    pub fn status(&self) -> &RobotStatus {
+        &self.status
+    }
+    /// What the robot had in mind at each step taken.
+    pub fn steps(&self) -> &[StepInfo] {
+        &self.steps
+    }
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.session().outcome()
+    }
+    /// Human actions typed while the robot was still thinking.
+    pub fn queued(&self) -> usize {
+        self.queued.len()
+    }
+    /// The human's action for the next realtime tick.
+    pub fn last_key(&self) -> Option<Action> {
+        self.last_key
+    }
+    /// The file the episode is recorded to.
+    pub fn recorded(&self) -> Option<&str> {
+        self.recorded.as_deref().or_else(|| self.play.path())
+    }
+    /// The first error writing the episode, if any.
+    pub fn record_error(&self) -> Option<&str> {
+        self.record_error.as_deref()
+    }
+    pub fn restarts(&self) -> u32 {
+        self.restarts
+    }
+
+    fn note_error(&mut self, r: Result<(), String>) {
+        if let Err(e) = r {
+            tracing::error!("recording: {e}");
+            self.record_error.get_or_insert(e);
+        }
+    }
+
+    /// The explanation to show now: the coming step's when it is decided,
+    /// otherwise the last step's.
+    pub fn explanation(&self) -> Option<(ModelKind, &Explanation, Option<u64>)> {
+        match &self.status {
+            RobotStatus::Ready { decision, decision_us } if self.outcome().is_none() => {
+                Some((self.model, &decision.explanation, Some(*decision_us)))
+            }
+            _ => self.steps.last().map(|s| (s.model, &s.explanation, Some(s.decision_us))),
+        }
+    }
+
+    /// Takes the robot's answers that arrived; plays the steps they unblock.
+    /// Returns whether anything changed.
+    pub fn poll(&mut self) -> bool {
+        let mut changed = false;
+        while let Some(answer) = self.robot.try_answer() {
+            changed |= self.accept(answer);
+        }
+        changed
+    }
+
+    /// Waits (up to `timeout`) until the robot has decided the coming step.
+    pub fn wait_for_robot(&mut self, timeout: Duration) -> bool {
+        let deadline = std::time::Instant::now() + timeout;
+        while self.status == RobotStatus::Thinking {
+            let left = deadline.saturating_duration_since(std::time::Instant::now());
+            match self.robot.wait_answer(left) {
+                Some(a) => {
+                    self.accept(a);
+                }
+                None => return false,
+            }
+        }
+        true
+    }
+
+    fn accept(&mut self, answer: Answer) -> bool {
+        if answer.id != self.waiting || answer.kind != self.model {
+            return false;
+        }
+        self.status = match answer.result {
+            Ok(decision) => RobotStatus::Ready { decision, decision_us: answer.micros },
+            Err(e) => RobotStatus::Failed(e),
+        };
+        if self.pace == Pace::TurnBased {
+            self.advance();
+        }
+        true
+    }
+
+    /// The human pressed an action key.
+    pub fn human_key(&mut self, action: Action) {
+        // Without a working model there is no step to play: the key is dropped, not kept for later.
+        if self.outcome().is_some() || matches!(self.status, RobotStatus::Failed(_)) {
+            return;
+        }
+        match self.pace {
+            Pace::TurnBased => {
+                self.queued.push_back(action);
+                self.advance();
+            }
+            Pace::Realtime(_) => self.last_key = Some(action),
+        }
+    }
+
+    /// A realtime tick: the world advances if the robot has decided.
+    /// Returns whether a step was played.
+    pub fn tick(&mut self) -> bool {
+        if self.outcome().is_some() || !matches!(self.status, RobotStatus::Ready { .. }) {
+            return false;
+        }
+        let human = self.last_key.take().unwrap_or(Action::Wait);
+        self.play_step(human);
+        true
+    }
+
+    /// Plays the queued keys the robot's decision is ready for.
+    fn advance(&mut self) {
+        while self.outcome().is_none() && matches!(self.status, RobotStatus::Ready { .. }) {
+            let Some(human) = self.queued.pop_front() else { break };
+            self.play_step(human);
+        }
+    }
+
+    /// The one place a step is played: the robot's decision for the state
+    /// before the key, the key as the human's action.
+    fn play_step(&mut self, human: Action) {
+        let RobotStatus::Ready { decision, decision_us } = std::mem::replace(&mut self.status, RobotStatus::Thinking) else {
+            return;
+        };
+        let info = StepInfo { model: self.model, explanation: decision.explanation, decision_us };
+        let r = self.play.step(JointAction::new(decision.action, human), &info);
+        self.note_error(r);
+        self.steps.push(info);
+        match self.outcome() {
+            None => self.ask(),
+            Some(_) => self.finish(),
+        }
+    }
+
+    fn ask(&mut self) {
+        self.status = RobotStatus::Thinking;
+        let session = self.play.session();
+        self.waiting = self.robot.decide(session.states(), session.actions());
+    }
+
+    fn finish(&mut self) {
+        self.queued.clear();
+        if self.finished {
+            return;
+        }
+        self.finished = true;
+        match self.play.finish(self.par) {
+            Ok(path) => self.recorded = path,
+            Err(e) => self.note_error(Err(e)),
+        }
+    }
+
+    /// Switches the AI model; it decides from the coming step on.
+    pub fn set_model(&mut self, kind: ModelKind) {
+        if kind == self.model || self.outcome().is_some() {
+            return;
+        }
+        let r = self.play.set_model(kind);
+        self.note_error(r);
+        tracing::info!(t = self.session().t(), from = self.model.name(), to = kind.name(), "model change");
+        self.model = kind;
+        self.robot.use_model(kind, self.seed);
+        self.ask();
+    }
+
+    /// Starts the level again, in the same episode file while it is open.
+    pub fn restart(&mut self) {
+        if self.finished {
+            return;
+        }
+        let r = self.play.restart();
+        self.note_error(r);
+        self.restarts += 1;
+        self.steps.clear();
+        self.queued.clear();
+        self.last_key = None;
+        // A fresh model: one with memory must not carry the old attempt over.
+        self.robot.use_model(self.model, self.seed);
+        self.ask();
+    }
+
+    /// The player leaves: an unfinished episode is recorded as quit.
+    pub fn quit(&mut self) {
+        self.finish();
+    }
+}
+
+impl Drop for Game {
+    fn drop(&mut self) {
+        self.finish();
+    }
+}

@@ -1,0 +1,153 @@
+//! The terminal game (feature `tui`): a level picker, the play screen with
+//! an AI partner, help, the end screen, and the replay screen.
+//!
+//! The core never imports this module. The terminal is taken with
+//! `ratatui::try_init` and given back with `ratatui::restore` on quit, on
+//! error and on panic; logs go to a file, never to the screen.
+
+pub mod app;
+pub mod bench;
+pub mod game;
+pub mod keys;
+pub mod replay;
+pub mod robot;
+pub mod theme;
+pub mod view;
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{RecvTimeoutError, channel};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use ratatui::crossterm::event::{self, Event, KeyEvent};
+
+pub use app::{App, LevelEntry, Settings};
+pub use game::{Game, Pace};
+pub use replay::Replay;
+pub use theme::Theme;
+
+/// The log file when `--log` is not given: `$XDG_STATE_HOME/cobot/cobot.log`
+/// (by default `~/.local/state/cobot/cobot.log`).
+pub fn default_log_path() -> Option<PathBuf> {
+    let dirs = directories::ProjectDirs::from("", "", "cobot")?;
+    let dir = dirs.state_dir().unwrap_or_else(|| dirs.data_local_dir());
+    Some(dir.join("cobot.log"))
+}
+
+/// Sends `tracing` output to `path` (appending), without colour codes, at
+/// the levels of `RUST_LOG` (default `info`).
+pub fn init_logging(path: &Path) -> Result<(), String> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    let file = std::fs::OpenOptions::new().create(true).append(true).open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    // A second call (tests) keeps the first subscriber.
+    let _ = tracing_subscriber::fmt().with_writer(Mutex::new(file)).with_ansi(false).with_env_filter(filter).try_init();
+    Ok(())
+}
+
+enum Wake {
+    Key(KeyEvent),
+    Redraw,
+    Robot,
+}
+
+/// Panics of the robot's thread are caught and shown in the panel: they
+/// must neither give the terminal back nor print over the screen.
+fn install_panic_hook() {
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if std::thread::current().name() == Some(robot::THREAD_NAME) {
+            tracing::error!("the robot's model panicked: {info}");
+        } else {
+            previous(info);
+        }
+    }));
+}
+
+/// Plays the game in the terminal until the player quits; `start` opens
+/// that level directly instead of the picker.
+pub fn run(mut app: App, start: Option<usize>) -> color_eyre::Result<()> {
+    // Installed once per process; a second call only fails.
+    let _ = color_eyre::install();
+    let mut terminal = ratatui::try_init()?;
+    install_panic_hook();
+    let (tx, rx) = channel::<Wake>();
+    let robot_tx = Mutex::new(tx.clone());
+    app.set_waker(Arc::new(move || {
+        if let Ok(tx) = robot_tx.lock() {
+            let _ = tx.send(Wake::Robot);
+        }
+    }));
+    if let Some(i) = start {
+        app.start(i);
+    }
+    std::thread::Builder::new().name("cobot-input".into()).spawn(move || {
+        loop {
+            let wake = match event::read() {
+                Ok(Event::Key(k)) => Wake::Key(k),
+                Ok(Event::Resize(..) | Event::FocusGained) => Wake::Redraw,
+                Ok(_) => continue,
+                Err(e) => {
+                    tracing::error!("reading the terminal: {e}");
+                    return;
+                }
+            };
+            if tx.send(wake).is_err() {
+                return;
+            }
+        }
+    })?;
+    let result = event_loop(&mut terminal, &mut app, &rx);
+    ratatui::restore();
+    result
+}
+
+fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App, rx: &std::sync::mpsc::Receiver<Wake>) -> color_eyre::Result<()> {
+    let mut next_tick: Option<Instant> = None;
+    loop {
+        terminal.draw(|f| f.render_widget(&*app, f.area()))?;
+        if app.should_quit() {
+            return Ok(());
+        }
+        next_tick = match (app.tick_period(), next_tick) {
+            (None, _) => None,
+            (Some(p), None) => Some(Instant::now() + p),
+            (Some(_), t) => t,
+        };
+        let first = match next_tick {
+            None => match rx.recv() {
+                Ok(w) => w,
+                Err(_) => return Ok(()),
+            },
+            Some(at) => match rx.recv_timeout(at.saturating_duration_since(Instant::now())) {
+                Ok(w) => w,
+                Err(RecvTimeoutError::Timeout) => {
+                    app.tick();
+                    next_tick = app.tick_period().map(|p| Instant::now() + p);
+                    continue;
+                }
+                Err(RecvTimeoutError::Disconnected) => return Ok(()),
+            },
+        };
+        // Take everything that is waiting before the next frame.
+        for wake in std::iter::once(first).chain(rx.try_iter()) {
+            match wake {
+                Wake::Key(k) => app.handle_key(&k),
+                Wake::Robot => {
+                    app.on_robot();
+                }
+                Wake::Redraw => terminal.autoresize()?,
+            }
+            if app.should_quit() {
+                break;
+            }
+        }
+    }
+}
+
+/// Shows a replay until the player quits.
+pub fn run_replay(replay: Replay, theme: Theme) -> color_eyre::Result<()> {
+    run(App::replay(replay, theme), None)
+}

@@ -1,0 +1,257 @@
+//! The replay screen: a recorded episode, step by step, with the model in
+//! use and its explanation at each step, and a timeline.
+
+use std::time::Duration;
+
+use ratatui::buffer::Buffer;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Paragraph, Widget};
+
+use crate::ai::{Explanation, ModelKind};
+use crate::episode::{Completeness, Episode, EventRecord};
+use crate::level::Level;
+use crate::session::Outcome;
+use crate::solver::Solver;
+use crate::world::{Events, JointAction, JointState, step_events};
+
+use super::keys::ReplayInput;
+use super::theme::Theme;
+use super::view::{Scene, Thought, render_scene};
+
+/// Replay speeds, in steps per second.
+const SPEEDS: [f64; 7] = [0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0];
+const DEFAULT_SPEED: usize = 3;
+
+/// One recorded step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReplayStep {
+    pub action: JointAction,
+    pub model: ModelKind,
+    pub explanation: Explanation,
+    pub decision_us: u64,
+}
+
+/// The steps from one start of the level.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReplayAttempt {
+    /// `states[t]` before step `t`; one more state than steps.
+    pub states: Vec<JointState>,
+    pub steps: Vec<ReplayStep>,
+    /// Model switches: (steps taken, from, to).
+    pub switches: Vec<(usize, ModelKind, ModelKind)>,
+}
+
+pub struct Replay {
+    level: Level,
+    par: u32,
+    file: String,
+    /// Why the file replays only part of an episode, if it does.
+    note: Option<String>,
+    outcome: Option<Outcome>,
+    first_model: ModelKind,
+    attempts: Vec<ReplayAttempt>,
+    events: Vec<Vec<Events>>,
+    /// Every frame as (attempt, steps taken).
+    frames: Vec<(usize, usize)>,
+    pos: usize,
+    playing: bool,
+    speed: usize,
+}
+
+impl Replay {
+    /// A replay of attempts played on `level`; `note` says why it is partial.
+    pub fn new(
+        level: Level,
+        file: String,
+        first_model: ModelKind,
+        attempts: Vec<ReplayAttempt>,
+        par: Option<u32>,
+        outcome: Option<Outcome>,
+        note: Option<String>,
+    ) -> Replay {
+        let par = par.unwrap_or_else(|| Solver::new(&level).joint_optimum().cost());
+        let events =
+            attempts.iter().map(|a| a.steps.iter().zip(&a.states).map(|(s, st)| step_events(&level, st, s.action).1).collect()).collect();
+        let frames = attempts.iter().enumerate().flat_map(|(i, a)| (0..=a.steps.len()).map(move |t| (i, t))).collect();
+        Replay { level, par, file, note, outcome, first_model, attempts, events, frames, pos: 0, playing: false, speed: DEFAULT_SPEED }
+    }
+
+    /// The replay of a loaded episode file.
+    pub fn from_episode(ep: &Episode) -> Replay {
+        let attempts = ep
+            .attempts
+            .iter()
+            .map(|a| ReplayAttempt {
+                states: a.states.clone(),
+                steps: a
+                    .steps
+                    .iter()
+                    .map(|s| ReplayStep {
+                        action: s.action(),
+                        model: s.model,
+                        explanation: s.explanation.clone(),
+                        decision_us: s.decision_us,
+                    })
+                    .collect(),
+                switches: a
+                    .events
+                    .iter()
+                    .filter_map(|e| match *e {
+                        EventRecord::ModelChange { t, from, to } => Some((t as usize, from, to)),
+                        _ => None,
+                    })
+                    .collect(),
+            })
+            .collect();
+        let note = match &ep.completeness {
+            Completeness::Complete => None,
+            Completeness::Incomplete(why) => {
+                Some(format!("incomplete file ({why}): replayed up to its last whole step, {}", ep.last().t()))
+            }
+        };
+        Replay::new(ep.level.clone(), ep.file.clone(), ep.header.model, attempts, ep.footer.as_ref().map(|f| f.t_star), ep.outcome(), note)
+    }
+
+    pub fn level(&self) -> &Level {
+        &self.level
+    }
+    pub fn first_model(&self) -> ModelKind {
+        self.first_model
+    }
+    /// The frame shown: (attempt, steps taken).
+    pub fn frame(&self) -> (usize, usize) {
+        self.frames.get(self.pos).copied().unwrap_or((0, 0))
+    }
+    pub fn is_playing(&self) -> bool {
+        self.playing
+    }
+    /// Steps per second.
+    pub fn speed(&self) -> f64 {
+        SPEEDS[self.speed]
+    }
+
+    fn last(&self) -> usize {
+        self.frames.len().saturating_sub(1)
+    }
+
+    pub fn input(&mut self, input: ReplayInput) {
+        match input {
+            ReplayInput::PlayPause => {
+                if !self.playing && self.pos == self.last() {
+                    self.pos = 0;
+                }
+                self.playing = !self.playing && self.pos < self.last();
+            }
+            ReplayInput::Back => {
+                self.playing = false;
+                self.pos = self.pos.saturating_sub(1);
+            }
+            ReplayInput::Forward => {
+                self.playing = false;
+                self.pos = (self.pos + 1).min(self.last());
+            }
+            ReplayInput::First => self.pos = 0,
+            ReplayInput::Last => {
+                self.playing = false;
+                self.pos = self.last();
+            }
+            ReplayInput::Faster => self.speed = (self.speed + 1).min(SPEEDS.len() - 1),
+            ReplayInput::Slower => self.speed = self.speed.saturating_sub(1),
+            ReplayInput::Quit => {}
+        }
+    }
+
+    /// While playing: how long a frame stays.
+    pub fn period(&self) -> Option<Duration> {
+        self.playing.then(|| Duration::from_secs_f64(1.0 / self.speed()))
+    }
+
+    /// The next frame while playing; stops at the end.
+    pub fn advance(&mut self) {
+        if self.playing {
+            self.pos = (self.pos + 1).min(self.last());
+            self.playing = self.pos < self.last();
+        }
+    }
+
+    /// The model in use and its explanation at a frame: that of the step
+    /// taken from it, or of the last step at the end.
+    fn step_at(&self, a: usize, t: usize) -> Option<&ReplayStep> {
+        let steps = &self.attempts.get(a)?.steps;
+        steps.get(t).or_else(|| steps.last())
+    }
+
+    pub fn render(&self, theme: &Theme, area: Rect, buf: &mut Buffer) {
+        let (a, t) = self.frame();
+        let empty = ReplayAttempt { states: vec![JointState::start(&self.level)], steps: Vec::new(), switches: Vec::new() };
+        let attempt = self.attempts.get(a).unwrap_or(&empty);
+        let step = self.step_at(a, t);
+        let model = step.map_or(self.first_model, |s| s.model);
+        let thought = match step {
+            Some(s) => Thought::Explained { explanation: &s.explanation, decision_us: Some(s.decision_us) },
+            None => Thought::None,
+        };
+        let history = attempt.steps[..t].iter().zip(self.events.get(a).map_or(&[][..], |e| &e[..t])).map(|(s, e)| (s.action, *e)).collect();
+        let mode = if self.attempts.len() > 1 { format!("replay, attempt {} of {}", a + 1, self.attempts.len()) } else { "replay".into() };
+        let scene = Scene {
+            level: &self.level,
+            state: &attempt.states[t.min(attempt.states.len() - 1)],
+            t,
+            par: self.par,
+            model,
+            thought,
+            history,
+            mode,
+        };
+        let [main, timeline] = Layout::vertical([Constraint::Fill(1), Constraint::Length(4)]).areas(area);
+        render_scene(&scene, theme, main, buf);
+        self.render_timeline(attempt, a, t, theme, timeline, buf);
+    }
+
+    fn render_timeline(&self, attempt: &ReplayAttempt, a: usize, t: usize, theme: &Theme, area: Rect, buf: &mut Buffer) {
+        let block = theme.block().title(Line::styled(format!(" {} ", self.file), theme.dim()));
+        let inner = block.inner(area);
+        block.render(area, buf);
+        let total = attempt.steps.len();
+        let label = format!(" step {t}/{total}");
+        let w = (inner.width as usize).saturating_sub(label.len() + 1).max(1);
+        let (done, todo, here, switch) = if theme.ascii { ('=', '-', 'o', '|') } else { ('━', '─', '●', '┃') };
+        let at = |step: usize| (step * (w - 1)).checked_div(total).unwrap_or(0);
+        let cursor = at(t);
+        let marks: Vec<usize> = attempt.switches.iter().map(|(s, _, _)| at(*s)).collect();
+        let mut spans = Vec::new();
+        for i in 0..w {
+            let (c, style) = if i == cursor {
+                (here, theme.key())
+            } else if marks.contains(&i) {
+                (switch, theme.robot())
+            } else if i < cursor {
+                (done, theme.key())
+            } else {
+                (todo, theme.dim())
+            };
+            spans.push(Span::styled(c.to_string(), style));
+        }
+        spans.push(Span::raw(label));
+        let state = if self.playing { format!("playing, {} steps/s", self.speed()) } else { format!("paused ({} steps/s)", self.speed()) };
+        let mut info = vec![Span::raw(state)];
+        for (s, from, to) in &attempt.switches {
+            info.push(Span::styled(format!("  {s}: {} {} {}", from.name(), theme.arrow(), to.name()), theme.robot()));
+        }
+        if let Some(note) = &self.note {
+            info.push(Span::styled(format!("  {note}"), theme.bad()));
+        } else if a + 1 == self.attempts.len() {
+            let end = match self.outcome {
+                Some(Outcome::Success) => "success",
+                Some(Outcome::OutOfSteps) => "out of steps",
+                Some(Outcome::Quit) => "left early",
+                None => "",
+            };
+            if !end.is_empty() {
+                info.push(Span::styled(format!("  ends: {end}"), theme.dim()));
+            }
+        }
+        Paragraph::new(vec![Line::from(spans), Line::from(info)]).render(inner, buf);
+    }
+}

@@ -1,0 +1,512 @@
+//! The game's screens drawn into ratatui's TestBackend: insta snapshots of
+//! each screen, colours checked cell by cell, the play loop's timing rules
+//! and its recording.
+//!
+//! The AI partner here is a test model (the joint optimum from the start,
+//! followed step by step, with a made-up belief), so the snapshots do not
+//! change when the real models are tuned.
+#![cfg(feature = "tui")]
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+use cobot::ai::{AiModel, Context, Decision, Explanation, ModelKind, SubGoal};
+use cobot::shipped;
+use cobot::solver::{Plan, Solver};
+use cobot::tui::game::RobotStatus;
+use cobot::tui::replay::{ReplayAttempt, ReplayStep};
+use cobot::tui::robot::ModelFactory;
+use cobot::tui::{App, LevelEntry, Pace, Replay, Settings, Theme};
+use cobot::world::{Action, JointAction, JointState, step};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use ratatui::style::Color;
+
+/// Follows the joint optimum planned at the start; explains with the plan's
+/// human action, a belief leaning on the human's next item, and its target.
+struct PlanFollower {
+    kind: ModelKind,
+    plan: Option<Plan>,
+}
+
+impl AiModel for PlanFollower {
+    fn kind(&self) -> ModelKind {
+        self.kind
+    }
+    fn decide(&mut self, ctx: &Context) -> Decision {
+        let plan = self.plan.get_or_insert_with(|| ctx.solver.plan_from(&ctx.states[0]));
+        let t = ctx.t();
+        let ja = plan.steps.get(t).copied().unwrap_or(JointAction::new(Action::Wait, Action::Wait));
+        let level = ctx.solver.level();
+        let floor: Vec<u8> = (0..level.n_items() as u8).filter(|i| ctx.state().floor & (1 << i) != 0).collect();
+        let mut belief: Vec<(SubGoal, f64)> = Vec::new();
+        if let Some((&first, rest)) = floor.split_first() {
+            let share = if rest.is_empty() { 0.0 } else { 0.3 / rest.len() as f64 };
+            belief.push((SubGoal::Item(first), if rest.is_empty() { 1.0 } else { 0.7 }));
+            belief.extend(rest.iter().map(|&i| (SubGoal::Item(i), share)));
+        }
+        let explanation = Explanation {
+            predicted_action: Some(ja.human),
+            predicted_goal: floor.first().map(|&i| SubGoal::Item(i)),
+            target: floor.last().map(|&i| SubGoal::Item(i)).filter(|_| floor.len() > 1),
+            belief,
+            action_values: Vec::new(),
+        };
+        Decision { action: ja.robot, explanation }
+    }
+}
+
+/// Every registry model is the plan follower; `panicky` panics instead.
+fn factory(panicky: Option<ModelKind>) -> ModelFactory {
+    Arc::new(move |kind: ModelKind, _solver: Arc<Solver>, _seed: u64| -> Box<dyn AiModel> {
+        if Some(kind) == panicky {
+            panic!("this model is not built yet");
+        }
+        Box::new(PlanFollower { kind, plan: None })
+    })
+}
+
+fn entry(stem: &str) -> LevelEntry {
+    let s = shipped::find(stem).expect("a shipped level");
+    LevelEntry::new(&shipped::load(s).expect("loads"), Some(format!("levels/{}", s.file)))
+}
+
+fn settings(theme: Theme, episodes: Option<PathBuf>) -> Settings {
+    Settings { theme, pace: Pace::TurnBased, episodes, seed: 7 }
+}
+
+fn app_on(stems: &[&str], theme: Theme, episodes: Option<PathBuf>) -> App {
+    App::new(stems.iter().map(|s| entry(s)).collect(), ModelKind::Joint, settings(theme, episodes), factory(None))
+}
+
+fn key(code: KeyCode) -> KeyEvent {
+    KeyEvent::new(code, KeyModifiers::NONE)
+}
+
+fn key_of(a: Action) -> KeyEvent {
+    key(match a {
+        Action::Up => KeyCode::Up,
+        Action::Down => KeyCode::Down,
+        Action::Left => KeyCode::Left,
+        Action::Right => KeyCode::Right,
+        Action::Wait => KeyCode::Char('.'),
+        Action::Interact => KeyCode::Char(' '),
+    })
+}
+
+/// Waits until the robot has decided the coming step (the snapshot must
+/// not depend on the worker thread's timing).
+fn settle(app: &mut App) {
+    if let Some(g) = app.game_mut()
+        && g.outcome().is_none()
+    {
+        assert!(g.wait_for_robot(Duration::from_secs(30)), "the robot decides");
+    }
+}
+
+fn press(app: &mut App, k: KeyEvent) {
+    app.handle_key(&k);
+    settle(app);
+}
+
+fn draw(app: &App, w: u16, h: u16) -> Terminal<TestBackend> {
+    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+    t.draw(|f| f.render_widget(app, f.area())).unwrap();
+    t
+}
+
+/// The screen as text, with the measured decision time blanked (it
+/// changes from run to run).
+fn screen(app: &App, w: u16, h: u16) -> String {
+    let s = draw(app, w, h).backend().to_string();
+    s.lines().map(scrub_time).collect::<Vec<_>>().join("\n")
+}
+
+fn scrub_time(line: &str) -> String {
+    let Some(at) = line.find("decided in ") else { return line.to_string() };
+    let start = at + "decided in ".len();
+    let rest = &line[start..];
+    let end = rest.find(" us").or_else(|| rest.find(" ms")).or_else(|| rest.find(" s")).map_or(0, |e| e + 3);
+    let blank = "N us";
+    let pad = end.saturating_sub(blank.len());
+    format!("{}{blank}{}{}", &line[..start], " ".repeat(pad), &rest[end..])
+}
+
+fn plan_of(stem: &str) -> Plan {
+    let s = shipped::find(stem).unwrap();
+    Solver::new(&shipped::load(s).unwrap()).joint_optimum()
+}
+
+/// A fresh directory for episode files.
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cobot-tui-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn start_screen() {
+    let app = app_on(&["01-first-salad", "02-thesis-example", "03-split-the-work", "07-garden-salad"], Theme::default(), None);
+    insta::assert_snapshot!(screen(&app, 80, 24));
+}
+
+#[test]
+fn picker_moves_and_chooses_the_model() {
+    let mut app = app_on(&["01-first-salad", "02-thesis-example"], Theme::default(), None);
+    press(&mut app, key(KeyCode::Down));
+    assert_eq!(app.selected(), 1);
+    press(&mut app, key(KeyCode::Down));
+    assert_eq!(app.selected(), 0, "the list wraps");
+    press(&mut app, key(KeyCode::Char('2')));
+    assert_eq!(app.model(), ModelKind::ALL[1]);
+    press(&mut app, key(KeyCode::Tab));
+    assert_eq!(app.model(), ModelKind::ALL[2]);
+    press(&mut app, key(KeyCode::Enter));
+    let g = app.game().expect("Enter starts the level");
+    assert_eq!(g.model(), ModelKind::ALL[2]);
+    assert_eq!(g.solver().level().name, "First salad");
+}
+
+#[test]
+fn play_screen_at_the_start() {
+    let mut app = app_on(&["02-thesis-example"], Theme::default(), None);
+    app.start(0);
+    settle(&mut app);
+    insta::assert_snapshot!(screen(&app, 80, 24));
+}
+
+#[test]
+fn play_screen_after_some_steps() {
+    let mut app = app_on(&["02-thesis-example"], Theme::default(), None);
+    app.start(0);
+    settle(&mut app);
+    for ja in plan_of("02-thesis-example").steps.iter().take(4) {
+        press(&mut app, key_of(ja.human));
+    }
+    assert_eq!(app.game().unwrap().session().t(), 4);
+    insta::assert_snapshot!(screen(&app, 80, 24));
+}
+
+#[test]
+fn play_screen_in_ascii_on_a_larger_terminal() {
+    let mut app = app_on(&["07-garden-salad"], Theme { ascii: true, color: false }, None);
+    app.start(0);
+    settle(&mut app);
+    press(&mut app, key(KeyCode::Char('.')));
+    let s = screen(&app, 100, 30);
+    assert!(s.is_ascii(), "--ascii draws only ASCII:\n{s}");
+    insta::assert_snapshot!(s);
+}
+
+#[test]
+fn help_screen() {
+    let mut app = app_on(&["02-thesis-example"], Theme::default(), None);
+    app.start(0);
+    settle(&mut app);
+    press(&mut app, key(KeyCode::Char('?')));
+    assert!(app.help_open());
+    let s = screen(&app, 80, 24);
+    for kind in ModelKind::ALL {
+        assert!(s.contains(kind.thesis_name()), "the help lists {}", kind.name());
+    }
+    insta::assert_snapshot!(s);
+    // While the help is open, game keys do nothing; Esc closes it.
+    press(&mut app, key(KeyCode::Up));
+    assert_eq!(app.game().unwrap().session().t(), 0);
+    press(&mut app, key(KeyCode::Esc));
+    assert!(!app.help_open());
+    assert!(!app.should_quit());
+}
+
+#[test]
+fn end_screen_after_an_optimal_episode() {
+    let dir = temp_dir("end");
+    let mut app = app_on(&["02-thesis-example"], Theme::default(), Some(dir.clone()));
+    app.start(0);
+    settle(&mut app);
+    let plan = plan_of("02-thesis-example");
+    for ja in &plan.steps {
+        press(&mut app, key_of(ja.human));
+    }
+    let g = app.game().unwrap();
+    assert_eq!(g.outcome(), Some(cobot::session::Outcome::Success));
+    assert_eq!(g.session().t() as u32, plan.cost());
+    let file = g.recorded().expect("the episode is recorded").to_string();
+    assert!(file.starts_with(dir.to_str().unwrap()), "{file}");
+    let s = screen(&app, 80, 24);
+    assert!(s.contains("C = T*/T = 1.00"), "{s}");
+    assert!(s.contains("02-thesis-example-"), "the end screen names the file:\n{s}");
+    // The file's name carries the start time: blank it for the snapshot.
+    let name = PathBuf::from(&file).file_name().unwrap().to_string_lossy().into_owned();
+    let shown = s.replace(dir.to_str().unwrap(), "<episodes>").replace(&name, "02-thesis-example-<time>.jsonl");
+    insta::assert_snapshot!(shown);
+    assert_eq!(app.levels()[0].best_c, Some(1.0), "the picker's best C follows");
+
+    // The recorded file loads back with every step.
+    let ep = cobot::episode::load(std::path::Path::new(&file)).expect("loads");
+    assert!(ep.is_complete());
+    assert_eq!(ep.last().steps.len(), plan.steps.len());
+    assert_eq!(ep.footer.as_ref().and_then(|f| f.c), Some(1.0));
+    assert_eq!(ep.header.human, cobot::episode::HumanSpec::Person);
+
+    // r on the end screen is a new episode in a new file.
+    press(&mut app, key(KeyCode::Char('r')));
+    assert_eq!(app.game().unwrap().session().t(), 0);
+    press(&mut app, key(KeyCode::Char('q')));
+    assert!(app.should_quit());
+    let files = std::fs::read_dir(&dir).unwrap().count();
+    assert_eq!(files, 2, "the retry was recorded too (as quit)");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn too_small_terminal_says_what_it_needs() {
+    let mut app = app_on(&["02-thesis-example"], Theme::default(), None);
+    app.start(0);
+    settle(&mut app);
+    let s = screen(&app, 50, 12);
+    assert!(s.contains("Terminal too small"), "{s}");
+    insta::assert_snapshot!(s);
+    // And at 80x24 the whole screen fits.
+    assert!(!screen(&app, 80, 24).contains("too small"));
+}
+
+#[test]
+fn the_robot_decides_from_the_state_before_the_key() {
+    let mut app = app_on(&["02-thesis-example"], Theme::default(), None);
+    app.start(0);
+    settle(&mut app);
+    let before = *app.game().unwrap().state();
+    let decided = match app.game().unwrap().status() {
+        RobotStatus::Ready { decision, .. } => decision.action,
+        s => panic!("not ready: {s:?}"),
+    };
+    // Whatever the human does, the robot plays what it had decided.
+    press(&mut app, key(KeyCode::Char('.')));
+    let g = app.game().unwrap();
+    assert_eq!(g.session().actions()[0], JointAction::new(decided, Action::Wait));
+    let level = g.solver().level();
+    assert_eq!(*g.state(), step(level, &before, JointAction::new(decided, Action::Wait)));
+}
+
+#[test]
+fn keys_typed_while_the_robot_thinks_are_each_one_step() {
+    let mut app = app_on(&["02-thesis-example"], Theme::default(), None);
+    app.start(0);
+    // No settling: the keys may arrive before the first decision.
+    for _ in 0..3 {
+        app.handle_key(&key(KeyCode::Char('.')));
+    }
+    for _ in 0..100 {
+        settle(&mut app);
+        if app.game().unwrap().session().t() == 3 {
+            break;
+        }
+    }
+    let g = app.game().unwrap();
+    assert_eq!(g.session().t(), 3);
+    assert_eq!(g.queued(), 0);
+    assert!(g.session().actions().iter().all(|ja| ja.human == Action::Wait));
+}
+
+#[test]
+fn model_hotkeys_switch_from_the_next_step_and_are_recorded() {
+    let dir = temp_dir("switch");
+    let mut app = app_on(&["02-thesis-example"], Theme::default(), Some(dir.clone()));
+    app.start(0);
+    settle(&mut app);
+    press(&mut app, key(KeyCode::Char('.')));
+    press(&mut app, key(KeyCode::Char('3')));
+    assert_eq!(app.game().unwrap().model(), ModelKind::ALL[2]);
+    let s = screen(&app, 80, 24);
+    assert!(s.contains(&format!("AI 3 {}", ModelKind::ALL[2].name())), "the panel shows the new model:\n{s}");
+    press(&mut app, key(KeyCode::Char('.')));
+    let g = app.game().unwrap();
+    assert_eq!(g.steps()[0].model, ModelKind::Joint);
+    assert_eq!(g.steps()[1].model, ModelKind::ALL[2]);
+    let file = g.recorded().unwrap().to_string();
+    press(&mut app, key(KeyCode::Char('q')));
+    assert!(app.should_quit());
+    let ep = cobot::episode::load(std::path::Path::new(&file)).unwrap();
+    assert_eq!(ep.outcome(), Some(cobot::session::Outcome::Quit));
+    assert_eq!(ep.models(), vec![ModelKind::Joint, ModelKind::ALL[2]]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn restart_goes_back_to_the_start_in_the_same_file() {
+    let dir = temp_dir("restart");
+    let mut app = app_on(&["02-thesis-example"], Theme::default(), Some(dir.clone()));
+    app.start(0);
+    settle(&mut app);
+    press(&mut app, key(KeyCode::Up));
+    press(&mut app, key(KeyCode::Char('r')));
+    let g = app.game().unwrap();
+    assert_eq!(g.session().t(), 0);
+    assert_eq!(*g.state(), JointState::start(g.solver().level()));
+    let file = g.recorded().unwrap().to_string();
+    app.game_mut().unwrap().quit();
+    let ep = cobot::episode::load(std::path::Path::new(&file)).unwrap();
+    assert_eq!(ep.attempts.len(), 2);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_panicking_model_is_shown_not_fatal() {
+    let mut app =
+        App::new(vec![entry("02-thesis-example")], ModelKind::Static, settings(Theme::default(), None), factory(Some(ModelKind::Static)));
+    app.start(0);
+    settle(&mut app);
+    assert!(matches!(app.game().unwrap().status(), RobotStatus::Failed(_)));
+    let s = screen(&app, 80, 24);
+    assert!(s.contains("the model failed"), "{s}");
+    press(&mut app, key(KeyCode::Char('.')));
+    assert_eq!(app.game().unwrap().session().t(), 0, "no step without a robot decision");
+    press(&mut app, key(KeyCode::Char('4')));
+    press(&mut app, key(KeyCode::Char('.')));
+    assert_eq!(app.game().unwrap().session().t(), 1, "another model takes over");
+}
+
+#[test]
+fn realtime_advances_on_ticks_with_the_last_key() {
+    let mut app = App::new(
+        vec![entry("02-thesis-example")],
+        ModelKind::Joint,
+        Settings { pace: Pace::Realtime(Duration::from_millis(100)), ..settings(Theme::default(), None) },
+        factory(None),
+    );
+    app.start(0);
+    settle(&mut app);
+    assert_eq!(app.tick_period(), Some(Duration::from_millis(100)));
+    press(&mut app, key(KeyCode::Down));
+    press(&mut app, key(KeyCode::Right));
+    assert_eq!(app.game().unwrap().session().t(), 0, "keys alone do not step in realtime");
+    app.tick();
+    settle(&mut app);
+    app.tick();
+    let g = app.game().unwrap();
+    assert_eq!(g.session().t(), 2);
+    assert_eq!(g.session().actions()[0].human, Action::Right, "the last key counts");
+    assert_eq!(g.session().actions()[1].human, Action::Wait, "no key: Wait");
+}
+
+#[test]
+fn colours_and_no_color() {
+    let mut app = app_on(&["02-thesis-example"], Theme::default(), None);
+    app.start(0);
+    settle(&mut app);
+    let t = draw(&app, 80, 24);
+    let buf = t.backend().buffer();
+    let find = |sym: &str| buf.content().iter().find(|c| c.symbol() == sym).cloned().expect("on screen");
+    assert_eq!(find("R").fg, Color::Cyan, "the robot is cyan");
+    assert_eq!(find("H").fg, Color::Yellow, "the human is yellow");
+
+    let mut plain = app_on(&["02-thesis-example"], Theme { ascii: false, color: false }, None);
+    plain.start(0);
+    settle(&mut plain);
+    let t = draw(&plain, 80, 24);
+    assert!(t.backend().buffer().content().iter().all(|c| c.fg == Color::Reset && c.bg == Color::Reset), "NO_COLOR: no colour at all");
+}
+
+fn test_replay(note: Option<String>) -> Replay {
+    let s = shipped::find("02-thesis-example").unwrap();
+    let level = shipped::load(s).unwrap();
+    let plan = Solver::new(&level).joint_optimum();
+    let mut states = vec![JointState::start(&level)];
+    let mut steps = Vec::new();
+    for (t, ja) in plan.steps.iter().enumerate() {
+        let model = if t < 3 { ModelKind::Goal } else { ModelKind::Joint };
+        let explanation = Explanation {
+            predicted_action: Some(ja.human),
+            belief: vec![(SubGoal::Item(0), 0.75), (SubGoal::Item(1), 0.25)],
+            ..Explanation::default()
+        };
+        steps.push(ReplayStep { action: *ja, model, explanation, decision_us: 40 + t as u64 });
+        states.push(step(&level, states.last().unwrap(), *ja));
+    }
+    let attempt = ReplayAttempt { states, steps, switches: vec![(3, ModelKind::Goal, ModelKind::Joint)] };
+    Replay::new(
+        level,
+        "episode.jsonl".into(),
+        ModelKind::Goal,
+        vec![attempt],
+        Some(plan.cost()),
+        Some(cobot::session::Outcome::Success),
+        note,
+    )
+}
+
+#[test]
+fn replay_screen() {
+    let mut app = App::replay(test_replay(None), Theme::default());
+    for _ in 0..4 {
+        app.handle_key(&key(KeyCode::Right));
+    }
+    assert_eq!(app.replay_screen().unwrap().frame(), (0, 4));
+    insta::assert_snapshot!(screen(&app, 80, 26));
+}
+
+#[test]
+fn replay_keys_step_play_and_quit() {
+    let mut app =
+        App::replay(test_replay(Some("incomplete file (no footer): replayed up to its last whole step, 10".into())), Theme::default());
+    let r = |app: &App| app.replay_screen().unwrap().frame().1;
+    app.handle_key(&key(KeyCode::End));
+    assert_eq!(r(&app), 10);
+    app.handle_key(&key(KeyCode::Char('l')));
+    assert_eq!(r(&app), 10, "no step past the end");
+    app.handle_key(&key(KeyCode::Char('g')));
+    assert_eq!(r(&app), 0);
+    app.handle_key(&key(KeyCode::Left));
+    assert_eq!(r(&app), 0);
+    let speed = app.replay_screen().unwrap().speed();
+    app.handle_key(&key(KeyCode::Char('+')));
+    assert!(app.replay_screen().unwrap().speed() > speed);
+    app.handle_key(&key(KeyCode::Char(' ')));
+    assert!(app.replay_screen().unwrap().is_playing());
+    assert!(app.tick_period().is_some());
+    app.tick();
+    app.tick();
+    assert_eq!(r(&app), 2);
+    app.handle_key(&key(KeyCode::Char(' ')));
+    assert!(app.tick_period().is_none(), "paused");
+    let s = screen(&app, 80, 26);
+    assert!(s.contains("incomplete file"), "{s}");
+    app.handle_key(&key(KeyCode::Char('q')));
+    assert!(app.should_quit());
+}
+
+#[test]
+fn replay_of_a_recorded_file() {
+    let dir = temp_dir("replay");
+    let mut app = app_on(&["02-thesis-example"], Theme::default(), Some(dir.clone()));
+    app.start(0);
+    settle(&mut app);
+    for ja in plan_of("02-thesis-example").steps.iter().take(3) {
+        press(&mut app, key_of(ja.human));
+    }
+    let file = app.game().unwrap().recorded().unwrap().to_string();
+    let played: Vec<JointAction> = app.game().unwrap().session().actions().to_vec();
+    app.game_mut().unwrap().quit();
+    let ep = cobot::episode::load(std::path::Path::new(&file)).unwrap();
+    let mut replay = App::replay(Replay::from_episode(&ep), Theme::default());
+    replay.handle_key(&key(KeyCode::End));
+    assert_eq!(replay.replay_screen().unwrap().frame(), (0, played.len()));
+    let s = screen(&replay, 80, 26);
+    assert!(s.contains(&format!("step {}/{}", played.len(), played.len())), "{s}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn next_and_previous_level_keys() {
+    let mut app = app_on(&["01-first-salad", "02-thesis-example"], Theme::default(), None);
+    app.start(0);
+    settle(&mut app);
+    press(&mut app, key(KeyCode::Char('n')));
+    assert_eq!(app.game().unwrap().solver().level().name, "The thesis's example");
+    press(&mut app, key(KeyCode::Char('p')));
+    assert_eq!(app.game().unwrap().solver().level().name, "First salad");
+}
