@@ -260,7 +260,7 @@ fn edit(line: &str, f: impl FnOnce(&mut serde_json::Value)) -> String {
 }
 
 fn assert_err(r: Result<cobot::episode::Episode, String>, expect: &[&str]) {
-    let msg = r.err().expect("an error");
+    let msg = r.expect_err("an error");
     for e in expect {
         assert!(msg.contains(e), "expected {e:?} in: {msg}");
     }

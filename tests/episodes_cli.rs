@@ -51,7 +51,7 @@ fn the_sample_episodes_replay_with_check() {
         assert!(out.contains("every recorded state matches"), "{out}");
         assert!(out.contains("T* = ") && out.contains("C = ") && out.contains("outcome "), "{out}");
         // Without --check: the step table and the outcome.
-        let o = cobot(&["replay", s.to_str().unwrap()], &home);
+        let o = cobot(&["replay", s.to_str().unwrap(), "--table"], &home);
         assert!(o.status.success(), "{}", stderr(&o));
         let out = stdout(&o);
         assert!(out.contains("T=0 ") && out.contains("outcome "), "{out}");

@@ -29,6 +29,9 @@ pub struct Args {
     /// Check every state and the footer, print T, T*, C and the outcome.
     #[arg(long)]
     pub check: bool,
+    /// Print the step table, even on a terminal (no replay screen).
+    #[arg(long, conflicts_with = "check")]
+    pub table: bool,
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -36,16 +39,19 @@ pub fn run(args: Args) -> CliResult {
     if args.check {
         return check_episode(&episode);
     }
-    show(&episode)
+    show(&episode, args.table)
 }
 
-/// The replay of an episode without `--check`. The replay screen of the
-/// terminal game (`src/tui/`) takes over here; without it, the step table.
-fn show(episode: &Episode) -> CliResult {
+/// The replay of an episode without `--check`: the replay screen of the
+/// terminal game (`src/tui/`) on a terminal; the step table with `--table`,
+/// when the output is not a terminal, or in a build without the game.
+fn show(episode: &Episode, table: bool) -> CliResult {
     #[cfg(feature = "tui")]
-    if std::io::IsTerminal::is_terminal(&std::io::stdout()) {
+    if !table && std::io::IsTerminal::is_terminal(&std::io::stdout()) {
         return super::play::replay_screen(episode, false);
     }
+    #[cfg(not(feature = "tui"))]
+    let _ = table;
     print!("{}", describe(episode));
     Ok(())
 }
