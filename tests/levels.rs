@@ -286,6 +286,20 @@ fn goal_unreachable() {
 }
 
 #[test]
+fn agents_that_block_each_other_for_good() {
+    // A one-cell corridor: the human stands between the robot and the goal.
+    assert_eq!(
+        error("name = \"x\"\nmap = \"bR.HG\"\n"),
+        "x.toml:2:9: the robot at (1,0) can never reach a goal: the robot and the human block each other's way"
+    );
+    // A dead-end column: the human can reach the goal below it, the robot never.
+    assert_eq!(
+        error("name = \"x\"\nmap = \"\"\"\n#b#\n#R#\n#H#\n#G#\n\"\"\"\n"),
+        "x.toml:4:2: the robot at (1,1) can never reach a goal: the robot and the human block each other's way"
+    );
+}
+
+#[test]
 fn unknown_toml_key() {
     let text = "name = \"x\"\ncolour = \"blue\"\nmap = \"\"\"\nR.b.H\n..G..\n\"\"\"\n";
     assert_eq!(error(text), "x.toml:2:1: unknown field `colour`, expected one of `name`, `description`, `max_steps`, `map`, `legend`");

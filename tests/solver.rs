@@ -57,11 +57,10 @@ proptest! {
             return Err(TestCaseError::reject("no valid level"));
         };
         let start = JointState::start(&level);
-        // The level checks only see walls, so in a corridor the agents can
-        // block each other for good: no plan exists and the solver cannot
-        // answer (see the report on issue 2). Those levels are left out here.
+        // Validation refuses levels where the agents block each other for
+        // good, so every valid level has a joint plan.
         let Some((t_bfs, path)) = try_bfs_optimum(&level, &start) else {
-            return Err(TestCaseError::reject("the agents block each other for good"));
+            return Err(TestCaseError::fail(format!("a valid level without a joint plan:\n{}", level.map_string())));
         };
         let solver = Solver::new(&level);
         let plan = solver.joint_optimum();
@@ -157,4 +156,35 @@ fn collisions_cost_time_in_a_dead_end_corridor() {
     let relaxed = relaxed_bound(&solver, &start);
     assert!(t_bfs > relaxed + 1, "T* {t_bfs}, relaxation {relaxed}");
     assert!(solver.heuristic(&start) <= t_bfs);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+    /// Validation is enough for every episode to be finishable: from any
+    /// state reached by random play, a joint plan still exists and the
+    /// solver's plan from there is as short as a plain BFS.
+    #[test]
+    fn every_reachable_state_still_has_a_plan(
+        width in 3u8..=5, height in 3u8..=4, items in 0usize..4, walls in 0usize..4, seed in any::<u64>(),
+        actions in proptest::collection::vec((0usize..6, 0usize..6), 0..30),
+    ) {
+        let Some(level) = small_level(width, height, items, walls, seed) else {
+            return Err(TestCaseError::reject("no valid level"));
+        };
+        let mut s = JointState::start(&level);
+        for (r, h) in actions {
+            if s.is_done(&level) {
+                break;
+            }
+            s = step(&level, &s, JointAction::new(Action::ALL[r], Action::ALL[h]));
+        }
+        if s.is_done(&level) {
+            return Ok(());
+        }
+        let Some((t_bfs, _)) = try_bfs_optimum(&level, &s) else {
+            return Err(TestCaseError::fail(format!("no plan from {s:?} in\n{}", level.map_string())));
+        };
+        prop_assert_eq!(Solver::new(&level).plan_from(&s).cost(), t_bfs);
+    }
 }
