@@ -1,0 +1,161 @@
+//! End to end: the real binary in a detached tmux session of fixed size.
+//! Plays a shipped level to the end by typing the human's actions of
+//! `cobot solve --json` while the AI is `joint`, checks the end screen, the
+//! recorded episode (`cobot replay FILE --check`), a model hotkey, and that
+//! quitting gives the shell back.
+//!
+//! Without tmux the test prints a notice and passes (CI installs tmux).
+#![cfg(feature = "tui")]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_cobot");
+const LEVEL: &str = "02-thesis-example";
+const PROMPT: &str = "cobot-test$";
+
+/// A tmux server of our own (its own socket), killed when the test ends.
+struct Tmux {
+    socket: String,
+}
+
+impl Tmux {
+    fn cmd(&self, args: &[&str]) -> Output {
+        Command::new("tmux").arg("-L").arg(&self.socket).args(args).output().expect("tmux runs")
+    }
+
+    fn send(&self, keys: &[&str]) {
+        let mut args = vec!["send-keys", "-t", "game"];
+        args.extend_from_slice(keys);
+        let out = self.cmd(&args);
+        assert!(out.status.success(), "send-keys {keys:?}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+
+    fn screen(&self) -> String {
+        String::from_utf8_lossy(&self.cmd(&["capture-pane", "-p", "-t", "game"]).stdout).into_owned()
+    }
+
+    /// Polls the screen until `pred` holds; fails with the last screen after `timeout`.
+    fn wait_for(&self, what: &str, timeout: Duration, pred: impl Fn(&str) -> bool) -> String {
+        let start = Instant::now();
+        loop {
+            let s = self.screen();
+            if pred(&s) {
+                return s;
+            }
+            if start.elapsed() > timeout {
+                panic!("timed out waiting for {what}; the screen:\n{s}");
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+}
+
+impl Drop for Tmux {
+    fn drop(&mut self) {
+        let _ = self.cmd(&["kill-server"]);
+    }
+}
+
+fn tmux_available() -> bool {
+    Command::new("tmux").arg("-V").output().is_ok_and(|o| o.status.success())
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cobot-tmux-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The tmux key that types an action on the play screen.
+fn key_of(action: &str) -> &'static str {
+    match action {
+        "Up" => "Up",
+        "Down" => "Down",
+        "Left" => "Left",
+        "Right" => "Right",
+        "Wait" => ".",
+        "Interact" => "Space",
+        other => panic!("unknown action {other}"),
+    }
+}
+
+fn human_plan() -> Vec<String> {
+    let out = Command::new(BIN).args(["solve", LEVEL, "--json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    v["plan"].as_array().unwrap().iter().map(|ja| ja["human"].as_str().unwrap().to_string()).collect()
+}
+
+fn episode_files(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "jsonl"))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn play_a_level_to_the_end_in_tmux() {
+    if !tmux_available() {
+        println!("NOTICE: tmux is not installed; skipping the end-to-end game test (CI installs it)");
+        return;
+    }
+    let dir = temp_dir("e2e");
+    let episodes = dir.join("episodes");
+    let plan = human_plan();
+    let tmux = Tmux { socket: format!("cobot-test-{}", std::process::id()) };
+    let out =
+        tmux.cmd(&["new-session", "-d", "-s", "game", "-x", "100", "-y", "30", &format!("env PS1='{PROMPT} ' TERM=xterm-256color sh")]);
+    assert!(out.status.success(), "tmux new-session: {}", String::from_utf8_lossy(&out.stderr));
+    let t = Duration::from_secs(30);
+    tmux.wait_for("the shell prompt", t, |s| s.contains(PROMPT));
+
+    let line = format!(
+        "{BIN} play {LEVEL} --model joint --episodes '{}' --log '{}'; echo COBOT-EXIT=$?",
+        episodes.display(),
+        dir.join("cobot.log").display()
+    );
+    tmux.send(&["-l", &line]);
+    tmux.send(&["Enter"]);
+    tmux.wait_for("the play screen", t, |s| s.contains("step T 0 ") && s.contains("AI 4 joint"));
+
+    for (i, action) in plan.iter().enumerate() {
+        tmux.send(&[key_of(action)]);
+        let want = format!("step T {} ", i + 1);
+        tmux.wait_for(&want, t, |s| s.contains(&want));
+    }
+    let end = tmux.wait_for("the end screen", t, |s| s.contains("Level complete"));
+    assert!(end.contains("C = T*/T = 1.00"), "the joint partner with an optimal human reaches C = 1.00:\n{end}");
+    assert!(end.contains("Recorded to"), "{end}");
+
+    let files = episode_files(&episodes);
+    assert_eq!(files.len(), 1, "one episode file: {files:?}");
+    let check = Command::new(BIN).arg("replay").arg(&files[0]).arg("--check").output().unwrap();
+    let report = String::from_utf8_lossy(&check.stdout);
+    assert!(check.status.success(), "replay --check: {report}{}", String::from_utf8_lossy(&check.stderr));
+    assert!(report.contains("outcome success") && report.contains("C = 1.000"), "{report}");
+    let name = files[0].file_name().unwrap().to_string_lossy().into_owned();
+    assert!(end.contains(&name), "the end screen names {name}:\n{end}");
+
+    // Retry, then a model hotkey: the panel names the new model.
+    tmux.send(&["r"]);
+    tmux.wait_for("a new episode", t, |s| s.contains("step T 0 ") && !s.contains("Level complete"));
+    tmux.send(&["3"]);
+    tmux.wait_for("the goal model in the panel", t, |s| s.contains("AI 3 goal") && s.contains("Goal-Predicting Agent"));
+
+    // Quit: the terminal is the shell's again.
+    tmux.send(&["q"]);
+    let back = tmux.wait_for("the shell after quitting", t, |s| s.contains("COBOT-EXIT="));
+    assert!(back.contains("COBOT-EXIT=0"), "cobot exits with status 0:\n{back}");
+    assert!(!back.contains("kitchen"), "the game's screen is gone:\n{back}");
+    let last = back.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("");
+    assert!(last.starts_with(PROMPT), "the prompt is back on the last line, got {last:?}:\n{back}");
+    assert_eq!(episode_files(&episodes).len(), 2, "the retried episode was recorded too");
+    drop(tmux);
+    let _ = std::fs::remove_dir_all(&dir);
+}
