@@ -399,11 +399,9 @@ impl<'a> Search<'a> {
         let hold = (bits >> 1) & 0x1f;
         let mut interact = Half { bits, picked: 0, target: cell as u8 };
         if hold == 0 {
-            if let Some(item) = self.item_at[cell] {
-                if floor & (1 << item) != 0 {
-                    interact.bits = (bits & !(0x1f << 1)) | ((item as u64 + 1) << 1);
-                    interact.picked = 1 << item;
-                }
+            if let Some(item) = self.item_at[cell].filter(|i| floor & (1 << i) != 0) {
+                interact.bits = (bits & !(0x1f << 1)) | ((item as u64 + 1) << 1);
+                interact.picked = 1 << item;
             }
         } else if self.goal_cell[cell] {
             interact.bits = bits & !(0x1f << 1);
@@ -420,7 +418,7 @@ impl<'a> Search<'a> {
         let n = s.n;
         let floor = key as u16;
         let row = |bits: u64| -> Option<(usize, bool)> {
-            (bits & 1 == 1).then(|| (((bits >> 8) & 0xff) as usize, (bits >> 1) & 0x1f != 0))
+            (bits & 1 == 1).then_some((((bits >> 8) & 0xff) as usize, (bits >> 1) & 0x1f != 0))
         };
         let r = row((key >> ROBOT_SHIFT) & 0xffff);
         let h = row((key >> HUMAN_SHIFT) & 0xffff);
