@@ -15,6 +15,12 @@ use cobot::world::JointState;
 
 const START: &str = "2026-12-12T05:41:06Z";
 
+/// Model parameters with a fixed number of MCTS simulations: the search
+/// must not depend on the machine's speed for files to be reproducible.
+fn params() -> ModelParams {
+    ModelParams { rollouts: Some(48), ..ModelParams::default() }
+}
+
 /// A fresh directory under the target dir for one test.
 fn scratch(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("episodes").join(name);
@@ -25,7 +31,7 @@ fn scratch(name: &str) -> PathBuf {
 
 fn header(level: &Level, file: &str, model: ModelKind, human: HumanKind, seed: u64, start: &str) -> Header {
     let human = HumanSpec::Simulated { model: human, params: HumanParams::default() };
-    Header::new(level, Some(format!("levels/{file}")), model, ModelParams::default(), human, seed, start.into())
+    Header::new(level, Some(format!("levels/{file}")), model, params(), human, seed, start.into())
 }
 
 /// What a recording produced, and the live session's states to compare with.
@@ -40,7 +46,7 @@ struct Recorded {
 fn record_sim(dir: &Path, sl: &ShippedLevel, solver: &Arc<Solver>, t_star: u32, model: ModelKind, human: HumanKind, seed: u64) -> Recorded {
     let h = header(solver.level(), sl.file, model, human, seed, START);
     let mut rec = RecordingSession::create_in(dir, solver.clone(), h).unwrap();
-    let mut sim = Sim::build(solver.clone(), model, human, &ModelParams::default(), &HumanParams::default(), seed);
+    let mut sim = Sim::build(solver.clone(), model, human, &params(), &HumanParams::default(), seed);
     while let Some(p) = sim.step(&mut untimed) {
         rec.step(p.action, &p.decision.explanation, 10 + p.t as u64).unwrap();
     }
@@ -59,6 +65,8 @@ fn every_shipped_level_records_loads_and_replays_every_state() {
         (ModelKind::Goal, HumanKind::Greedy),
         (ModelKind::Replan, HumanKind::Boltzmann),
         (ModelKind::Static, HumanKind::None),
+        (ModelKind::Bayes, HumanKind::Random),
+        (ModelKind::Mcts, HumanKind::Fickle),
     ];
     for sl in shipped::LEVELS {
         let level = shipped::load(sl).unwrap();
@@ -98,7 +106,7 @@ fn the_same_seed_gives_the_same_file_but_for_the_start_time() {
     let dir = scratch("same_seed_c");
     let h = header(solver.level(), sl.file, ModelKind::Goal, HumanKind::Boltzmann, 42, "2031-01-02T03:04:05Z");
     let mut rec = RecordingSession::create_in(&dir, solver.clone(), h).unwrap();
-    let mut sim = Sim::build(solver.clone(), ModelKind::Goal, HumanKind::Boltzmann, &ModelParams::default(), &HumanParams::default(), 42);
+    let mut sim = Sim::build(solver.clone(), ModelKind::Goal, HumanKind::Boltzmann, &params(), &HumanParams::default(), 42);
     while let Some(p) = sim.step(&mut untimed) {
         rec.step(p.action, &p.decision.explanation, 10 + p.t as u64).unwrap();
     }
@@ -116,7 +124,7 @@ fn eventful(dir: &Path) -> (PathBuf, Arc<Solver>) {
     let (sl, solver, t_star) = shipped_level("02-thesis-example");
     let h = header(solver.level(), sl.file, ModelKind::Replan, HumanKind::Greedy, 5, START);
     let mut rec = RecordingSession::create_in(dir, solver.clone(), h).unwrap();
-    let mut sim = Sim::build(solver.clone(), ModelKind::Replan, HumanKind::Greedy, &ModelParams::default(), &HumanParams::default(), 5);
+    let mut sim = Sim::build(solver.clone(), ModelKind::Replan, HumanKind::Greedy, &params(), &HumanParams::default(), 5);
     for _ in 0..3 {
         let p = sim.step(&mut untimed).unwrap();
         rec.step(p.action, &p.decision.explanation, 3).unwrap();
@@ -125,7 +133,7 @@ fn eventful(dir: &Path) -> (PathBuf, Arc<Solver>) {
     rec.pause().unwrap();
     rec.resume().unwrap();
     rec.restart().unwrap();
-    let mut sim = Sim::build(solver.clone(), ModelKind::Replan, HumanKind::Greedy, &ModelParams::default(), &HumanParams::default(), 5);
+    let mut sim = Sim::build(solver.clone(), ModelKind::Replan, HumanKind::Greedy, &params(), &HumanParams::default(), 5);
     for k in 0.. {
         if k == 2 {
             rec.set_model(ModelKind::Joint).unwrap();
@@ -162,7 +170,7 @@ fn every_step_is_on_disk_as_it_happens() {
     let (sl, solver, _) = shipped_level("03-split-the-work");
     let h = header(solver.level(), sl.file, ModelKind::Joint, HumanKind::Joint, 1, START);
     let mut rec = RecordingSession::create_in(&dir, solver.clone(), h).unwrap();
-    let mut sim = Sim::build(solver.clone(), ModelKind::Joint, HumanKind::Joint, &ModelParams::default(), &HumanParams::default(), 1);
+    let mut sim = Sim::build(solver.clone(), ModelKind::Joint, HumanKind::Joint, &params(), &HumanParams::default(), 1);
     let mut k = 0;
     while let Some(p) = sim.step(&mut untimed) {
         rec.step(p.action, &p.decision.explanation, 1).unwrap();
