@@ -227,7 +227,8 @@ fn serialize_n<S: serde::Serializer>(n: &Option<usize>, s: S) -> Result<S::Ok, S
 
 impl Row {
     /// The CSV header, exactly as the issue specifies.
-    pub const CSV_HEADER: &'static str = "n,ai,human,levels,mean_c,ci95_c,mean_c_bsr,success_rate,mean_steps,decision_p50_us,decision_p99_us,episode_ai_ms";
+    pub const CSV_HEADER: &'static str =
+        "n,ai,human,levels,mean_c,ci95_c,mean_c_bsr,success_rate,mean_steps,decision_p50_us,decision_p99_us,episode_ai_ms";
 
     /// The `n` column: the item count or `all`.
     pub fn n_label(&self) -> String {
@@ -282,11 +283,7 @@ pub fn aggregate(levels: &[LevelFigures], pairings: &[Pairing]) -> Vec<Row> {
     ns.sort_unstable();
     ns.dedup();
     let pick = |n: Option<usize>, p: Pairing| -> Vec<&EpisodeFigures> {
-        levels
-            .iter()
-            .filter(|l| n.is_none_or(|n| l.n == n))
-            .flat_map(|l| l.episodes.iter().filter(move |e| (e.ai, e.human) == p))
-            .collect()
+        levels.iter().filter(|l| n.is_none_or(|n| l.n == n)).flat_map(|l| l.episodes.iter().filter(move |e| (e.ai, e.human) == p)).collect()
     };
     let mut rows = Vec::new();
     for n in ns.into_iter().map(Some).chain([None]) {

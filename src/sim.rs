@@ -79,7 +79,7 @@ impl Sim {
         seed: u64,
     ) -> Sim {
         let model = ai.build(solver.clone(), model_params, seed);
-        let human = human.build(solver.clone(), human_params, seed ^ 0x5eed_0f_4b_0b_5eed);
+        let human = human.build(solver.clone(), human_params, seed ^ 0x5eed_0f4b_0b5e_ed00);
         Sim::new(solver, model, human)
     }
 

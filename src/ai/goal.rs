@@ -18,13 +18,16 @@
 //! The same type plays the `goal` simulated human (the collaborating user
 //! of 5.4.4): then it walks straight for its sub-goal and never gives way;
 //! as the robot it plays its walk against the partner's predicted move and,
-//! right after a collision, gives way first.
+//! right after a collision, expects the partner to repeat its last action
+//! and gives way first (as `replan` does), and walks around a partner who
+//! stands still in its way ([`Detour`]). With no
+//! sub-goal left, an agent steps off the goal cell and waits.
 
 use crate::ai::replan::IDLE_ORDER;
-use crate::ai::solo::{blocks, collided_last_step, subgoal_cost, toward, was_blocked};
+use crate::ai::solo::{Detour, appraise, clear_goal, collided_last_step, last_action, subgoal_cost, toward, was_blocked};
 use crate::ai::{AiModel, Context, Decision, Explanation, ModelKind, SubGoal};
 use crate::solver::Solver;
-use crate::world::{Action, Agent, ItemId, ItemSet, JointState, step};
+use crate::world::{Action, Agent, ItemId, ItemSet, JointState};
 
 pub struct GoalPredicting {
     me: Agent,
@@ -33,6 +36,7 @@ pub struct GoalPredicting {
     considerate: bool,
     mine: Option<SubGoal>,
     theirs: Option<SubGoal>,
+    detour: Option<Detour>,
 }
 
 /// Floor items by the strategy: longest task first, then lower id.
@@ -52,7 +56,7 @@ fn item_of(g: Option<SubGoal>) -> ItemSet {
 
 impl GoalPredicting {
     pub fn new(me: Agent, considerate: bool) -> GoalPredicting {
-        GoalPredicting { me, considerate, mine: None, theirs: None }
+        GoalPredicting { me, considerate, mine: None, theirs: None, detour: None }
     }
 
     /// Keeps a sub-goal that still makes sense for an agent in `state`.
@@ -139,25 +143,43 @@ impl GoalPredicting {
         };
         self.observe(ctx);
         let partner = state.agent(self.me.other()).copied();
-        let predicted = partner.map(|o| self.theirs.map_or(Action::Wait, |g| toward(solver, &o, state.floor, g)));
-        let action = if !self.considerate {
-            self.mine.map_or(Action::Wait, |g| toward(solver, &me, state.floor, g))
+        let stuck = collided_last_step(ctx);
+        let predicted = partner.map(|o| match last_action(ctx, self.me.other()).filter(|_| stuck && self.considerate) {
+            Some(repeat) => repeat,
+            None => self.theirs.map_or_else(|| clear_goal(solver, state, self.me.other()), |g| toward(solver, &o, state.floor, g)),
+        });
+        let detour = if self.considerate { Detour::follow(&mut self.detour, ctx, self.me, self.mine) } else { None };
+        let action = if let Some(a) = detour {
+            a
+        } else if !self.considerate {
+            self.mine.map_or_else(|| clear_goal(solver, state, self.me), |g| toward(solver, &me, state.floor, g))
         } else {
             let other = predicted.unwrap_or(Action::Wait);
-            let give_way = collided_last_step(ctx);
             let order: &[Action] = if self.mine.is_none() { &IDLE_ORDER[..5] } else { &Action::ALL };
-            let mut best: Option<((u32, u32), Action)> = None;
+            let mut best: Option<([u32; 4], Action, bool)> = None;
             for &a in order {
-                let next = step(solver.level(), state, crate::ai::solo::joint(self.me, a, other));
-                let mine = next.agent(self.me).expect("present agents stay");
+                let ap = appraise(ctx, self.me, a, other);
+                let mine = ap.next.agent(self.me).expect("present agents stay");
                 let cost = self.mine.map_or(0, |g| subgoal_cost(solver, mine, g));
-                let stops = blocks(solver, state, self.me, a, other) as u32;
-                let key = if give_way { (stops, cost) } else { (cost, stops) };
-                if best.is_none_or(|(k, _)| key < k) {
-                    best = Some((key, a));
+                let (stops, unchanged, back) = (ap.stops as u32, ap.unchanged as u32, ap.back as u32);
+                let key = if stuck { [stops, unchanged, cost, back] } else { [cost, back, stops, 0] };
+                if best.is_none_or(|(k, _, _)| key < k) {
+                    best = Some((key, a, ap.unchanged));
                 }
             }
-            best.map_or(Action::Wait, |(_, a)| a)
+            match best {
+                // Nothing it can do changes anything: the partner stands in its way.
+                Some((_, _, true)) if self.mine.is_some_and(|g| subgoal_cost(solver, &me, g) > 0) => {
+                    match Detour::around(ctx, self.me, other, self.mine) {
+                        Some((d, a)) => {
+                            self.detour = Some(d);
+                            a
+                        }
+                        None => best.map_or(Action::Wait, |(_, a, _)| a),
+                    }
+                }
+                _ => best.map_or(Action::Wait, |(_, a, _)| a),
+            }
         };
         let explanation =
             Explanation { predicted_action: predicted, predicted_goal: self.theirs, target: self.mine, ..Explanation::default() };

@@ -11,13 +11,16 @@
 //!
 //! A partner who leaves the plan by walking into this agent would meet the
 //! same replan, and the same collision, forever. So right after such a
-//! collision it answers the partner repeating its last action instead: the
-//! action with the lowest 1 + T*(next state), ties to the one that does not
-//! stop the partner, then [`Action::ALL`] order. It replans the step after.
+//! collision it answers the partner repeating its last action instead, and
+//! gives way as `replan` does: first an action that does not stop that
+//! move, then one that changes its own state, then the lowest
+//! 1 + T*(next state), then [`Action::ALL`] order. It replans the step
+//! after. A partner who stands still in its way (a finished human waits)
+//! is walked around ([`Detour`]), then it replans.
 //!
 //! The same type plays the `joint` simulated human (the ideal partner).
 
-use crate::ai::solo::{blocks, collided_last_step, joint};
+use crate::ai::solo::{Detour, appraise, collided_last_step};
 use crate::ai::{AiModel, Context, Decision, Explanation, ModelKind, SubGoal};
 use crate::solver::Solver;
 use crate::world::{Action, Agent, Event, JointAction, JointState, step, step_events};
@@ -31,15 +34,47 @@ pub struct JointFollower {
     /// Each agent's next sub-goal along the plan, per step.
     next_goal: [Vec<Option<SubGoal>>; 2],
     cursor: usize,
+    detour: Option<Detour>,
 }
 
 impl JointFollower {
     pub fn new(me: Agent) -> JointFollower {
-        JointFollower { me, plan: Vec::new(), states: Vec::new(), next_goal: [Vec::new(), Vec::new()], cursor: 0 }
+        JointFollower { me, plan: Vec::new(), states: Vec::new(), next_goal: [Vec::new(), Vec::new()], cursor: 0, detour: None }
+    }
+
+    /// The plan both sides of a joint team compute from `state` (so that
+    /// two joint agents agree): an optimal plan from [`Solver::plan_from`]
+    /// whose first robot action is, among the team-optimal replies to the
+    /// plan's first human action, the one that leaves the robot's own solo
+    /// cost-to-go lowest. Without this the robot spends its slack on
+    /// whatever moves the search happens to return, and dithers when its
+    /// partner keeps leaving the plan.
+    fn canonical_plan(solver: &Solver, state: &JointState) -> Vec<JointAction> {
+        let base = solver.plan_from(state).steps;
+        let Some(&first) = base.first() else { return base };
+        if state.robot.is_none() {
+            return base;
+        }
+        let after = |a: Action| step(solver.level(), state, JointAction::new(a, first.human));
+        let solo = |s: &JointState| s.robot.map_or(0, |r| solver.solo_cost(&r, s.floor));
+        let c0 = solo(&after(first.robot));
+        let mut better: Vec<(u32, Action)> =
+            Action::ALL.into_iter().map(|a| (solo(&after(a)), a)).filter(|&(c, a)| a != first.robot && c < c0).collect();
+        better.sort_by_key(|&(c, a)| (c, a.index()));
+        for (_, a) in better {
+            let next = after(a);
+            let rest = solver.plan_from(&next).steps;
+            if rest.len() + 1 == base.len() {
+                let mut plan = vec![JointAction::new(a, first.human)];
+                plan.extend(rest);
+                return plan;
+            }
+        }
+        base
     }
 
     fn replan(&mut self, solver: &Solver, state: &JointState) {
-        self.plan = solver.plan_from(state).steps;
+        self.plan = Self::canonical_plan(solver, state);
         self.states = vec![*state];
         let mut events = Vec::with_capacity(self.plan.len());
         for ja in &self.plan {
@@ -68,17 +103,22 @@ impl JointFollower {
     /// repeating its last action.
     fn answer_stall(&self, ctx: &Context) -> Action {
         let solver = ctx.solver;
-        let state = ctx.state();
         let other = ctx.actions[ctx.t() - 1].of(self.me.other());
-        let mut best: Option<((u32, bool), Action)> = None;
+        let mut best: Option<((bool, bool, u32), Action)> = None;
         for a in Action::ALL {
-            let next = step(solver.level(), state, joint(self.me, a, other));
-            let key = (1 + solver.plan_from(&next).cost(), blocks(solver, state, self.me, a, other));
+            let ap = appraise(ctx, self.me, a, other);
+            let key = (ap.stops, ap.unchanged, 1 + solver.plan_from(&ap.next).cost());
             if best.is_none_or(|(k, _)| key < k) {
                 best = Some((key, a));
             }
         }
         best.map_or(Action::Wait, |(_, a)| a)
+    }
+
+    fn detour_step(&self, ctx: &Context) -> Option<Decision> {
+        let d = self.detour?;
+        let action = d.step(ctx, self.me)?;
+        Some(Decision { action, explanation: Explanation { target: Some(d.target), ..Explanation::default() } })
     }
 
     pub fn decide(&mut self, ctx: &Context) -> Decision {
@@ -87,9 +127,25 @@ impl JointFollower {
         if state.agent(self.me).is_none() {
             return Decision { action: Action::Wait, explanation: Explanation::default() };
         }
+        if self.detour.is_some() {
+            if let Some(d) = self.detour_step(ctx) {
+                return d;
+            }
+            self.detour = None;
+        }
         let on_plan = self.states.get(self.cursor) == Some(state);
         if !on_plan {
             let stalled = !self.states.is_empty() && state.agent(self.me.other()).is_some() && collided_last_step(ctx);
+            let target = self.cursor.checked_sub(1).and_then(|i| self.next_goal[self.me.index()].get(i).copied().flatten());
+            if stalled && let Some(d) = Detour::start(ctx, self.me, target) {
+                self.detour = Some(d);
+                self.states.clear();
+                self.plan.clear();
+                if let Some(d) = self.detour_step(ctx) {
+                    return d;
+                }
+                self.detour = None;
+            }
             if stalled {
                 let action = self.answer_stall(ctx);
                 // Replan at the next step, whatever the partner does.

@@ -77,6 +77,35 @@ impl SoloState {
     }
 }
 
+/// What an agent with nothing left to do plays: it steps off a goal cell
+/// (its partner may need the cell to deliver), else waits.
+/// It steps onto free floor, not into its partner's cell.
+pub fn clear_goal(solver: &Solver, state: &JointState, me: Agent) -> Action {
+    let level = solver.level();
+    let Some(pos) = state.agent(me).map(|a| a.pos) else { return Action::Wait };
+    if !level.is_goal(pos) {
+        return Action::Wait;
+    }
+    let partner = state.agent(me.other()).map(|a| a.pos);
+    Action::MOVES
+        .into_iter()
+        .find(|&a| {
+            let p = move_target(level, pos, a);
+            p != pos && !level.is_goal(p) && Some(p) != partner
+        })
+        .unwrap_or(Action::Wait)
+}
+
+/// The greedy solo policy of `me` in a joint state: the first action of
+/// its solo-optimal plan, or [`clear_goal`] when it has nothing left to do.
+pub fn greedy(solver: &Solver, state: &JointState, me: Agent) -> Action {
+    match SoloState::of(state, me) {
+        Some(s) if s.cost(solver) > 0 => s.greedy_action(solver),
+        Some(_) => clear_goal(solver, state, me),
+        None => Action::Wait,
+    }
+}
+
 /// Counts solo-optimal paths (the least-commitment tie-break of thesis
 /// 5.4.3.B). A path is a sequence of actions; counts are `f64` because they
 /// outgrow any integer on big levels, and only their order matters. The
@@ -110,11 +139,9 @@ pub fn subgoal_cell(solver: &Solver, pos: Pos, goal: SubGoal) -> Pos {
     let level = solver.level();
     match goal {
         SubGoal::Item(k) => level.items[k as usize].pos,
-        SubGoal::Deliver => *level
-            .goals
-            .iter()
-            .min_by_key(|g| (solver.dist(pos, **g).unwrap_or(u32::MAX), **g))
-            .expect("a level has a goal"),
+        SubGoal::Deliver => {
+            *level.goals.iter().min_by_key(|g| (solver.dist(pos, **g).unwrap_or(u32::MAX), **g)).expect("a level has a goal")
+        }
     }
 }
 
@@ -146,10 +173,7 @@ pub fn toward(solver: &Solver, a: &AgentState, floor: ItemSet, goal: SubGoal) ->
         return Action::Wait;
     }
     let s = SoloState { agent: *a, floor };
-    Action::ALL
-        .into_iter()
-        .find(|&act| subgoal_cost(solver, &s.step(solver, act).agent, goal) + 1 == c)
-        .unwrap_or(Action::Wait)
+    Action::ALL.into_iter().find(|&act| subgoal_cost(solver, &s.step(solver, act).agent, goal) + 1 == c).unwrap_or(Action::Wait)
 }
 
 /// The joint action with `mine` for `me` and `other` for the other agent.
@@ -191,6 +215,36 @@ pub fn collided_last_step(ctx: &Context) -> bool {
     blocked_last_step(ctx, Agent::Robot) || blocked_last_step(ctx, Agent::Human)
 }
 
+/// The partner's action in the step just played, if there was one: after a
+/// collision the considerate models expect it to try the same again.
+pub fn last_action(ctx: &Context, agent: Agent) -> Option<Action> {
+    ctx.actions.last().map(|ja| ja.of(agent))
+}
+
+/// The first move from `from` on a shortest path to `to` that goes around
+/// the cell `avoid` (a partner standing still); `None` when there is none.
+pub fn step_around(solver: &Solver, from: Pos, to: Pos, avoid: Pos) -> Option<Action> {
+    let level = solver.level();
+    let mut dist = vec![u32::MAX; level.cells()];
+    let mut queue = std::collections::VecDeque::from([to]);
+    dist[level.index(to)] = 0;
+    while let Some(p) = queue.pop_front() {
+        let d = dist[level.index(p)];
+        for a in Action::MOVES {
+            let q = move_target(level, p, a);
+            if q != avoid && dist[level.index(q)] == u32::MAX {
+                dist[level.index(q)] = d + 1;
+                queue.push_back(q);
+            }
+        }
+    }
+    let here = dist[level.index(from)];
+    Action::MOVES.into_iter().find(|&a| {
+        let q = move_target(level, from, a);
+        q != from && q != avoid && dist[level.index(q)] != u32::MAX && dist[level.index(q)] + 1 == here
+    })
+}
+
 /// What `me` is heading for when it plays `action` from `state` (predicted
 /// `other` for its partner): the item it picks up now, else the next
 /// sub-goal of its greedy solo plan from the state that follows.
@@ -201,5 +255,98 @@ pub fn heading(solver: &Solver, state: &JointState, me: Agent, action: Action, o
         (None, Some(k)) => Some(SubGoal::Item(k)),
         (Some(_), _) => Some(SubGoal::Deliver),
         _ => SoloState::of(&next, me)?.next_subgoal(solver),
+    }
+}
+
+/// How one of `me`'s actions plays out against the partner's predicted
+/// action: the considerate models rank their actions with this.
+#[derive(Clone, Copy, Debug)]
+pub struct Appraisal {
+    pub next: JointState,
+    /// It stops the partner's predicted move.
+    pub stops: bool,
+    /// `me` ends where it was, holding what it held: no change at all.
+    pub unchanged: bool,
+    /// `me` goes back to the cell it came from in the last step (ranked
+    /// down to keep detours from oscillating).
+    pub back: bool,
+}
+
+pub fn appraise(ctx: &Context, me: Agent, mine: Action, other: Action) -> Appraisal {
+    let state = ctx.state();
+    let next = step(ctx.solver.level(), state, joint(me, mine, other));
+    let (before, after) = (state.agent(me), next.agent(me));
+    let prev = ctx.t().checked_sub(1).and_then(|t| ctx.states[t].agent(me)).map(|a| a.pos);
+    let moved = after.map(|a| a.pos) != before.map(|a| a.pos);
+    Appraisal {
+        next,
+        stops: blocks(ctx.solver, state, me, mine, other),
+        unchanged: before == after,
+        back: moved && after.map(|a| a.pos) == prev,
+    }
+}
+
+/// Walking around a partner who stands still in the way (a finished human
+/// waits where it is): the considerate models head for their sub-goal along
+/// a shortest path that avoids the partner's cell, until the partner moves
+/// or the sub-goal is done.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Detour {
+    pub avoid: Pos,
+    pub target: SubGoal,
+}
+
+impl Detour {
+    /// Carries on with `current`, or starts a new detour, and gives its
+    /// step; `None` (and no detour) when there is none to walk.
+    pub fn follow(current: &mut Option<Detour>, ctx: &Context, me: Agent, target: Option<SubGoal>) -> Option<Action> {
+        if let Some(a) = current.and_then(|d| d.step(ctx, me)) {
+            return Some(a);
+        }
+        *current = Detour::start(ctx, me, target);
+        let a = current.and_then(|d| d.step(ctx, me));
+        if a.is_none() {
+            *current = None;
+        }
+        a
+    }
+
+    /// A detour when `me` just walked into a partner who stood still by
+    /// choice (it was not itself stopped on its way somewhere).
+    pub fn start(ctx: &Context, me: Agent, target: Option<SubGoal>) -> Option<Detour> {
+        let t = ctx.t();
+        let other = me.other();
+        let partner = ctx.state().agent(other)?;
+        let still = t > 0 && ctx.states[t - 1].agent(other) == Some(partner) && !was_blocked(ctx, other, t - 1);
+        (still && blocked_last_step(ctx, me)).then_some(Detour { avoid: partner.pos, target: target? })
+    }
+
+    /// A detour around the partner where it stands now, with its first
+    /// step, when the partner is predicted to stay there (`other`): for an
+    /// agent whose best action would change nothing.
+    pub fn around(ctx: &Context, me: Agent, other: Action, target: Option<SubGoal>) -> Option<(Detour, Action)> {
+        let partner = ctx.state().agent(me.other())?;
+        if move_target(ctx.solver.level(), partner.pos, other) != partner.pos {
+            return None;
+        }
+        let d = Detour { avoid: partner.pos, target: target? };
+        d.step(ctx, me).map(|a| (d, a))
+    }
+
+    /// The next step, or `None` when the detour is over.
+    pub fn step(&self, ctx: &Context, me: Agent) -> Option<Action> {
+        let state = ctx.state();
+        let a = state.agent(me)?;
+        if state.agent(me.other()).map(|p| p.pos) != Some(self.avoid) || subgoal_cost(ctx.solver, a, self.target) == 0 {
+            return None;
+        }
+        if let SubGoal::Item(k) = self.target
+            && state.floor & (1 << k) == 0
+            && a.holding.is_none()
+        {
+            return None;
+        }
+        let cell = subgoal_cell(ctx.solver, a.pos, self.target);
+        if a.pos == cell { Some(Action::Interact) } else { step_around(ctx.solver, a.pos, cell, self.avoid) }
     }
 }

@@ -9,9 +9,11 @@
 //! (the same state gives the same move). When the item of the next pick-up
 //! is no longer on the floor (the partner took it), that pick-up and its
 //! delivery are skipped, and with them the moves to the item: the agent
-//! heads straight for the next leg. When the plan is done it waits.
+//! heads straight for the next leg. When the plan is done it steps off the
+//! goal cell if it stands on one (its partner may need the cell to
+//! deliver) and waits.
 
-use crate::ai::solo::SoloState;
+use crate::ai::solo::{SoloState, clear_goal};
 use crate::ai::{AiModel, Context, Decision, Explanation, ModelKind, SubGoal};
 use crate::solver::Solver;
 use crate::world::{Action, Agent, ItemId, Pos};
@@ -74,7 +76,7 @@ impl StaticPlan {
             }
         }
         let (cell, target) = match legs.get(self.cursor) {
-            None => return Decision { action: Action::Wait, explanation: Explanation::default() },
+            None => return Decision { action: clear_goal(solver, state, self.me), explanation: Explanation::default() },
             Some(&Leg::Pick(k)) => (solver.level().items[k as usize].pos, SubGoal::Item(k)),
             Some(&Leg::Deliver(g)) => (g, SubGoal::Deliver),
         };

@@ -1,10 +1,11 @@
 //! `greedy`: the thesis's "optimal individual strategy". Each step it plays
 //! the first action of its own solo-optimal plan from the current state
 //! (greedy descent on the exact solo cost table, ties in [`Action::ALL`]
-//! order), as if the robot were not there. It never gives way.
+//! order), as if the robot were not there. It never gives way; with
+//! nothing left to do it steps off the goal cell and waits.
 
 use crate::ai::Context;
-use crate::ai::solo::SoloState;
+use crate::ai::solo::greedy;
 use crate::human::{HumanKind, SimHuman};
 use crate::world::{Action, Agent};
 
@@ -16,6 +17,6 @@ impl SimHuman for Greedy {
         HumanKind::Greedy
     }
     fn act(&mut self, ctx: &Context) -> Action {
-        SoloState::of(ctx.state(), Agent::Human).map_or(Action::Wait, |s| s.greedy_action(ctx.solver))
+        greedy(ctx.solver, ctx.state(), Agent::Human)
     }
 }

@@ -1,0 +1,312 @@
+//! `cobot bench`: the thesis's chapter 6 measured again: tables 6.1 and 6.2
+//! with our figures beside the thesis's, or every model with every human
+//! (`--matrix`).
+
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use cobot::ai::ModelParams;
+use cobot::bench::{
+    LevelFigures, Pairing, Problem, Row, THESIS_COLUMNS, aggregate, matrix_pairings, problem_set, problems_from_levels, run_level,
+    thesis_figures, thesis_pairings,
+};
+use cobot::human::HumanParams;
+use cobot::level::load_dir;
+
+use super::generate::parse_size;
+use super::sim::wall_clock;
+use super::{CliError, CliResult};
+
+/// Benchmark the AI models the way thesis chapter 6 does, on its problem
+/// set: random 5x5 levels with n = 2..8 items, `--per-n` levels per n.
+///
+/// The default report is tables 6.1 (C = T*/T, and C_bsr = t_ideal/T where
+/// t_ideal is the `joint` model's episode with the same human) and 6.2 (the
+/// AI's decision time per episode, and per decision), with the thesis's
+/// figures beside ours. `--matrix` plays every AI model with every
+/// simulated human. Levels run in parallel; every figure but the times is
+/// the same for any number of threads.
+///
+/// Example: cobot bench --matrix --format md
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Random levels per item count.
+    #[arg(long, default_value_t = 50)]
+    pub per_n: usize,
+    /// Seed of the problem set (and of each episode's random choices).
+    #[arg(long, default_value_t = 2026)]
+    pub seed: u64,
+    /// Item counts, as A..B (inclusive).
+    #[arg(long, default_value = "2..8", value_parser = parse_range)]
+    pub items: (usize, usize),
+    /// Grid size of the random levels, as WxH.
+    #[arg(long, default_value = "5x5", value_parser = parse_size)]
+    pub size: (u8, u8),
+    /// Benchmark the levels of this directory instead (n = each level's
+    /// item count), e.g. `levels`.
+    #[arg(long)]
+    pub levels: Option<PathBuf>,
+    /// Every AI model with every simulated human, per n and overall.
+    #[arg(long)]
+    pub matrix: bool,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Rationality β of the `boltzmann` human (and of the models that
+    /// model one).
+    #[arg(long, default_value_t = 2.0)]
+    pub beta: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    Table,
+    Csv,
+    Json,
+    Md,
+}
+
+/// Parses `A..B` (or a single `N`).
+pub fn parse_range(s: &str) -> Result<(usize, usize), String> {
+    let num = |x: &str| x.trim().parse::<usize>().map_err(|_| format!("'{x}' is not a number (expected A..B, e.g. 2..8)"));
+    let (a, b) = match s.split_once("..") {
+        Some((a, b)) => (num(a)?, num(b.trim_start_matches('='))?),
+        None => (num(s)?, num(s)?),
+    };
+    if a == 0 || a > b {
+        return Err(format!("'{s}' is not a range A..B with 1 <= A <= B"));
+    }
+    Ok((a, b))
+}
+
+#[derive(Serialize)]
+struct ThesisValue {
+    n: usize,
+    ai: cobot::ai::ModelKind,
+    human: cobot::human::HumanKind,
+    column: &'static str,
+    c: f64,
+    t_s: f64,
+}
+
+#[derive(Serialize)]
+struct BenchJson<'a> {
+    levels: usize,
+    seed: u64,
+    threads: usize,
+    wall_s: f64,
+    rows: &'a [Row],
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    thesis: Vec<ThesisValue>,
+}
+
+/// Aligned columns (`md` false) or a Markdown table.
+fn render(header: &[String], rows: &[Vec<String>], md: bool) -> String {
+    let mut width: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
+    for r in rows {
+        for (w, c) in width.iter_mut().zip(r) {
+            *w = (*w).max(c.chars().count());
+        }
+    }
+    let line = |cells: &[String]| -> String {
+        let padded: Vec<String> = cells.iter().zip(&width).map(|(c, w)| format!("{c:<w$}")).collect();
+        if md { format!("| {} |", padded.join(" | ")) } else { padded.join("  ").trim_end().to_string() }
+    };
+    let mut out = line(header) + "\n";
+    if md {
+        out += &format!("|{}|\n", width.iter().map(|w| "-".repeat(w + 2)).collect::<Vec<_>>().join("|"));
+    } else {
+        out += &"-".repeat(width.iter().sum::<usize>() + 2 * (width.len() - 1));
+        out += "\n";
+    }
+    for r in rows {
+        out += &line(r);
+        out += "\n";
+    }
+    out
+}
+
+fn find(rows: &[Row], n: Option<usize>, p: Pairing) -> Option<&Row> {
+    rows.iter().find(|r| r.n == n && (r.ai, r.human) == p)
+}
+
+/// The thesis's two tables with our figures beside its own.
+fn thesis_tables(rows: &[Row], md: bool) -> String {
+    let mut ns: Vec<Option<usize>> = rows.iter().map(|r| r.n).collect();
+    ns.dedup();
+    let names: Vec<String> = THESIS_COLUMNS.iter().map(|c| c.2.to_string()).collect();
+    let header = |first: &str| -> Vec<String> { std::iter::once(first.to_string()).chain(names.iter().cloned()).collect() };
+    let label = |n: Option<usize>| n.map_or_else(|| "all".to_string(), |n| format!("n={n}"));
+    let thesis = |col: usize, n: Option<usize>| n.and_then(|n| thesis_figures(col, n));
+    let mut c_rows = Vec::new();
+    let mut t_rows = Vec::new();
+    for &n in &ns {
+        let mut c_row = vec![label(n)];
+        let mut t_row = vec![label(n)];
+        for (col, &(ai, human, _)) in THESIS_COLUMNS.iter().enumerate() {
+            let Some(r) = find(rows, n, (ai, human)) else {
+                c_row.push("-".into());
+                t_row.push("-".into());
+                continue;
+            };
+            let th = thesis(col, n);
+            c_row.push(format!(
+                "{:.2}±{:.2} {:.2} ({})",
+                r.mean_c,
+                r.ci95_c,
+                r.mean_c_bsr,
+                th.map_or_else(|| "-".to_string(), |(c, _)| format!("{c:.2}"))
+            ));
+            t_row.push(format!(
+                "{:.2} ms ({}) {:.0}/{:.0} µs",
+                r.episode_ai_ms,
+                th.map_or_else(|| "-".to_string(), |(_, t)| format!("{t:.2} s")),
+                r.decision_p50_us,
+                r.decision_p99_us
+            ));
+        }
+        c_rows.push(c_row);
+        t_rows.push(t_row);
+    }
+    let mut success = vec!["success".to_string()];
+    for &(ai, human, _) in &THESIS_COLUMNS {
+        success.push(find(rows, None, (ai, human)).map_or_else(|| "-".into(), |r| format!("{:.0}%", 100.0 * r.success_rate)));
+    }
+    c_rows.push(success);
+    let pairing_row: Vec<String> = std::iter::once("ai+human".to_string())
+        .chain(THESIS_COLUMNS.iter().map(|(a, h, _)| format!("{}+{}", a.name(), h.name())))
+        .collect();
+    c_rows.insert(0, pairing_row);
+    let mut out = String::new();
+    out += "Table 6.1: collaboration. Each cell: C = T*/T (mean ± 95% CI), C_bsr = t_ideal/T, (the thesis's C)\n\n";
+    out += &render(&header("n"), &c_rows, md);
+    out += "\nTable 6.2: AI decision time. Each cell: t per episode (the thesis's t), per-decision median/p99\n\n";
+    out += &render(&header("n"), &t_rows, md);
+    out
+}
+
+/// Every pairing as one row, overall first, then per n.
+fn matrix_table(rows: &[Row], md: bool) -> String {
+    let header: Vec<String> = ["n", "ai", "human", "levels", "C", "±95%", "C_bsr", "success", "steps", "p50 µs", "p99 µs", "AI ms/episode"]
+        .map(String::from)
+        .to_vec();
+    let ordered = rows.iter().filter(|r| r.n.is_none()).chain(rows.iter().filter(|r| r.n.is_some()));
+    let cells: Vec<Vec<String>> = ordered
+        .map(|r| {
+            vec![
+                r.n_label(),
+                r.ai.name().into(),
+                r.human.name().into(),
+                r.levels.to_string(),
+                format!("{:.3}", r.mean_c),
+                format!("{:.3}", r.ci95_c),
+                format!("{:.3}", r.mean_c_bsr),
+                format!("{:.0}%", 100.0 * r.success_rate),
+                format!("{:.1}", r.mean_steps),
+                format!("{:.1}", r.decision_p50_us),
+                format!("{:.1}", r.decision_p99_us),
+                format!("{:.3}", r.episode_ai_ms),
+            ]
+        })
+        .collect();
+    render(&header, &cells, md)
+}
+
+fn problems(args: &Args) -> Result<(Vec<Problem>, String), CliError> {
+    if let Some(dir) = &args.levels {
+        let entries = load_dir(dir).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
+        let mut levels = Vec::new();
+        for (_, level) in entries {
+            levels.push(level?);
+        }
+        if levels.is_empty() {
+            return Err(CliError::Input(format!("{}: no *.toml level files", dir.display())));
+        }
+        let what = format!("{} levels of {}", levels.len(), dir.display());
+        return Ok((problems_from_levels(levels, args.seed), what));
+    }
+    let (a, b) = args.items;
+    let (w, h) = args.size;
+    let set = problem_set(w, h, a..=b, args.per_n, args.seed).map_err(|e| CliError::Input(e.message))?;
+    let what = format!("{} random {w}x{h} levels (n = {a}..{b}, {} per n, seed {})", set.len(), args.per_n, args.seed);
+    Ok((set, what))
+}
+
+pub fn run(args: Args) -> CliResult {
+    let (problems, what) = problems(&args)?;
+    if problems.is_empty() {
+        return Err(CliError::Input("no levels to benchmark (--per-n 0?)".into()));
+    }
+    let pairings = if args.matrix { matrix_pairings() } else { thesis_pairings() };
+    let model_params = ModelParams { beta: args.beta, ..ModelParams::default() };
+    let human_params = HumanParams { beta: args.beta, ..HumanParams::default() };
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = args.threads {
+        if t == 0 {
+            return Err(CliError::Input("--threads must be at least 1".into()));
+        }
+        pool = pool.num_threads(t);
+    }
+    let pool = pool.build().map_err(|e| CliError::Other(e.to_string()))?;
+    let threads = pool.current_num_threads();
+    let bar = if std::io::stderr().is_terminal() { ProgressBar::new(problems.len() as u64) } else { ProgressBar::hidden() };
+    bar.set_style(ProgressStyle::with_template("{spinner} {bar:40} {pos}/{len} levels  {elapsed} (eta {eta})").expect("valid template"));
+    let started = Instant::now();
+    let figures: Vec<LevelFigures> = pool.install(|| {
+        problems
+            .par_iter()
+            .map(|p| {
+                let f = run_level(p, &pairings, &model_params, &human_params, &mut wall_clock);
+                bar.inc(1);
+                f
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let wall_s = started.elapsed().as_secs_f64();
+    let rows = aggregate(&figures, &pairings);
+    let summary = format!("cobot bench: {what}; {} pairings; {threads} threads; {wall_s:.1} s", pairings.len());
+    match args.format {
+        Format::Csv => {
+            println!("{}", Row::CSV_HEADER);
+            for r in &rows {
+                println!("{}", r.to_csv());
+            }
+            eprintln!("{summary}");
+        }
+        Format::Json => {
+            let thesis = if args.matrix {
+                Vec::new()
+            } else {
+                let mut v = Vec::new();
+                for (col, &(ai, human, column)) in THESIS_COLUMNS.iter().enumerate() {
+                    for n in 2..=8 {
+                        if let Some((c, t_s)) = thesis_figures(col, n) {
+                            v.push(ThesisValue { n, ai, human, column, c, t_s });
+                        }
+                    }
+                }
+                v
+            };
+            let out = BenchJson { levels: problems.len(), seed: args.seed, threads, wall_s, rows: &rows, thesis };
+            println!("{}", serde_json::to_string(&out).expect("serializes"));
+        }
+        Format::Table | Format::Md => {
+            let md = args.format == Format::Md;
+            println!("{summary}\n");
+            if args.matrix {
+                print!("{}", matrix_table(&rows, md));
+            } else {
+                print!("{}", thesis_tables(&rows, md));
+            }
+        }
+    }
+    Ok(())
+}

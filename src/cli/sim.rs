@@ -1,0 +1,169 @@
+//! `cobot sim`: one headless episode between an AI model and a simulated
+//! human, with what the robot predicted at each step.
+
+use serde::Serialize;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use cobot::ai::{Decision, ModelKind, ModelParams, SubGoal};
+use cobot::bench::percentile;
+use cobot::human::{HumanKind, HumanParams};
+use cobot::level::Level;
+use cobot::sim::{Played, Sim, Summary};
+use cobot::solver::Solver;
+use cobot::world::{Event, JointAction};
+
+use super::solve::describe_events;
+use super::{CliResult, load_level};
+
+/// Play one episode headless: an AI model (`--model`) with a simulated
+/// human (`--human`), and print the timestep table, T, T* and C = T*/T.
+///
+/// Each row shows what the robot was heading for and what it predicted the
+/// human would do. `--json` prints one object instead.
+///
+/// Example: cobot sim levels/02-thesis-example.toml --model goal --human goal
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Level file (or the name of a shipped level).
+    pub level: PathBuf,
+    /// The AI model.
+    #[arg(long, value_enum, default_value_t = ModelKind::Goal)]
+    pub model: ModelKind,
+    /// The simulated human (`none`: the robot alone).
+    #[arg(long, value_enum, default_value_t = HumanKind::Goal)]
+    pub human: HumanKind,
+    /// Seed of every random choice of the episode.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Rationality β of the `boltzmann` human (and of the models that
+    /// model one).
+    #[arg(long, default_value_t = 2.0)]
+    pub beta: f64,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub record: super::episodes::RecordArgs,
+}
+
+/// Times one decision with the wall clock.
+pub fn wall_clock(f: &mut dyn FnMut()) -> u64 {
+    let started = Instant::now();
+    f();
+    started.elapsed().as_nanos() as u64
+}
+
+#[derive(Serialize)]
+struct DecisionTimes {
+    total_ms: f64,
+    p50_us: f64,
+    p99_us: f64,
+}
+
+#[derive(Serialize)]
+struct SimJson<'a> {
+    level: &'a str,
+    model: ModelKind,
+    human: HumanKind,
+    seed: u64,
+    #[serde(flatten)]
+    summary: &'a Summary,
+    actions: &'a [JointAction],
+    decisions: &'a [Decision],
+    decision_times: DecisionTimes,
+}
+
+fn goal_name(level: &Level, g: Option<SubGoal>) -> String {
+    match g {
+        Some(SubGoal::Item(k)) => level.item_name(k).to_string(),
+        Some(SubGoal::Deliver) => "deliver".into(),
+        None => "-".into(),
+    }
+}
+
+/// One row of the step table.
+fn row(level: &Level, p: &Played, human_present: bool) -> String {
+    let e = &p.decision.explanation;
+    let predicted = match (e.predicted_action, e.predicted_goal) {
+        (Some(a), Some(_)) => format!("{a} > {}", goal_name(level, e.predicted_goal)),
+        (Some(a), None) => a.to_string(),
+        (None, g) => goal_name(level, g),
+    };
+    let events: Vec<Event> = p.events.iter().copied().collect();
+    let human = if human_present { p.action.human.name() } else { "-" };
+    let line = format!(
+        "{:<6} {:<9} {:<9} {:<12} {:<18} {}",
+        format!("T={}", p.t),
+        p.action.robot.name(),
+        human,
+        goal_name(level, e.target),
+        if human_present { predicted } else { "-".into() },
+        describe_events(level, &events)
+    );
+    line.trim_end().to_string()
+}
+
+pub fn run(args: Args) -> CliResult {
+    let level = load_level(&args.level)?;
+    let solver = std::sync::Arc::new(Solver::new(&level));
+    let joint_optimum = solver.joint_optimum().cost();
+    let model_params = ModelParams { beta: args.beta, ..ModelParams::default() };
+    let human_params = HumanParams { beta: args.beta, ..HumanParams::default() };
+    let mut recording = args.record.start_sim(&args.level, &solver, args.model, &model_params, args.human, &human_params, args.seed)?;
+    let mut sim = Sim::build(solver, args.model, args.human, &model_params, &human_params, args.seed);
+    let mut rows = Vec::new();
+    // The one place the episode is stepped.
+    while let Some(played) = sim.step(&mut wall_clock) {
+        recording.step(&played)?;
+        rows.push(row(&level, &played, args.human.present()));
+    }
+    recording.finish(joint_optimum)?;
+    let summary = sim.summary(joint_optimum);
+    let mut times = sim.decide_ns().to_vec();
+    times.sort_unstable();
+    let decision_times = DecisionTimes {
+        total_ms: times.iter().sum::<u64>() as f64 / 1e6,
+        p50_us: percentile(&times, 50.0) as f64 / 1e3,
+        p99_us: percentile(&times, 99.0) as f64 / 1e3,
+    };
+    if args.json {
+        let out = SimJson {
+            level: &level.name,
+            model: args.model,
+            human: args.human,
+            seed: args.seed,
+            summary: &summary,
+            actions: sim.session().actions(),
+            decisions: sim.decisions(),
+            decision_times,
+        };
+        println!("{}", serde_json::to_string(&out).expect("serializes"));
+        return Ok(());
+    }
+    println!(
+        "{} ({}x{}, {} items): AI {} ({}) with human {}, seed {}",
+        level.name,
+        level.width,
+        level.height,
+        level.n_items(),
+        args.model.name(),
+        args.model.thesis_name(),
+        args.human.name(),
+        args.seed
+    );
+    println!();
+    println!("{:<6} {:<9} {:<9} {:<12} {:<18} events", "T", "robot", "human", "robot heads", "robot predicts");
+    println!("{}", "-".repeat(72));
+    for r in &rows {
+        println!("{r}");
+    }
+    println!();
+    let result = if summary.success { "success".to_string() } else { format!("failure: out of steps ({})", level.max_steps) };
+    println!("T = {}   T* = {}   C = {:.3}   {result}", summary.steps, summary.joint_optimum, summary.score);
+    println!(
+        "AI decisions: {:.3} ms in total, median {:.1} µs, p99 {:.1} µs",
+        decision_times.total_ms, decision_times.p50_us, decision_times.p99_us
+    );
+    Ok(())
+}
