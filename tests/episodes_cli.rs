@@ -193,3 +193,38 @@ fn episodes_lists_newest_first_and_flags_bad_files() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("no such directory"), "{}", stderr(&o));
 }
+
+#[test]
+fn kill_9_loses_at_most_the_step_in_flight() {
+    let home = scratch("kill");
+    let file = home.join("killed.jsonl");
+    // A slow episode: the search model on the biggest level.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cobot"))
+        .args(["sim", "13-banquet", "--model", "mcts", "--human", "random", "--seed", "3", "--record", file.to_str().unwrap()])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("XDG_DATA_HOME", &home)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait for the header and four whole steps (or the end), however long that takes.
+    let finished = loop {
+        let lines = std::fs::read(&file).map(|b| b.iter().filter(|&&c| c == b'\n').count()).unwrap_or(0);
+        if lines >= 5 {
+            break false;
+        }
+        if child.try_wait().unwrap().is_some() {
+            break true;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    };
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let ep = cobot::episode::load(&file).unwrap();
+    assert!(ep.total_steps() >= 4 || finished, "{} steps", ep.total_steps());
+    let o = cobot(&["replay", file.to_str().unwrap(), "--check"], &home);
+    assert!(o.status.success(), "{}", stderr(&o));
+    if !ep.is_complete() {
+        assert!(stdout(&o).contains("incomplete"), "{}", stdout(&o));
+    }
+}
