@@ -400,9 +400,16 @@ fn colours_and_no_color() {
     settle(&mut app);
     let t = draw(&app, 80, 24);
     let buf = t.backend().buffer();
-    let find = |sym: &str| buf.content().iter().find(|c| c.symbol() == sym).cloned().expect("on screen");
-    assert_eq!(find("R").fg, Color::Cyan, "the robot is cyan");
-    assert_eq!(find("H").fg, Color::Yellow, "the human is yellow");
+    // The grid starts inside the kitchen's border; a cell is 3 columns, its agent in the middle.
+    let state = *app.game().unwrap().state();
+    let at = |p: cobot::world::Pos| &buf[(1 + p.x as u16 * 3 + 1, 1 + p.y as u16)];
+    let robot = at(state.robot.unwrap().pos);
+    let human = at(state.human.unwrap().pos);
+    assert_eq!((robot.symbol(), robot.fg), ("R", Color::Cyan), "the robot is cyan");
+    assert_eq!((human.symbol(), human.fg), ("H", Color::Yellow), "the human is yellow");
+    let level = app.game().unwrap().solver().level();
+    let goal = at(level.goals[0]);
+    assert_eq!(goal.bg, Color::Green, "a goal cell is green");
 
     let mut plain = app_on(&["02-thesis-example"], Theme { ascii: false, color: false }, None);
     plain.start(0);

@@ -326,7 +326,7 @@ impl Widget for Panel<'_, '_> {
         lines.push(Line::from(vec![
             Span::raw("AI "),
             Span::styled(format!("{place}{}", scene.model.name()), theme.robot()),
-            Span::raw(format!(" ({})", scene.model.thesis_name())),
+            Span::raw(format!(": {}", scene.model.thesis_name())),
         ]));
         lines.push(Line::from(vec![
             Span::raw("step T "),
