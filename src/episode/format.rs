@@ -32,10 +32,7 @@ impl HumanSpec {
     pub fn name(&self) -> String {
         match self {
             HumanSpec::Person => "person".into(),
-            HumanSpec::Simulated { model, .. } => serde_json::to_value(model)
-                .ok()
-                .and_then(|v| v.as_str().map(str::to_string))
-                .unwrap_or_else(|| format!("{model:?}").to_lowercase()),
+            HumanSpec::Simulated { model, .. } => model.name().into(),
         }
     }
 }
