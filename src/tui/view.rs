@@ -65,10 +65,13 @@ fn goal_item(g: Option<SubGoal>) -> Option<ItemId> {
 /// The item the robot thinks the human is heading for: its predicted
 /// sub-goal, else the most likely one of its belief.
 pub fn predicted_human_item(e: &Explanation) -> Option<ItemId> {
-    goal_item(e.predicted_goal).or_else(|| {
-        let best = e.belief.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1))?;
-        goal_item(Some(best.0))
-    })
+    match e.predicted_goal {
+        Some(g) => goal_item(Some(g)),
+        None => {
+            let best = e.belief.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1))?;
+            goal_item(Some(best.0))
+        }
+    }
 }
 
 /// The three columns of one cell.
@@ -249,8 +252,16 @@ fn thought_lines(scene: &Scene, theme: &Theme, width: usize) -> Vec<Line<'static
             if !e.action_values.is_empty() {
                 let mut vals = e.action_values.clone();
                 vals.sort_by(|a, b| a.value.total_cmp(&b.value).then(a.action.cmp(&b.action)));
-                let s = vals.iter().take(4).map(|v| format!("{} {:.1}", v.action.name(), v.value)).collect::<Vec<_>>().join("  ");
-                out.push(Line::raw(format!(" values (steps left): {s}")));
+                // As many actions as the panel's width holds, best first.
+                let mut s = String::from(" values (steps left):");
+                for v in &vals {
+                    let part = format!(" {} {:.1}", v.action.name(), v.value);
+                    if s.chars().count() + part.chars().count() > width.saturating_sub(2) {
+                        break;
+                    }
+                    s.push_str(&part);
+                }
+                out.push(Line::raw(s));
                 said = true;
             }
             if !said {
@@ -323,11 +334,14 @@ impl Widget for Panel<'_, '_> {
             lines.push(Line::styled(l, theme.dim()));
         }
         let place = crate::ai::ModelKind::ALL.iter().position(|k| *k == scene.model).map_or(String::new(), |i| format!("{} ", i + 1));
-        lines.push(Line::from(vec![
-            Span::raw("AI "),
-            Span::styled(format!("{place}{}", scene.model.name()), theme.robot()),
-            Span::raw(format!(": {}", scene.model.thesis_name())),
-        ]));
+        let model = format!("{place}{}", scene.model.name());
+        let thesis = scene.model.thesis_name();
+        if 3 + model.len() + 2 + thesis.chars().count() <= inner.width as usize {
+            lines.push(Line::from(vec![Span::raw("AI "), Span::styled(model, theme.robot()), Span::raw(format!(": {thesis}"))]));
+        } else {
+            lines.push(Line::from(vec![Span::raw("AI "), Span::styled(model, theme.robot())]));
+            lines.push(Line::raw(format!("   {thesis}")));
+        }
         lines.push(Line::from(vec![
             Span::raw("step T "),
             Span::styled(scene.t.to_string(), theme.title()),
@@ -432,4 +446,67 @@ pub fn centered(area: Rect, w: u16, h: u16) -> Rect {
     let w = w.min(area.width);
     let h = h.min(area.height);
     Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ai::ActionValue;
+    use crate::world::Action;
+
+    #[test]
+    fn words_wrap_within_the_width_and_the_last_line_says_more() {
+        assert_eq!(wrap_words("one two three four", 9, 5), vec!["one two", "three", "four"]);
+        assert_eq!(wrap_words("one two three four", 9, 2), vec!["one two", "three..."]);
+        assert!(wrap_words("", 10, 3).is_empty());
+        assert!(wrap_words("a ".repeat(50).as_str(), 12, 3).iter().all(|l| l.chars().count() <= 12));
+    }
+
+    #[test]
+    fn the_human_mark_is_the_predicted_goal_else_the_likeliest_belief() {
+        let mut e = Explanation { belief: vec![(SubGoal::Item(0), 0.2), (SubGoal::Item(3), 0.8)], ..Explanation::default() };
+        assert_eq!(predicted_human_item(&e), Some(3));
+        e.predicted_goal = Some(SubGoal::Item(1));
+        assert_eq!(predicted_human_item(&e), Some(1));
+        e.predicted_goal = Some(SubGoal::Deliver);
+        assert_eq!(predicted_human_item(&e), None, "a predicted delivery marks no item");
+    }
+
+    #[test]
+    fn bars_and_times() {
+        let t = Theme { ascii: true, color: false };
+        assert_eq!(bar(0.5, 10, &t), "#####-----");
+        assert_eq!(bar(1.5, 4, &t), "####");
+        assert_eq!(bar(-1.0, 4, &t), "----");
+        assert_eq!(format_us(999), "999 us");
+        assert_eq!(format_us(1500), "1.5 ms");
+        assert_eq!(format_us(2_500_000), "2.50 s");
+    }
+
+    #[test]
+    fn action_values_are_listed_best_first_within_the_width() {
+        let level = Level::parse("name = \"x\"\nmap = \"\"\"\nR.a\n..H\nG..\n\"\"\"\n", "x").unwrap();
+        let state = JointState::start(&level);
+        let values = [(Action::Up, 9.0), (Action::Left, 7.5), (Action::Wait, 8.0)];
+        let e = Explanation {
+            action_values: values.iter().map(|&(action, value)| ActionValue { action, visits: 10, value }).collect(),
+            ..Explanation::default()
+        };
+        let scene = Scene {
+            level: &level,
+            state: &state,
+            t: 0,
+            par: 4,
+            model: ModelKind::ALL[0],
+            thought: Thought::Explained { explanation: &e, decision_us: None },
+            history: Vec::new(),
+            mode: String::new(),
+        };
+        let text: Vec<String> =
+            thought_lines(&scene, &Theme::default(), 60).iter().map(|l| l.spans.iter().map(|s| s.content.as_ref()).collect()).collect();
+        assert!(text.contains(&" values (steps left): Left 7.5 Wait 8.0 Up 9.0".to_string()), "{text:?}");
+        let narrow: Vec<String> =
+            thought_lines(&scene, &Theme::default(), 36).iter().map(|l| l.spans.iter().map(|s| s.content.as_ref()).collect()).collect();
+        assert!(narrow.contains(&" values (steps left): Left 7.5".to_string()), "{narrow:?}");
+    }
 }
