@@ -368,7 +368,11 @@ pub const PERSISTENCE: f64 = 0.9;
 /// The human's last action when the robot blocked it (a move into a free
 /// cell that did not happen), which the human is then likely to repeat.
 pub fn blocked_human_move(ctx: &Context) -> Option<Action> {
-    let t = ctx.t();
+    blocked_at(ctx, ctx.t())
+}
+
+/// The human's move of step t − 1 when the robot blocked it.
+fn blocked_at(ctx: &Context, t: usize) -> Option<Action> {
     if t == 0 {
         return None;
     }

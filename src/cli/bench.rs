@@ -63,6 +63,12 @@ pub struct Args {
     /// model one).
     #[arg(long, default_value_t = 2.0)]
     pub beta: f64,
+    /// Draw mean C per AI model for each human as text bars (instead of
+    /// the tables).
+    #[arg(long)]
+    pub plot: bool,
+    #[command(flatten)]
+    pub beyond: super::beyond::BeyondArgs,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -245,8 +251,9 @@ pub fn run(args: Args) -> CliResult {
         return Err(CliError::Input("no levels to benchmark (--per-n 0?)".into()));
     }
     let pairings = if args.matrix { matrix_pairings() } else { thesis_pairings() };
-    let model_params = ModelParams { beta: args.beta, ..ModelParams::default() };
-    let human_params = HumanParams { beta: args.beta, ..HumanParams::default() };
+    let mut model_params = ModelParams { beta: args.beta, ..ModelParams::default() };
+    let mut human_params = HumanParams { beta: args.beta, ..HumanParams::default() };
+    args.beyond.apply(&mut model_params, &mut human_params)?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(t) = args.threads {
         if t == 0 {
@@ -301,7 +308,9 @@ pub fn run(args: Args) -> CliResult {
         Format::Table | Format::Md => {
             let md = args.format == Format::Md;
             println!("{summary}\n");
-            if args.matrix {
+            if args.plot {
+                print!("{}", super::plot::plot(&rows));
+            } else if args.matrix {
                 print!("{}", matrix_table(&rows, md));
             } else {
                 print!("{}", thesis_tables(&rows, md));

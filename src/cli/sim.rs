@@ -45,6 +45,8 @@ pub struct Args {
     pub json: bool,
     #[command(flatten)]
     pub record: super::episodes::RecordArgs,
+    #[command(flatten)]
+    pub beyond: super::beyond::BeyondArgs,
 }
 
 /// Times one decision with the wall clock.
@@ -108,8 +110,9 @@ pub fn run(args: Args) -> CliResult {
     let level = load_level(&args.level)?;
     let solver = std::sync::Arc::new(Solver::new(&level));
     let joint_optimum = solver.joint_optimum().cost();
-    let model_params = ModelParams { beta: args.beta, ..ModelParams::default() };
-    let human_params = HumanParams { beta: args.beta, ..HumanParams::default() };
+    let mut model_params = ModelParams { beta: args.beta, ..ModelParams::default() };
+    let mut human_params = HumanParams { beta: args.beta, ..HumanParams::default() };
+    args.beyond.apply(&mut model_params, &mut human_params)?;
     let mut recording = args.record.start_sim(&args.level, &solver, args.model, &model_params, args.human, &human_params, args.seed)?;
     let mut sim = Sim::build(solver, args.model, args.human, &model_params, &human_params, args.seed);
     let mut rows = Vec::new();

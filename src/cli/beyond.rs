@@ -1,0 +1,66 @@
+//! The flags of the models and human beyond the thesis (`bayes`, `mcts`,
+//! `fickle`), shared by `sim` and `bench` (flattened into their `Args`).
+
+use std::time::Instant;
+
+use cobot::ai::ModelParams;
+use cobot::ai::bayes::Prior;
+use cobot::ai::mcts::{Clock, Leaf};
+use cobot::human::HumanParams;
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct BeyondArgs {
+    /// `mcts`: search time per decision in milliseconds.
+    #[arg(long, default_value_t = 10.0)]
+    pub budget_ms: f64,
+    /// `mcts`: exactly N simulations per decision instead of a time budget
+    /// (deterministic for a seed).
+    #[arg(long, value_name = "N")]
+    pub rollouts: Option<u32>,
+    /// `mcts`: how new tree nodes are valued.
+    #[arg(long, value_enum, default_value_t = Leaf::Solver)]
+    pub leaf: Leaf,
+    /// `fickle` human: probability per step of turning to another item;
+    /// `bayes`/`mcts`: the switch probability of their human model
+    /// (unless `--model-switch` is given).
+    #[arg(long, value_name = "P", default_value_t = 0.1)]
+    pub switch: f64,
+    /// `bayes`/`mcts`: the switch probability of their human model.
+    #[arg(long, value_name = "P")]
+    pub model_switch: Option<f64>,
+    /// `bayes`/`mcts`: prior over the human's sub-goals.
+    #[arg(long, value_enum, default_value_t = Prior::Nearest)]
+    pub prior: Prior,
+    /// `bayes`/`mcts`: rationality β of their human model (default: `--beta`).
+    #[arg(long)]
+    pub model_beta: Option<f64>,
+}
+
+impl BeyondArgs {
+    /// Sets the parameters these flags control, and gives `mcts` a wall
+    /// clock for its budget.
+    pub fn apply(&self, model: &mut ModelParams, human: &mut HumanParams) -> Result<(), super::CliError> {
+        let p = |name: &str, v: f64| {
+            if (0.0..=1.0).contains(&v) {
+                Ok(v)
+            } else {
+                Err(super::CliError::Input(format!("--{name} must be a probability between 0 and 1, found {v}")))
+            }
+        };
+        human.switch = p("switch", self.switch)?;
+        model.switch = p("model-switch", self.model_switch.unwrap_or(self.switch))?;
+        if let Some(b) = self.model_beta {
+            model.beta = b;
+        }
+        if !(self.budget_ms > 0.0 && self.budget_ms.is_finite()) {
+            return Err(super::CliError::Input(format!("--budget-ms must be a positive number, found {}", self.budget_ms)));
+        }
+        model.budget_ms = self.budget_ms;
+        model.rollouts = self.rollouts;
+        model.leaf = self.leaf;
+        model.prior = self.prior;
+        let origin = Instant::now();
+        model.clock = Some(Clock::new(move || origin.elapsed().as_micros() as u64));
+        Ok(())
+    }
+}
