@@ -416,3 +416,16 @@ fn a_tampered_footer_is_caught() {
     bad.insert(n, edit(&last_step, |v| v["t"] = (v["t"].as_u64().unwrap() + 1).into()));
     assert_err(parse_lines(&bad), &["after the episode ended (success)"]);
 }
+
+#[test]
+fn an_unfinished_last_line_of_any_bytes_is_torn_not_an_error() {
+    let lines = sample_lines();
+    let mut text: String = lines[..4].iter().map(|l| format!("{l}\n")).collect();
+    text.push_str("\0\0\0\0\0\0");
+    let ep = parse(text.as_bytes(), "zeros.jsonl").unwrap();
+    assert_eq!(ep.total_steps(), 3);
+    assert_eq!(ep.completeness, Completeness::Incomplete("the last line (line 5) is cut off".into()));
+    // With its newline the same line is damage.
+    text.push('\n');
+    assert_err(parse(text.as_bytes(), "zeros.jsonl").map_err(|e| e.to_string()), &["zeros.jsonl:5:", "not JSON"]);
+}

@@ -217,7 +217,9 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Episode, EpisodeError> {
         let is_last = line.number == n_lines;
         match parse_json(line) {
             Ok(v) => values.push((line.number, v)),
-            Err(LineError::Torn) if is_last && !line.terminated && line.number > 1 => torn = true,
+            // A last line without its newline was never finished: whatever
+            // it holds (a prefix, or the zeros a power cut can leave), it is torn.
+            Err(_) if is_last && !line.terminated && line.number > 1 => torn = true,
             Err(LineError::Torn) if line.number == 1 => {
                 return Err(at(1, "the header line is cut off: nothing to replay".into()));
             }
