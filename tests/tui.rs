@@ -517,3 +517,34 @@ fn next_and_previous_level_keys() {
     press(&mut app, key(KeyCode::Char('p')));
     assert_eq!(app.game().unwrap().solver().level().name, "First salad");
 }
+
+#[test]
+fn play_refuses_a_bad_level_before_taking_the_terminal() {
+    let dir = temp_dir("badlevel");
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "name = \"bad\"\nmap = \"\"\"\nR.x!\n\"\"\"\n").unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_cobot")).arg("play").arg(&bad).arg("--no-record").output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.toml:3"), "the error names the file and line: {err}");
+    assert!(out.stdout.is_empty(), "nothing was drawn");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_cobot")).args(["play", "no-such-level", "--no-record"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no-such-level"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_render_benchmark_reports_every_model() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_cobot"))
+        .args(["play", "01-first-salad", "--bench-render", "--bench-keys", "15"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("render med ms") && text.contains("key->frame med"), "{text}");
+    for kind in ModelKind::ALL {
+        let row = text.lines().find(|l| l.starts_with(kind.name())).unwrap_or_else(|| panic!("a row for {}: {text}", kind.name()));
+        assert!(row.split_whitespace().nth(1) == Some("15"), "15 keys measured for {}: {row}", kind.name());
+    }
+}
