@@ -429,3 +429,26 @@ fn an_unfinished_last_line_of_any_bytes_is_torn_not_an_error() {
     text.push('\n');
     assert_err(parse(text.as_bytes(), "zeros.jsonl").map_err(|e| e.to_string()), &["zeros.jsonl:5:", "not JSON"]);
 }
+
+#[test]
+fn quitting_early_records_a_quit_without_a_score() {
+    let dir = scratch("quit");
+    let (sl, solver, t_star) = shipped_level("07-garden-salad");
+    let h = header(solver.level(), sl.file, ModelKind::Goal, HumanKind::Goal, 2, START);
+    let mut rec = RecordingSession::create_in(&dir, solver.clone(), h).unwrap();
+    let mut sim = Sim::build(solver.clone(), ModelKind::Goal, HumanKind::Goal, &params(), &HumanParams::default(), 2);
+    for _ in 0..3 {
+        let p = sim.step(&mut untimed).unwrap();
+        rec.step(p.action, &p.decision.explanation, 1).unwrap();
+    }
+    let path = rec.path().to_path_buf();
+    let footer = rec.finish().unwrap();
+    assert_eq!(footer, Footer { outcome: Outcome::Quit, t: 3, t_star, c: None });
+    let ep = load(&path).unwrap();
+    assert_eq!(ep.outcome(), Some(Outcome::Quit));
+    let r = check(&ep).unwrap();
+    assert_eq!((r.t, r.c), (3, None));
+    // Out of steps counts T = max_steps, as sim and the benchmark do.
+    assert_eq!(Footer::new(Outcome::OutOfSteps, 150, 20).c, Some(0.133333));
+    assert_eq!(Footer::new(Outcome::Success, 12, 10).c, Some(0.833333));
+}

@@ -13,7 +13,7 @@ use cobot::solver::Solver;
 use super::{CliError, CliResult};
 
 /// List recorded episodes, newest first: date, level, AI models, human,
-/// outcome, T, T* and C (C = T*/T, only for a success).
+/// outcome, T, T* and C (C = T*/T; none for a quit episode).
 ///
 /// Files that cannot be read are listed with their error; the exit status is
 /// then 2.

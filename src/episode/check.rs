@@ -16,7 +16,7 @@ pub struct CheckReport {
     pub t: u32,
     /// The level's joint optimum, recomputed.
     pub t_star: u32,
-    /// T\* / T for a success.
+    /// T\* / T, except for a quit episode.
     pub c: Option<f64>,
     /// `None` for an incomplete file.
     pub outcome: Option<Outcome>,

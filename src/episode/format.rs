@@ -156,7 +156,9 @@ pub struct Footer {
     /// The joint optimum of the level.
     #[serde(rename = "T*")]
     pub t_star: u32,
-    /// The collaboration score T\* / T, to six decimals; only for a success.
+    /// The collaboration score T\* / T, to six decimals (as `sim` and the
+    /// benchmark count it, an episode out of steps has T = `max_steps`); none
+    /// for a quit episode, whose T says nothing about the team.
     #[serde(rename = "C")]
     pub c: Option<f64>,
 }
@@ -166,7 +168,7 @@ impl Footer {
     pub fn new(outcome: Outcome, t: u32, t_star: u32) -> Footer {
         // Six decimals: they read back exactly (serde_json's float parsing is
         // exact only for short numbers), so a footer compares equal on reload.
-        let c = (outcome == Outcome::Success && t > 0).then(|| (t_star as f64 / t as f64 * 1e6).round() / 1e6);
+        let c = (outcome != Outcome::Quit && t > 0).then(|| (t_star as f64 / t as f64 * 1e6).round() / 1e6);
         Footer { outcome, t, t_star, c }
     }
 }

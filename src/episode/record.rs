@@ -70,16 +70,16 @@ impl RecordingSession {
         std::fs::create_dir_all(dir).map_err(|e| with_path(dir, e))?;
         let stem = level_stem(header.level_path.as_deref(), &solver.level().name);
         let base = episode_file_name(&stem, &start);
-        for n in 1.. {
+        let mut n = 1u32;
+        loop {
             let name = if n == 1 { base.clone() } else { base.replacen(".jsonl", &format!("-{n}.jsonl"), 1) };
             let path = dir.join(name);
             match OpenOptions::new().write(true).create_new(true).open(&path) {
                 Ok(file) => return Self::start(file, path, solver, header),
-                Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
+                Err(e) if e.kind() == io::ErrorKind::AlreadyExists && n < u32::MAX => n += 1,
                 Err(e) => return Err(with_path(&path, e)),
             }
         }
-        unreachable!("the counter runs until a free name is found")
     }
 
     fn start(file: File, path: PathBuf, solver: Arc<Solver>, header: Header) -> io::Result<RecordingSession> {
