@@ -34,7 +34,7 @@ pub struct Args {
 pub struct RecordArgs {
     /// Record the episode: into FILE if given (never overwritten), else into
     /// a new file named after the level and the time in the episodes
-    /// directory.
+    /// directory. Give it after the level, or as `--record=FILE`.
     #[arg(long, value_name = "FILE", num_args = 0..=1)]
     pub record: Option<Option<PathBuf>>,
     /// Directory for recorded episodes [default: the platform's data

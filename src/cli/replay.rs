@@ -18,10 +18,11 @@ use super::{CliError, CliResult};
 /// survive model changes) and every recorded state is compared. A file cut
 /// short (no footer, torn last line) replays up to its last whole step.
 ///
-/// With --check, only the check: T, T*, C and the outcome, or the step
-/// where the file and the rules disagree (exit status 2).
+/// On a terminal the replay screen opens; elsewhere, or with --table, the
+/// step table is printed. With --check, only the check: T, T*, C and the
+/// outcome, or the step where the file and the rules disagree (exit status 2).
 ///
-/// Example: cobot replay assets/sample-thesis-example.jsonl --check
+/// Example: cobot replay assets/sample-02-thesis-example.jsonl --check
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Episode file.
