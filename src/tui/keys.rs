@@ -76,7 +76,7 @@ pub enum PlayInput {
 
 const MOVE_HINT: Option<(&str, &str)> = Some(("arrows/wasd/hjkl", "move"));
 
-static PLAY: [Binding<PlayInput>; 19] = [
+static PLAY: [Binding<PlayInput>; 21] = [
     bind(&[Up, Char('w'), Char('k')], "Up w k", "move up", MOVE_HINT, PlayInput::Act(Action::Up)),
     bind(&[Down, Char('s'), Char('j')], "Down s j", "move down", MOVE_HINT, PlayInput::Act(Action::Down)),
     bind(&[Left, Char('a'), Char('h')], "Left a h", "move left", MOVE_HINT, PlayInput::Act(Action::Left)),
@@ -102,24 +102,19 @@ static PLAY: [Binding<PlayInput>; 19] = [
     bind(&[Char('r')], "r", "restart the level", Some(("r", "restart")), PlayInput::Restart),
     bind(&[Char('n')], "n", "next level", Some(("n/p", "level")), PlayInput::NextLevel),
     bind(&[Char('p')], "p", "previous level", Some(("n/p", "level")), PlayInput::PrevLevel),
-];
-
-static PLAY_TAIL: [Binding<PlayInput>; 2] = [
     bind(&[Char('?')], "?", "this help", Some(("?", "help")), PlayInput::Help),
     bind(&[Char('q'), Esc], "q Esc", "quit (the episode is already recorded)", Some(("q", "quit")), PlayInput::Quit),
 ];
 
 impl PlayInput {
     pub fn from_key_event(ev: &KeyEvent) -> Option<Self> {
-        lookup(&PLAY, ev).or_else(|| lookup(&PLAY_TAIL, ev))
+        lookup(&PLAY, ev)
     }
     pub fn bindings() -> impl Iterator<Item = &'static Binding<PlayInput>> {
-        PLAY.iter().chain(PLAY_TAIL.iter())
+        PLAY.iter()
     }
     pub fn hints() -> Vec<(&'static str, &'static str)> {
-        let mut h = hints(&PLAY);
-        h.extend(hints(&PLAY_TAIL));
-        h
+        hints(&PLAY)
     }
 }
 
