@@ -6,13 +6,18 @@
 //! lives behind the `tui` feature.
 
 pub mod ai;
+pub mod bench;
+pub mod episode;
 pub mod generate;
 pub mod human;
 pub mod level;
 pub mod session;
 pub mod shipped;
+pub mod sim;
 pub mod solver;
 pub mod world;
+#[cfg(feature = "tui")]
+pub mod tui;
 
 pub use level::{Level, LevelError};
 pub use solver::{Plan, Solver, joint_optimum, solo_optimum};

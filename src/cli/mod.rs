@@ -6,10 +6,16 @@ use std::path::{Path, PathBuf};
 
 use cobot::level::{Level, LevelError};
 
+mod bench;
+mod beyond;
 mod episodes;
 mod generate;
 mod levels;
+mod plot;
+#[cfg(feature = "tui")]
+mod play;
 mod replay;
+mod sim;
 mod solve;
 mod solver_bench;
 
@@ -70,9 +76,14 @@ pub enum Command {
     Solve(solve::Args),
     Levels(levels::Args),
     Gen(generate::Args),
+    /// Play a level with an AI partner (the default without a command).
+    #[cfg(feature = "tui")]
+    Play(play::Args),
     SolverBench(solver_bench::Args),
     Replay(replay::Args),
     Episodes(episodes::Args),
+    Sim(sim::Args),
+    Bench(bench::Args),
 }
 
 pub fn run(cli: Cli) -> CliResult {
@@ -83,6 +94,13 @@ pub fn run(cli: Cli) -> CliResult {
         Some(Command::SolverBench(a)) => solver_bench::run(a),
         Some(Command::Replay(a)) => replay::run(a),
         Some(Command::Episodes(a)) => episodes::run(a),
+        Some(Command::Sim(a)) => sim::run(a),
+        Some(Command::Bench(a)) => bench::run(a),
+        #[cfg(feature = "tui")]
+        Some(Command::Play(a)) => play::run(a),
+        #[cfg(feature = "tui")]
+        None => play::run(play::Args::default()),
+        #[cfg(not(feature = "tui"))]
         None => Err(CliError::Input("no command given; see `cobot --help`".into())),
     }
 }

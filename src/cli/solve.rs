@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use cobot::level::Level;
 use cobot::solver::{Plan, Solver};
-use cobot::world::{Agent, Event, JointAction, JointState, step_events};
+use cobot::world::{Event, JointAction, JointState, step_events};
 
 use super::{CliResult, load_level};
 
@@ -63,7 +63,7 @@ pub fn step_table(level: &Level, start: &JointState, steps: &[JointAction]) -> S
         let evs: Vec<Event> = ev.iter().copied().collect();
         let robot = if s.robot.is_some() { ja.robot.name() } else { "-" };
         let human = if s.human.is_some() { ja.human.name() } else { "-" };
-        out.push_str(&format!("{:<6} {:<9} {:<9} {}\n", format!("T={t}"), robot, human, describe_events(level, &evs)).trim_end());
+        out.push_str(format!("{:<6} {:<9} {:<9} {}", format!("T={t}"), robot, human, describe_events(level, &evs)).trim_end());
         out.push('\n');
         s = next;
     }
@@ -94,6 +94,5 @@ pub fn run(args: Args) -> CliResult {
     println!("joint optimum T* = {}   solo optima: robot {robot}, human {human}   ({solve_ms:.2} ms)", plan.cost());
     println!();
     print!("{}", step_table(&level, &start, &plan.steps));
-    let _ = Agent::Robot;
     Ok(())
 }
