@@ -1,0 +1,108 @@
+//! The real `cobot bench` binary: formats, the CSV columns, and figures that
+//! do not depend on the number of threads.
+
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn cobot(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cobot")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().expect("the binary runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let o = cobot(args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).expect("UTF-8 output")
+}
+
+const HEADER: &str = "n,ai,human,levels,mean_c,ci95_c,mean_c_bsr,success_rate,mean_steps,decision_p50_us,decision_p99_us,episode_ai_ms";
+
+/// The CSV rows without the three timing columns.
+fn figures(csv: &str) -> Vec<String> {
+    csv.lines().skip(1).map(|l| l.split(',').take(9).collect::<Vec<_>>().join(",")).collect()
+}
+
+#[test]
+fn the_csv_has_exactly_the_issue_columns_and_a_row_per_n_and_pairing() {
+    let csv = ok(&["bench", "--per-n", "2", "--items", "2..3", "--format", "csv"]);
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some(HEADER));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    // n = 2, 3 and all, times the five columns of the thesis's tables.
+    assert_eq!(rows.len(), 3 * 5, "{csv}");
+    assert!(rows.iter().all(|r| r.len() == 12));
+    assert_eq!(rows.iter().filter(|r| r[0] == "all").count(), 5);
+    assert!(rows.iter().any(|r| r[1] == "static" && r[2] == "none"));
+    assert!(rows.iter().any(|r| r[1] == "joint" && r[2] == "goal"));
+    for r in &rows {
+        let levels: usize = r[3].parse().unwrap();
+        assert_eq!(levels, if r[0] == "all" { 4 } else { 2 });
+        let c: f64 = r[4].parse().unwrap();
+        assert!(c > 0.0 && c <= 1.0, "{r:?}");
+    }
+}
+
+#[test]
+fn figures_other_than_times_do_not_depend_on_threads() {
+    let base = ["bench", "--per-n", "3", "--items", "2..4", "--format", "csv", "--seed", "9"];
+    let one = ok(&[&base[..], &["--threads", "1"]].concat());
+    let two = ok(&[&base[..], &["--threads", "2"]].concat());
+    assert_eq!(figures(&one), figures(&two));
+    let again = ok(&[&base[..], &["--threads", "2"]].concat());
+    assert_eq!(figures(&two), figures(&again));
+    let other_seed = ok(&["bench", "--per-n", "3", "--items", "2..4", "--format", "csv", "--seed", "10"]);
+    assert_ne!(figures(&two), figures(&other_seed), "the seed chooses the levels");
+}
+
+#[test]
+fn the_matrix_plays_every_model_with_every_human() {
+    let csv = ok(&["bench", "--matrix", "--per-n", "1", "--items", "2..2", "--format", "csv"]);
+    let all: Vec<(String, String)> = csv
+        .lines()
+        .skip(1)
+        .filter(|l| l.starts_with("all,"))
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[1].to_string(), f[2].to_string())
+        })
+        .collect();
+    for m in cobot::ai::ModelKind::ALL {
+        for h in cobot::human::HumanKind::ALL {
+            assert!(all.contains(&(m.name().to_string(), h.name().to_string())), "{} + {} missing", m.name(), h.name());
+        }
+    }
+}
+
+#[test]
+fn table_md_and_json_formats() {
+    let args = ["bench", "--per-n", "1", "--items", "2..3"];
+    let table = ok(&args);
+    assert!(table.contains("Table 6.1") && table.contains("Table 6.2"), "{table}");
+    assert!(table.contains("(0.67)"), "the thesis's value beside ours: {table}");
+    let md = ok(&[&args[..], &["--format", "md"]].concat());
+    assert!(md.lines().any(|l| l.starts_with("| n=2")), "{md}");
+    let json: Value = serde_json::from_str(ok(&[&args[..], &["--format", "json"]].concat()).trim()).unwrap();
+    let rows = json["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 3 * 5);
+    assert!(rows.iter().any(|r| r["n"] == "all"));
+    assert!(rows.iter().any(|r| r["n"] == 2));
+    assert!(json["thesis"].as_array().unwrap().iter().any(|t| t["c"] == 0.87));
+}
+
+#[test]
+fn shipped_levels_and_bad_input() {
+    let dir = std::env::temp_dir().join(format!("cobot-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for f in ["01-first-salad.toml", "02-thesis-example.toml"] {
+        std::fs::copy(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("levels").join(f), dir.join(f)).unwrap();
+    }
+    let csv = ok(&["bench", "--levels", dir.to_str().unwrap(), "--format", "csv"]);
+    assert!(csv.lines().any(|l| l.starts_with("2,static,none,2,")), "{csv}");
+    std::fs::write(dir.join("03-broken.toml"), "name = \"x\"\nmap = \"\"\"\nRH\n\"\"\"\n").unwrap();
+    let o = cobot(&["bench", "--levels", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("03-broken.toml"));
+    let o = cobot(&["bench", "--items", "5..2"]);
+    assert_eq!(o.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
