@@ -146,9 +146,14 @@ impl Mcts {
             (Some(n), _, _) => (0..n.min(MAX_SIMULATIONS)).for_each(|_| search.simulate()),
             (None, Some(clock), Some(t0)) => {
                 let budget_us = (self.params.budget_ms * 1000.0) as u64;
-                let mut n = 0;
-                // At least one simulation, so that every decision has values.
-                while n < MAX_SIMULATIONS && (n == 0 || clock.micros().saturating_sub(t0) < budget_us) {
+                let mut n: u64 = 0;
+                // At least one simulation, so that every decision has values;
+                // no new one that would, at the mean pace, end past the budget.
+                loop {
+                    let elapsed = clock.micros().saturating_sub(t0);
+                    if n >= MAX_SIMULATIONS as u64 || (n > 0 && elapsed + elapsed / n >= budget_us) {
+                        break;
+                    }
                     search.simulate();
                     n += 1;
                 }
