@@ -11,8 +11,8 @@
 //! partner's last move took it farther (shortest-path distance) from its
 //! predicted item, the prediction is redone from that move: the item the
 //! move brought it closer to, the nearest first (then longest task first).
-//! If that is the agent's own item, it gives it up and takes the next by
-//! the strategy. A move made just after a collision is taken as giving way,
+//! If that is the agent's own item, the nearer of the two keeps it (ties:
+//! the robot) and the other takes the next by the strategy. A move made just after a collision is taken as giving way,
 //! not as a change of mind.
 //!
 //! The same type plays the `goal` simulated human (the collaborating user
@@ -104,8 +104,18 @@ impl GoalPredicting {
                 self.theirs = self.repredict(ctx);
             }
         }
-        if self.theirs.is_some() && self.theirs == self.mine && self.mine != Some(SubGoal::Deliver) {
-            self.mine = None;
+        if let Some(SubGoal::Item(k)) = self.mine
+            && self.theirs == self.mine
+        {
+            // Both after one item: the nearer keeps it (ties: the robot).
+            let cell = ctx.solver.level().items[k as usize].pos;
+            let d = |agent: Agent| state.agent(agent).and_then(|a| ctx.solver.dist(a.pos, cell)).unwrap_or(u32::MAX);
+            let (mine, theirs) = (d(self.me), d(other));
+            if theirs < mine || (theirs == mine && other == Agent::Robot) {
+                self.mine = None;
+            } else {
+                self.theirs = None;
+            }
         }
         self.assign(ctx.solver, state);
     }

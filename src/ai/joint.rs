@@ -16,11 +16,13 @@
 //! move, then one that changes its own state, then the lowest
 //! 1 + T*(next state), then [`Action::ALL`] order. It replans the step
 //! after. A partner who stands still in its way (a finished human waits)
-//! is walked around ([`Detour`]), then it replans.
+//! is walked around ([`Detour`]), then it replans. Back in a state it has
+//! already seen off the plan (it and an adapting partner keep swapping
+//! sub-goals), it walks on toward its own sub-goal for a step.
 //!
 //! The same type plays the `joint` simulated human (the ideal partner).
 
-use crate::ai::solo::{Detour, appraise, collided_last_step};
+use crate::ai::solo::{Detour, appraise, collided_last_step, subgoal_cost, toward};
 use crate::ai::{AiModel, Context, Decision, Explanation, ModelKind, SubGoal};
 use crate::solver::Solver;
 use crate::world::{Action, Agent, Event, JointAction, JointState, step, step_events};
@@ -42,24 +44,32 @@ impl JointFollower {
         JointFollower { me, plan: Vec::new(), states: Vec::new(), next_goal: [Vec::new(), Vec::new()], cursor: 0, detour: None }
     }
 
-    /// The plan both sides of a joint team compute from `state` (so that
-    /// two joint agents agree): an optimal plan from [`Solver::plan_from`]
-    /// whose first robot action is, among the team-optimal replies to the
-    /// plan's first human action, the one that leaves the robot's own solo
-    /// cost-to-go lowest. Without this the robot spends its slack on
-    /// whatever moves the search happens to return, and dithers when its
-    /// partner keeps leaving the plan.
-    fn canonical_plan(solver: &Solver, state: &JointState) -> Vec<JointAction> {
+    /// The plan both sides of a joint team compute from `state` and the
+    /// robot's sub-goal in the previous plan (`keep`), so that two joint
+    /// agents agree: an optimal plan from [`Solver::plan_from`] whose first
+    /// robot action is, among the team-optimal replies to the plan's first
+    /// human action, one that goes on with `keep`, then the one that leaves
+    /// the robot's own solo cost-to-go lowest. Without this the robot spends
+    /// its slack on whatever moves the search happens to return: it dithers
+    /// when its partner keeps leaving the plan, and swaps items back and
+    /// forth with a partner who adapts to it.
+    fn canonical_plan(solver: &Solver, state: &JointState, keep: Option<SubGoal>) -> Vec<JointAction> {
         let base = solver.plan_from(state).steps;
         let Some(&first) = base.first() else { return base };
-        if state.robot.is_none() {
-            return base;
-        }
+        let Some(robot) = state.robot else { return base };
+        let keep = keep.filter(|g| match g {
+            SubGoal::Item(k) => state.floor & (1 << k) != 0 || robot.holding == Some(*k),
+            SubGoal::Deliver => robot.holding.is_some(),
+        });
         let after = |a: Action| step(solver.level(), state, JointAction::new(a, first.human));
-        let solo = |s: &JointState| s.robot.map_or(0, |r| solver.solo_cost(&r, s.floor));
-        let c0 = solo(&after(first.robot));
-        let mut better: Vec<(u32, Action)> =
-            Action::ALL.into_iter().map(|a| (solo(&after(a)), a)).filter(|&(c, a)| a != first.robot && c < c0).collect();
+        let score = |s: &JointState| {
+            let r = s.robot.expect("the robot stays");
+            let lapse = keep.is_some_and(|g| subgoal_cost(solver, &r, g) >= subgoal_cost(solver, &robot, g));
+            (lapse, solver.solo_cost(&r, s.floor))
+        };
+        let c0 = score(&after(first.robot));
+        let mut better: Vec<((bool, u32), Action)> =
+            Action::ALL.into_iter().map(|a| (score(&after(a)), a)).filter(|&(c, a)| a != first.robot && c < c0).collect();
         better.sort_by_key(|&(c, a)| (c, a.index()));
         for (_, a) in better {
             let next = after(a);
@@ -74,7 +84,8 @@ impl JointFollower {
     }
 
     fn replan(&mut self, solver: &Solver, state: &JointState) {
-        self.plan = Self::canonical_plan(solver, state);
+        let keep = self.cursor.checked_sub(1).and_then(|i| self.next_goal[Agent::Robot.index()].get(i).copied().flatten());
+        self.plan = Self::canonical_plan(solver, state, keep);
         self.states = vec![*state];
         let mut events = Vec::with_capacity(self.plan.len());
         for ja in &self.plan {
@@ -145,6 +156,19 @@ impl JointFollower {
                     return d;
                 }
                 self.detour = None;
+            }
+            let mine = self.cursor.checked_sub(1).and_then(|i| self.next_goal[self.me.index()].get(i).copied().flatten());
+            if !stalled
+                && ctx.states[..ctx.t()].contains(state)
+                && let Some(g) = mine
+            {
+                // Back in a state already seen: the two of us are swapping
+                // sub-goals back and forth. Go on with its own for a step.
+                let me = state.agent(self.me).expect("present");
+                let action = toward(solver, me, state.floor, g);
+                self.states.clear();
+                self.plan.clear();
+                return Decision { action, explanation: Explanation { target: Some(g), ..Explanation::default() } };
             }
             if stalled {
                 let action = self.answer_stall(ctx);

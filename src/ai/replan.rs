@@ -5,7 +5,8 @@
 //! the exact solo cost table), plays that prediction against each of its own
 //! actions, and takes the action that leaves its own solo cost-to-go
 //! lowest. Among equally good actions it takes the one on the most
-//! solo-optimal paths (the least-commitment fix of 5.4.3.B), then one that
+//! solo-optimal paths over the next steps ([`PathCounter`]: the
+//! least-commitment fix of 5.4.3.B), then one that
 //! does not stop the partner's predicted move, then the first in
 //! [`Action::ALL`] order.
 //!

@@ -106,19 +106,34 @@ pub fn greedy(solver: &Solver, state: &JointState, me: Agent) -> Action {
     }
 }
 
-/// Counts solo-optimal paths (the least-commitment tie-break of thesis
-/// 5.4.3.B). A path is a sequence of actions; counts are `f64` because they
-/// outgrow any integer on big levels, and only their order matters. The
-/// memo survives across decisions: a count depends on the solo state only.
+/// Counts solo-optimal paths over the next [`PathCounter::HORIZON`] steps
+/// (the least-commitment tie-break of thesis 5.4.3.B). A path is a sequence
+/// of actions. The horizon keeps a decision cheap: with one goal, every
+/// order of the items after the first is optimal, and the full count visits
+/// thousands of states at 8 items (milliseconds), while the next steps are
+/// what a tie-break chooses between. Counts are `f64` because only their
+/// order matters. The memo survives across decisions: a count depends on
+/// the solo state and the depth only.
 #[derive(Clone, Debug, Default)]
 pub struct PathCounter {
-    memo: FxHashMap<(Pos, bool, ItemSet), f64>,
+    memo: FxHashMap<(Pos, bool, ItemSet, u8), f64>,
 }
 
 impl PathCounter {
+    pub const HORIZON: u8 = 12;
+
+    /// Optimal paths from `s` over the horizon (a path that finishes sooner
+    /// counts once).
     pub fn count(&mut self, solver: &Solver, s: SoloState) -> f64 {
+        self.count_to(solver, s, Self::HORIZON)
+    }
+
+    fn count_to(&mut self, solver: &Solver, s: SoloState, depth: u8) -> f64 {
+        if depth == 0 {
+            return 1.0;
+        }
         // Only whether an item is held matters to the cost, not which one.
-        let key = (s.agent.pos, s.agent.holding.is_some(), s.floor);
+        let key = (s.agent.pos, s.agent.holding.is_some(), s.floor, depth);
         if let Some(&c) = self.memo.get(&key) {
             return c;
         }
@@ -126,7 +141,7 @@ impl PathCounter {
             1.0
         } else {
             let next: Vec<SoloState> = s.optimal_actions(solver).map(|a| s.step(solver, a)).collect();
-            next.into_iter().map(|n| self.count(solver, n)).sum()
+            next.into_iter().map(|n| self.count_to(solver, n, depth - 1)).sum()
         };
         self.memo.insert(key, c);
         c
