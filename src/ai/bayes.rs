@@ -47,11 +47,13 @@ const NEGLIGIBLE: f64 = 1e-6;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Prior {
-    /// Every item on the floor equally likely.
+    /// Every item on the floor equally likely (the default: on the tuning
+    /// problem set it was as good as `nearest` or slightly better, see the
+    /// README).
+    #[default]
     Uniform,
     /// P(k) ∝ exp(−β · cost to reach and pick up k): nearer items are more
     /// likely, as rational as the human model itself.
-    #[default]
     Nearest,
 }
 
@@ -67,7 +69,7 @@ pub struct BeliefParams {
 
 impl Default for BeliefParams {
     fn default() -> Self {
-        BeliefParams { beta: 2.0, switch: 0.1, prior: Prior::Nearest }
+        BeliefParams { beta: 2.0, switch: 0.1, prior: Prior::Uniform }
     }
 }
 

@@ -29,7 +29,7 @@ pub struct BeyondArgs {
     #[arg(long, value_name = "P")]
     pub model_switch: Option<f64>,
     /// `bayes`/`mcts`: prior over the human's sub-goals.
-    #[arg(long, value_enum, default_value_t = Prior::Nearest)]
+    #[arg(long, value_enum, default_value_t = Prior::Uniform)]
     pub prior: Prior,
     /// `bayes`/`mcts`: rationality β of their human model (default: `--beta`).
     #[arg(long)]
