@@ -33,7 +33,7 @@ pub struct Args {
     #[arg(long, default_value = "5x5", value_parser = parse_size)]
     pub size: (u8, u8),
     /// Seed of the problem set.
-    #[arg(long, default_value_t = 2023)]
+    #[arg(long, default_value_t = 2026)]
     pub seed: u64,
     /// Directory of levels whose larger kitchens are also timed.
     #[arg(long, default_value = "levels")]
