@@ -101,17 +101,44 @@ impl Default for MctsParams {
     }
 }
 
+/// No child yet.
+const NONE: u32 = u32::MAX;
+
+/// One robot action of a node.
+#[derive(Clone, Copy)]
 struct Edge {
     action: Action,
     visits: u32,
     total: f64,
-    children: Vec<(JointState, u32)>,
+    /// First of this edge's children in `Tree::links`, or `NONE`.
+    first_child: u32,
 }
 
+/// A child state of an edge (a list through `next`).
+#[derive(Clone, Copy)]
+struct Link {
+    state: JointState,
+    node: u32,
+    next: u32,
+}
+
+#[derive(Clone, Copy)]
 struct Node {
     state: JointState,
     visits: u32,
+    /// This node's edges are `Tree::edges[first_edge..first_edge + n_edges]`.
+    first_edge: u32,
+    n_edges: u8,
+}
+
+/// The search tree in three flat arenas of plain values, kept between
+/// decisions: nothing to allocate or free per node, which would otherwise
+/// cost a millisecond or two per decision.
+#[derive(Default)]
+struct Tree {
+    nodes: Vec<Node>,
     edges: Vec<Edge>,
+    links: Vec<Link>,
 }
 
 /// The Monte Carlo tree search partner.
@@ -121,12 +148,13 @@ pub struct Mcts {
     clock: Option<Clock>,
     seed: u64,
     tracker: BeliefTracker,
+    tree: Tree,
 }
 
 impl Mcts {
     pub fn new(solver: Arc<Solver>, params: MctsParams, clock: Option<Clock>, seed: u64) -> Mcts {
         let tracker = BeliefTracker::new(params.belief);
-        Mcts { solver, params, clock, seed, tracker }
+        Mcts { solver, params, clock, seed, tracker, tree: Tree::default() }
     }
 
     pub fn params(&self) -> &MctsParams {
@@ -141,7 +169,7 @@ impl Mcts {
         let state = *ctx.state();
         let seed = self.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ state.hash64() ^ (ctx.t() as u64).rotate_left(32);
         let persist = blocked_human_move(ctx);
-        let mut search = Search::new(&self.solver, &self.params, &belief, state, persist, ChaCha8Rng::seed_from_u64(seed));
+        let mut search = Search::new(&self.solver, &self.params, &belief, state, persist, ChaCha8Rng::seed_from_u64(seed), &mut self.tree);
         match (self.params.rollouts, &self.clock, started) {
             (Some(n), _, _) => (0..n.min(MAX_SIMULATIONS)).for_each(|_| search.simulate()),
             (None, Some(clock), Some(t0)) => {
@@ -183,10 +211,10 @@ impl super::AiModel for Mcts {
 struct Search<'a> {
     solver: &'a Solver,
     params: &'a MctsParams,
-    belief: &'a Belief,
     /// A blocked human move the human is likely to repeat at the root.
     persist: Option<Action>,
-    nodes: Vec<Node>,
+    hypotheses: Vec<(Hypothesis, f64)>,
+    tree: &'a mut Tree,
     rng: ChaCha8Rng,
 }
 
@@ -198,24 +226,33 @@ impl<'a> Search<'a> {
         root: JointState,
         persist: Option<Action>,
         rng: ChaCha8Rng,
+        tree: &'a mut Tree,
     ) -> Search<'a> {
-        let mut s = Search { solver, params, belief, persist, nodes: Vec::new(), rng };
+        tree.nodes.clear();
+        tree.edges.clear();
+        tree.links.clear();
+        let mut s = Search { solver, params, persist, hypotheses: hypotheses(belief), tree, rng };
         s.add_node(root);
         s
     }
 
     fn add_node(&mut self, state: JointState) -> u32 {
-        let edges = distinct_robot_actions(self.solver, &state)
-            .into_iter()
-            .map(|action| Edge { action, visits: 0, total: 0.0, children: Vec::new() })
-            .collect();
-        self.nodes.push(Node { state, visits: 0, edges });
-        (self.nodes.len() - 1) as u32
+        let first_edge = self.tree.edges.len() as u32;
+        let actions = distinct_robot_actions(self.solver, &state);
+        for &action in &actions {
+            self.tree.edges.push(Edge { action, visits: 0, total: 0.0, first_child: NONE });
+        }
+        self.tree.nodes.push(Node { state, visits: 0, first_edge, n_edges: actions.len() as u8 });
+        (self.tree.nodes.len() - 1) as u32
+    }
+
+    fn edges(&self, node: u32) -> &[Edge] {
+        let n = &self.tree.nodes[node as usize];
+        &self.tree.edges[n.first_edge as usize..n.first_edge as usize + n.n_edges as usize]
     }
 
     fn root_values(&self) -> Vec<ActionValue> {
-        self.nodes[0]
-            .edges
+        self.edges(0)
             .iter()
             .map(|e| ActionValue {
                 action: e.action,
@@ -269,14 +306,17 @@ impl<'a> Search<'a> {
         goal
     }
 
+    /// The index in `Tree::edges` of the edge UCT picks.
     fn select(&self, node: u32) -> usize {
-        let n = &self.nodes[node as usize];
-        if let Some(i) = n.edges.iter().position(|e| e.visits == 0) {
-            return i;
+        let n = &self.tree.nodes[node as usize];
+        let first = n.first_edge as usize;
+        let edges = self.edges(node);
+        if let Some(i) = edges.iter().position(|e| e.visits == 0) {
+            return first + i;
         }
         let ln = (n.visits.max(1) as f64).ln();
-        let mut best = (f64::INFINITY, 0);
-        for (i, e) in n.edges.iter().enumerate() {
+        let mut best = (f64::INFINITY, first);
+        for (i, e) in edges.iter().enumerate().map(|(i, e)| (first + i, e)) {
             let score = e.total / e.visits as f64 - self.params.exploration * (ln / e.visits as f64).sqrt();
             if score < best.0 {
                 best = (score, i);
@@ -330,13 +370,14 @@ impl<'a> Search<'a> {
 
     fn simulate(&mut self) {
         let level = self.solver.level();
-        let hypotheses = hypotheses(self.belief);
+        let hypotheses = std::mem::take(&mut self.hypotheses);
         let mut goal = self.draw(&hypotheses);
+        self.hypotheses = hypotheses;
         let mut node = 0u32;
         // (node, edge, cost of the step)
         let mut path: Vec<(u32, usize, f64)> = Vec::with_capacity(self.params.depth as usize);
         let leaf = loop {
-            let state = self.nodes[node as usize].state;
+            let state = self.tree.nodes[node as usize].state;
             if state.is_done(level) {
                 break 0.0;
             }
@@ -344,30 +385,34 @@ impl<'a> Search<'a> {
                 break self.leaf_value(&state, goal);
             }
             let e = self.select(node);
-            let ar = self.nodes[node as usize].edges[e].action;
+            let ar = self.tree.edges[e].action;
             let at_root = path.is_empty();
             let ah = self.human_action(&state, goal, at_root);
             let next = step(level, &state, JointAction::new(ar, ah));
             goal = self.next_goal(&state, &next, goal);
             let cost = 1.0 + if at_root { standoff(&state, &next, self.persist) } else { 0.0 };
             path.push((node, e, cost));
-            let known = self.nodes[node as usize].edges[e].children.iter().find(|(s, _)| *s == next).map(|(_, c)| *c);
-            match known {
-                Some(child) => node = child,
-                None => {
-                    let child = self.add_node(next);
-                    self.nodes[node as usize].edges[e].children.push((next, child));
-                    break if next.is_done(level) { 0.0 } else { self.leaf_value(&next, goal) };
-                }
+            let mut link = self.tree.edges[e].first_child;
+            while link != NONE && self.tree.links[link as usize].state != next {
+                link = self.tree.links[link as usize].next;
+            }
+            if link != NONE {
+                node = self.tree.links[link as usize].node;
+            } else {
+                let child = self.add_node(next);
+                let first = self.tree.edges[e].first_child;
+                self.tree.links.push(Link { state: next, node: child, next: first });
+                self.tree.edges[e].first_child = (self.tree.links.len() - 1) as u32;
+                break if next.is_done(level) { 0.0 } else { self.leaf_value(&next, goal) };
             }
         };
         let mut value = leaf;
         for &(n, e, cost) in path.iter().rev() {
             value += cost;
-            let node = &mut self.nodes[n as usize];
-            node.visits += 1;
-            node.edges[e].visits += 1;
-            node.edges[e].total += value;
+            self.tree.nodes[n as usize].visits += 1;
+            let edge = &mut self.tree.edges[e];
+            edge.visits += 1;
+            edge.total += value;
         }
     }
 }

@@ -63,8 +63,8 @@ pub struct Args {
     /// model one).
     #[arg(long, default_value_t = 2.0)]
     pub beta: f64,
-    /// Draw mean C per AI model for each human as text bars (instead of
-    /// the tables).
+    /// After the tables, draw mean C per AI model for each human as text
+    /// bars.
     #[arg(long)]
     pub plot: bool,
     #[command(flatten)]
@@ -308,12 +308,14 @@ pub fn run(args: Args) -> CliResult {
         Format::Table | Format::Md => {
             let md = args.format == Format::Md;
             println!("{summary}\n");
-            if args.plot {
-                print!("{}", super::plot::plot(&rows));
-            } else if args.matrix {
+            if args.matrix {
                 print!("{}", matrix_table(&rows, md));
             } else {
                 print!("{}", thesis_tables(&rows, md));
+            }
+            if args.plot {
+                println!();
+                print!("{}", super::plot::plot(&rows));
             }
         }
     }
