@@ -139,7 +139,10 @@ impl JointFollower {
             return Decision { action: Action::Wait, explanation: Explanation::default() };
         }
         if self.detour.is_some() {
-            if let Some(d) = self.detour_step(ctx) {
+            // A collision on the way ends a detour: the partner is moving after all.
+            if !collided_last_step(ctx)
+                && let Some(d) = self.detour_step(ctx)
+            {
                 return d;
             }
             self.detour = None;

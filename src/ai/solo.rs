@@ -315,7 +315,8 @@ impl Detour {
     /// Carries on with `current`, or starts a new detour, and gives its
     /// step; `None` (and no detour) when there is none to walk.
     pub fn follow(current: &mut Option<Detour>, ctx: &Context, me: Agent, target: Option<SubGoal>) -> Option<Action> {
-        if let Some(a) = current.and_then(|d| d.step(ctx, me)) {
+        // A collision on the way ends a detour: the partner is moving after all.
+        if let Some(a) = current.filter(|_| !collided_last_step(ctx)).and_then(|d| d.step(ctx, me)) {
             return Some(a);
         }
         *current = Detour::start(ctx, me, target);
