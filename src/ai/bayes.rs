@@ -21,6 +21,20 @@
 //! goal per step. Ties on team time go to the action with less total work
 //! (sum of both agents' costs), so the robot never idles while the human is
 //! the bottleneck.
+//!
+//! Three additions, each for a failure seen in simulation: an *idle*
+//! hypothesis (the human pursues nothing and acts at random, prior
+//! [`IDLE_PRIOR`]; under it the robot does every item alone), so that it does
+//! not wait forever for "the human's" item; after the robot blocked a human
+//! move, the human is predicted to repeat it ([`PERSISTENCE`]) and a step
+//! that changes nothing costs [`STANDOFF`] more, so that the robot gives way
+//! instead of pushing forever; and a human with nothing left to do is an
+//! obstacle the robot's last delivery walks around.
+//!
+//! Defaults (β = 2, ε = 0.1, uniform prior) were chosen on a tuning problem
+//! set (`cobot bench --matrix --seed 7 --per-n 4`), not the reported one;
+//! the differences between β ∈ {1, 2, 4}, ε ∈ {0.05, 0.1, 0.3} and the two
+//! priors were at most 0.03 in mean C.
 
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;

@@ -19,6 +19,13 @@
 //! `ChaCha8Rng` seeded by the model's seed, the timestep and the state, so a
 //! decision depends only on its inputs (and, with a clock, on how many
 //! simulations fit in the budget).
+//!
+//! The `solver` leaf is the default: on the tuning problem set (seed 7, 300
+//! simulations per decision) it beat rollouts by 0.10 to 0.24 in mean C for
+//! every simulated human, because a rollout's sampled human is much noisier
+//! than the relaxed value is wrong. The depth (12) and the exploration
+//! constant (1 timestep) were tried at 2, 4, 12 and 0.3, 1: differences
+//! within 0.05 and not consistent across humans.
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
