@@ -20,7 +20,9 @@
 //! already seen off the plan (it and an adapting partner keep swapping
 //! sub-goals), it walks on toward its own sub-goal for a step.
 //!
-//! The same type plays the `joint` simulated human (the ideal partner).
+//! The same type plays the `joint` simulated human (the ideal partner),
+//! which neither gives way nor walks round: it replans, and leaves the
+//! giving way to the robot.
 
 use crate::ai::solo::{Detour, appraise, collided_last_step, subgoal_cost, toward};
 use crate::ai::{AiModel, Context, Decision, Explanation, ModelKind, SubGoal};
@@ -149,7 +151,10 @@ impl JointFollower {
         }
         let on_plan = self.states.get(self.cursor) == Some(state);
         if !on_plan {
-            let stalled = !self.states.is_empty() && state.agent(self.me.other()).is_some() && collided_last_step(ctx);
+            // Only the robot gives way: two partners who both gave way
+            // would dodge into each other in step, for ever.
+            let stalled =
+                self.me == Agent::Robot && !self.states.is_empty() && state.agent(self.me.other()).is_some() && collided_last_step(ctx);
             let target = self.cursor.checked_sub(1).and_then(|i| self.next_goal[self.me.index()].get(i).copied().flatten());
             if stalled && let Some(d) = Detour::start(ctx, self.me, target) {
                 self.detour = Some(d);
