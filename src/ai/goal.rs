@@ -12,16 +12,16 @@
 //! predicted item, the prediction is redone from that move: the item the
 //! move brought it closer to, the nearest first (then longest task first).
 //! If that is the agent's own item, the nearer of the two keeps it (ties:
-//! the robot) and the other takes the next by the strategy. A move made just after a collision is taken as giving way,
-//! not as a change of mind.
+//! the robot) and the other takes the next by the strategy. A move made
+//! just after a collision is taken as giving way, not as a change of mind.
 //!
 //! The same type plays the `goal` simulated human (the collaborating user
-//! of 5.4.4): then it walks straight for its sub-goal and never gives way;
-//! as the robot it plays its walk against the partner's predicted move and,
-//! right after a collision, expects the partner to repeat its last action
-//! and gives way first (as `replan` does), and walks around a partner who
-//! stands still in its way ([`Detour`]). With no
-//! sub-goal left, an agent steps off the goal cell and waits.
+//! of 5.4.4): then it walks straight for its sub-goal and never gives way.
+//! As the robot it plays its walk against the partner's predicted move;
+//! right after a collision it expects the partner to repeat its last action
+//! and gives way first (as `replan` does), and it walks around a partner
+//! who stands still in its way ([`Detour`]). With no sub-goal left, an
+//! agent steps off the goal cell and waits.
 
 use crate::ai::replan::IDLE_ORDER;
 use crate::ai::solo::{Detour, appraise, clear_goal, collided_last_step, last_action, subgoal_cost, toward, was_blocked};

@@ -6,19 +6,17 @@
 //! actions, and takes the action that leaves its own solo cost-to-go
 //! lowest. Among equally good actions it takes the one on the most
 //! solo-optimal paths over the next steps ([`PathCounter`]: the
-//! least-commitment fix of 5.4.3.B), then one that
-//! does not stop the partner's predicted move, then the first in
-//! [`Action::ALL`] order.
+//! least-commitment fix of 5.4.3.B), then one that does not stop the
+//! partner's predicted move, then the first in [`Action::ALL`] order.
 //!
 //! Right after a collision (either agent walked into the other) it expects
 //! the partner to repeat its last action, and gives way: first not stopping
-//! that move, then actually
-//! moving (a detour around a partner who stands still), then its cost.
-//! Without this, a partner who never gives way (the `greedy` human) and
-//! this agent could bump into each other until `max_steps`. Going straight
-//! back to the cell it just left ranks below other equally good actions, so
-//! detours do not oscillate. A partner who stands still in its way is
-//! walked around ([`Detour`]).
+//! that move, then actually moving, then its cost. Without this, a partner
+//! who never gives way (the `greedy` human) and this agent could bump into
+//! each other until `max_steps`. Going straight back to the cell it just
+//! left ranks below other equally good actions, so that giving way does
+//! not oscillate. A partner who stands still in its way is walked around
+//! ([`Detour`]).
 
 use crate::ai::solo::{Detour, PathCounter, SoloState, appraise, collided_last_step, greedy, heading, last_action};
 use crate::ai::{AiModel, Context, Decision, Explanation, ModelKind};
