@@ -42,7 +42,7 @@ pub fn plot(rows: &[Row]) -> String {
                 bar(r.mean_c, BAR_WIDTH),
                 r.mean_c,
                 r.ci95_c,
-                if r.success_rate < 1.0 { format!("  ({:.0}% finished)", r.success_rate * 100.0) } else { String::new() },
+                if r.success_rate < 1.0 { format!("  ({:.1}% finished)", r.success_rate * 100.0) } else { String::new() },
             ));
         }
     }
