@@ -17,9 +17,13 @@ use crate::world::{JointAction, JointState};
 /// Builds a model: the registry in the game, a test model in tests.
 pub type ModelFactory = Arc<dyn Fn(ModelKind, Arc<Solver>, u64) -> Box<dyn AiModel> + Send + Sync>;
 
-/// The registry's models with their documented default parameters.
+/// The registry's models with their documented default parameters, and the
+/// wall clock for `mcts`'s time budget (the core has none of its own).
 pub fn registry_factory() -> ModelFactory {
-    Arc::new(|kind: ModelKind, solver: Arc<Solver>, seed: u64| kind.build(solver, &ModelParams::default(), seed))
+    let origin = Instant::now();
+    let params =
+        ModelParams { clock: Some(crate::ai::mcts::Clock::new(move || origin.elapsed().as_micros() as u64)), ..ModelParams::default() };
+    Arc::new(move |kind: ModelKind, solver: Arc<Solver>, seed: u64| kind.build(solver, &params, seed))
 }
 
 /// The name of the worker thread; the game's panic hook knows it.
