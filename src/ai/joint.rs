@@ -20,9 +20,10 @@
 //! already seen off the plan (it and an adapting partner keep swapping
 //! sub-goals), it walks on toward its own sub-goal for a step.
 //!
-//! The same type plays the `joint` simulated human (the ideal partner),
-//! which neither gives way nor walks round: it replans, and leaves the
-//! giving way to the robot.
+//! The same type plays the `joint` simulated human (the ideal partner). It
+//! gives way only to a robot that walked into it with the action it played
+//! the step before (a plan follower pushing on); an adaptive robot, which
+//! changes its action after a collision, gives way first.
 
 use crate::ai::solo::{Detour, appraise, collided_last_step, subgoal_cost, toward};
 use crate::ai::{AiModel, Context, Decision, Explanation, ModelKind, SubGoal};
@@ -151,10 +152,16 @@ impl JointFollower {
         }
         let on_plan = self.states.get(self.cursor) == Some(state);
         if !on_plan {
-            // Only the robot gives way: two partners who both gave way
-            // would dodge into each other in step, for ever.
-            let stalled =
-                self.me == Agent::Robot && !self.states.is_empty() && state.agent(self.me.other()).is_some() && collided_last_step(ctx);
+            // The robot gives way at once; the human only to a robot that
+            // pushes on with the action it played before (two partners who
+            // always gave way at once would dodge into each other in step).
+            let t = ctx.t();
+            let yields = match self.me {
+                Agent::Robot => true,
+                Agent::Human => t >= 2 && ctx.actions[t - 1].robot == ctx.actions[t - 2].robot,
+            };
+            let collided = collided_last_step(ctx);
+            let stalled = yields && state.agent(self.me.other()).is_some() && collided;
             let target = self.cursor.checked_sub(1).and_then(|i| self.next_goal[self.me.index()].get(i).copied().flatten());
             if stalled && let Some(d) = Detour::start(ctx, self.me, target) {
                 self.detour = Some(d);
@@ -166,7 +173,7 @@ impl JointFollower {
                 self.detour = None;
             }
             let mine = self.cursor.checked_sub(1).and_then(|i| self.next_goal[self.me.index()].get(i).copied().flatten());
-            if !stalled
+            if !collided
                 && ctx.states[..ctx.t()].contains(state)
                 && let Some(g) = mine
             {
