@@ -242,6 +242,19 @@ fn end_screen_after_an_optimal_episode() {
     // The file's name carries the start time: blank it for the snapshot.
     let name = PathBuf::from(&file).file_name().unwrap().to_string_lossy().into_owned();
     let shown = s.replace(dir.to_str().unwrap(), "<episodes>").replace(&name, "02-thesis-example-<time>.jsonl");
+    // The directory's length (TMPDIR) moves the panel's right border: pad
+    // the line that names it to a fixed width.
+    let shown: String = shown
+        .lines()
+        .map(|l| match l.find("<episodes>") {
+            Some(i) => {
+                let (head, tail) = l.split_at(i + "<episodes>".len());
+                format!("{head} {}", tail.trim_start())
+            }
+            None => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
     insta::assert_snapshot!(shown);
     assert_eq!(app.levels()[0].best_c, Some(1.0), "the picker's best C follows");
 
