@@ -15,9 +15,9 @@ pub mod session;
 pub mod shipped;
 pub mod sim;
 pub mod solver;
-pub mod world;
 #[cfg(feature = "tui")]
 pub mod tui;
+pub mod world;
 
 pub use level::{Level, LevelError};
 pub use solver::{Plan, Solver, joint_optimum, solo_optimum};

@@ -417,9 +417,8 @@ impl<'a> Search<'a> {
         let s = self.solver;
         let n = s.n;
         let floor = key as u16;
-        let row = |bits: u64| -> Option<(usize, bool)> {
-            (bits & 1 == 1).then_some((((bits >> 8) & 0xff) as usize, (bits >> 1) & 0x1f != 0))
-        };
+        let row =
+            |bits: u64| -> Option<(usize, bool)> { (bits & 1 == 1).then_some((((bits >> 8) & 0xff) as usize, (bits >> 1) & 0x1f != 0)) };
         let r = row((key >> ROBOT_SHIFT) & 0xffff);
         let h = row((key >> HUMAN_SHIFT) & 0xffff);
         let cost = |(c, hold): (usize, bool), set: u16| -> u32 {

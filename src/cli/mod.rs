@@ -11,9 +11,9 @@ mod beyond;
 mod episodes;
 mod generate;
 mod levels;
-mod plot;
 #[cfg(feature = "tui")]
 mod play;
+mod plot;
 mod replay;
 mod sim;
 mod solve;
