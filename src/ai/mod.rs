@@ -153,11 +153,17 @@ impl ModelParams {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum ModelKind {
+    /// Single Agent / Simple Multi-Agent (thesis 5.4.1, 5.4.2): plans alone at T=0.
     Static,
+    /// Replanning Agent (5.4.3): predicts the human's next action each step.
     Replan,
+    /// Goal-Predicting Agent (5.4.4): predicts the human's sub-goal.
     Goal,
+    /// Best Shared-Reward Agent (5.4.5): the exact joint-optimal plan.
     Joint,
+    /// Bayesian goal inference (beyond the thesis): a posterior over the human's sub-goals.
     Bayes,
+    /// Monte Carlo tree search (thesis 7.1): UCT with a Bayesian human model.
     Mcts,
 }
 

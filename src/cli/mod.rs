@@ -73,17 +73,16 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    Solve(solve::Args),
-    Levels(levels::Args),
-    Gen(generate::Args),
-    /// Play a level with an AI partner (the default without a command).
     #[cfg(feature = "tui")]
     Play(play::Args),
-    SolverBench(solver_bench::Args),
-    Replay(replay::Args),
-    Episodes(episodes::Args),
+    Solve(solve::Args),
     Sim(sim::Args),
     Bench(bench::Args),
+    Replay(replay::Args),
+    Episodes(episodes::Args),
+    Levels(levels::Args),
+    Gen(generate::Args),
+    SolverBench(solver_bench::Args),
 }
 
 pub fn run(cli: Cli) -> CliResult {

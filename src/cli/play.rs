@@ -13,7 +13,7 @@ use cobot::tui::{App, LevelEntry, Pace, Replay, Settings, Theme};
 
 use super::{CliError, CliResult};
 
-/// Play a level with an AI partner in the terminal.
+/// Play a level with an AI partner in the terminal (what `cobot` does without a command).
 ///
 /// Without a level, a picker of the shipped levels opens. You are the human
 /// (H): each action key is one timestep and the robot (R) moves at the same

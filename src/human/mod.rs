@@ -42,11 +42,17 @@ impl Default for HumanParams {
 pub enum HumanKind {
     /// Not on the grid (the thesis's Single Agent column).
     None,
+    /// Plans alone at T=0 (a solo-optimal plan) and follows it.
     Static,
+    /// Each step, the first action of its own solo-optimal plan (the thesis's optimal individual strategy).
     Greedy,
+    /// The collaborating user of thesis 5.4.4: longest task first, adapting to the robot.
     Goal,
+    /// Follows the joint-optimal plan: the ideal partner.
     Joint,
+    /// Noisy-rational: P(a) ∝ exp(−β · cost-to-go), β from `--beta`.
     Boltzmann,
+    /// A uniformly random action each step.
     Random,
     /// Heads for one item and switches with probability `switch` per step.
     Fickle,
