@@ -150,7 +150,12 @@ fn play_a_level_to_the_end_in_tmux() {
 
     // Quit: the terminal is the shell's again.
     tmux.send(&["q"]);
-    let back = tmux.wait_for("the shell after quitting", t, |s| s.contains("COBOT-EXIT="));
+    // The echo's own line, not the command line that contains `COBOT-EXIT=$?`.
+    let exited = |s: &str| {
+        s.lines().any(|l| l.trim_start().strip_prefix("COBOT-EXIT=").is_some_and(|r| r.starts_with(|c: char| c.is_ascii_digit())))
+    };
+    let prompt_last = |s: &str| s.lines().rev().find(|l| !l.trim().is_empty()).is_some_and(|l| l.starts_with(PROMPT));
+    let back = tmux.wait_for("the shell after quitting", t, |s| exited(s) && prompt_last(s));
     assert!(back.contains("COBOT-EXIT=0"), "cobot exits with status 0:\n{back}");
     assert!(!back.contains("kitchen"), "the game's screen is gone:\n{back}");
     let last = back.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("");
