@@ -286,7 +286,7 @@ impl Solver {
 /// one correction. With a single goal cell, an agent delivering at step t
 /// stands on it after steps t-1 and t, so the other agent's deliveries come
 /// at t+2 or later: two last deliveries are at least two steps apart.
-fn split_cost(robot: u32, human: u32, single_goal: bool) -> u32 {
+pub fn split_cost(robot: u32, human: u32, single_goal: bool) -> u32 {
     let later = robot.max(human);
     if !single_goal || robot == 0 || human == 0 {
         return later;

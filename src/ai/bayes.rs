@@ -41,7 +41,7 @@ use std::sync::Arc;
 
 use super::human_model::{action_probs, goal_cost, is_open, sub_goals};
 use super::{Context, Decision, Explanation, SubGoal};
-use crate::solver::Solver;
+use crate::solver::{Solver, split_cost};
 use crate::world::{Action, AgentState, ItemSet, JointAction, JointState, Pos, move_target, step};
 
 /// The prior probability that the human acts at random, toward no
@@ -299,20 +299,6 @@ pub fn goal_conditioned_value(solver: &Solver, state: &JointState, goal: Option<
             RelaxedValue { team: c, work: c, robot_items: 0 }
         }
         (None, None) => RelaxedValue { team: 0, work: 0, robot_items: 0 },
-    }
-}
-
-/// The relaxed cost of one split, as the solver's: with a single goal cell
-/// the two last deliveries are at least two steps apart.
-fn split_cost(robot: u32, human: u32, single_goal: bool) -> u32 {
-    let later = robot.max(human);
-    if !single_goal || robot == 0 || human == 0 {
-        return later;
-    }
-    match robot.abs_diff(human) {
-        0 => later + 2,
-        1 => later + 1,
-        _ => later,
     }
 }
 
