@@ -33,6 +33,9 @@ pub struct Args {
     /// Print the step table, even on a terminal (no replay screen).
     #[arg(long, conflicts_with = "check")]
     pub table: bool,
+    /// Replay screen: only ASCII characters (colour stays unless NO_COLOR is set).
+    #[arg(long)]
+    pub ascii: bool,
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -40,19 +43,19 @@ pub fn run(args: Args) -> CliResult {
     if args.check {
         return check_episode(&episode);
     }
-    show(&episode, args.table)
+    show(&episode, args.table, args.ascii)
 }
 
 /// The replay of an episode without `--check`: the replay screen of the
 /// terminal game (`src/tui/`) on a terminal; the step table with `--table`,
 /// when the output is not a terminal, or in a build without the game.
-fn show(episode: &Episode, table: bool) -> CliResult {
+fn show(episode: &Episode, table: bool, ascii: bool) -> CliResult {
     #[cfg(feature = "tui")]
     if !table && std::io::IsTerminal::is_terminal(&std::io::stdout()) {
-        return super::play::replay_screen(episode, false);
+        return super::play::replay_screen(episode, ascii);
     }
     #[cfg(not(feature = "tui"))]
-    let _ = table;
+    let _ = (table, ascii);
     print!("{}", describe(episode));
     Ok(())
 }
