@@ -7,7 +7,7 @@ use serde::Serialize;
 use std::sync::Arc;
 
 use crate::ai::{ModelKind, ModelParams};
-use crate::generate::{self, problem_seed};
+use crate::generate::{GenParams, generate, problem_seed};
 use crate::human::{HumanKind, HumanParams};
 use crate::level::{Level, LevelError};
 use crate::sim::{Sim, Timer, untimed};
@@ -82,20 +82,15 @@ pub fn problem_set(
     per_n: usize,
     seed: u64,
 ) -> Result<Vec<Problem>, LevelError> {
-    let levels = generate::problem_set(width, height, items, per_n, seed)?;
-    let mut index = 0;
-    let mut last_n = None;
-    Ok(levels
-        .into_iter()
-        .map(|(n, level)| {
-            if last_n != Some(n) {
-                (index, last_n) = (0, Some(n));
-            }
-            let p = Problem { n, seed: problem_seed(seed, n, index), level };
-            index += 1;
-            p
-        })
-        .collect())
+    let mut out = Vec::new();
+    for n in items {
+        for i in 0..per_n {
+            let level_seed = problem_seed(seed, n, i);
+            let level = generate(GenParams { width, height, items: n, walls: 0, seed: level_seed })?;
+            out.push(Problem { n, seed: level_seed, level });
+        }
+    }
+    Ok(out)
 }
 
 /// Given levels (e.g. the shipped ones): n is each level's item count.

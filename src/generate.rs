@@ -87,21 +87,3 @@ pub fn problem_seed(set_seed: u64, items: usize, index: usize) -> u64 {
     z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
     z ^ (z >> 31)
 }
-
-/// The thesis's problem set: `per_n` random levels for each item count.
-pub fn problem_set(
-    width: u8,
-    height: u8,
-    items: std::ops::RangeInclusive<usize>,
-    per_n: usize,
-    seed: u64,
-) -> Result<Vec<(usize, Level)>, LevelError> {
-    let mut out = Vec::new();
-    for n in items {
-        for i in 0..per_n {
-            let level = generate(GenParams { width, height, items: n, walls: 0, seed: problem_seed(seed, n, i) })?;
-            out.push((n, level));
-        }
-    }
-    Ok(out)
-}

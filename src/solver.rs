@@ -1,10 +1,12 @@
 //! The exact optima of RULES.md.
 //!
-//! The joint optimum T* is found by A* over joint states with the step
-//! function of [`crate::world`]. Its heuristic is the exact optimum of a
-//! relaxation: the two agents ignore each other (no collisions) and split
-//! the remaining items between them. Every real joint plan is also a plan
-//! of the relaxation, so the heuristic never overestimates and is consistent;
+//! The joint optimum T* is found by A* over packed joint states whose moves
+//! follow the rules of [`crate::world::step`] (the tests check both against a
+//! plain breadth-first search built on `step`). Its heuristic is the exact
+//! optimum of a relaxation: the two agents ignore each other (no collisions)
+//! and split the remaining items between them, with one admissible
+//! correction for a single goal cell ([`split_cost`]). Every real joint plan
+//! is also a plan of the relaxation, so the heuristic never overestimates and
 //! A* with it is exact. The relaxed values come from a Held-Karp table over
 //! item subsets, which is also the exact solo cost-to-go of one agent.
 
@@ -12,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
 use crate::level::Level;
-use crate::world::{Action, Agent, AgentState, ItemSet, JointAction, JointState, Pos, step};
+use crate::world::{Action, Agent, AgentState, ItemSet, JointAction, JointState, Pos};
 
 const INF: u32 = 1 << 20;
 /// The order in which plans try actions: an agent with nothing useful to do
@@ -237,24 +239,6 @@ impl Solver {
         s.floor == 0 && s.held() == 0
     }
 
-    /// The distinct successor states of `s` with one joint action reaching
-    /// each, in a fixed order.
-    pub fn successors(&self, s: &JointState) -> Vec<(JointState, JointAction)> {
-        let robot_actions: &[Action] = if s.robot.is_some() { &PLAN_ORDER } else { &[Action::Wait] };
-        let human_actions: &[Action] = if s.human.is_some() { &PLAN_ORDER } else { &[Action::Wait] };
-        let mut out: Vec<(JointState, JointAction)> = Vec::with_capacity(36);
-        for &ra in robot_actions {
-            for &ha in human_actions {
-                let ja = JointAction::new(ra, ha);
-                let next = step(&self.level, s, ja);
-                if !out.iter().any(|(o, _)| *o == next) {
-                    out.push((next, ja));
-                }
-            }
-        }
-        out
-    }
-
     /// An optimal plan for the agents present in `start` (A*). With both
     /// present this is the joint optimum from that state.
     pub fn plan_from(&self, start: &JointState) -> Plan {
@@ -344,16 +328,6 @@ fn pack_agent(level: &Level, a: &Option<AgentState>) -> u64 {
     }
 }
 
-fn unpack_agent(level: &Level, bits: u64) -> Option<AgentState> {
-    (bits & 1 == 1).then(|| AgentState {
-        pos: level.pos_of(((bits >> 8) & 0xff) as usize),
-        holding: match (bits >> 1) & 0x1f {
-            0 => None,
-            h => Some((h - 1) as u8),
-        },
-    })
-}
-
 /// One agent's part of a step: its interact's effect and its move target.
 #[derive(Clone, Copy)]
 struct Half {
@@ -381,16 +355,6 @@ impl<'a> Search<'a> {
     fn pack(&self, s: &JointState) -> u64 {
         let level = &self.solver.level;
         s.floor as u64 | pack_agent(level, &s.robot) << ROBOT_SHIFT | pack_agent(level, &s.human) << HUMAN_SHIFT
-    }
-
-    fn unpack(&self, key: u64, delivered: u16) -> JointState {
-        let level = &self.solver.level;
-        JointState {
-            robot: unpack_agent(level, (key >> ROBOT_SHIFT) & 0xffff),
-            human: unpack_agent(level, (key >> HUMAN_SHIFT) & 0xffff),
-            floor: key as u16,
-            delivered,
-        }
     }
 
     /// The six outcomes of one agent, in `PLAN_ORDER`.
@@ -539,7 +503,6 @@ impl<'a> Search<'a> {
             at = node.parent;
         }
         steps.reverse();
-        debug_assert_eq!(self.unpack(start_key, start.delivered).floor, start.floor);
         (Plan { steps }, expanded)
     }
 }

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use cobot::generate::problem_set;
+use cobot::bench::problem_set;
 use cobot::level::load_dir;
 use cobot::solver::Solver;
 use cobot::world::JointState;
@@ -72,7 +72,7 @@ pub fn run(args: Args) -> CliResult {
     for n in args.items.0..=args.items.1 {
         let mut times = Vec::new();
         let (mut t_sum, mut e_sum) = (0u64, 0usize);
-        for (_, level) in set.iter().filter(|(k, _)| *k == n) {
+        for level in set.iter().filter(|p| p.n == n).map(|p| &p.level) {
             let (ms, t, e) = time_solve(level);
             times.push(ms);
             t_sum += t as u64;
