@@ -5,6 +5,7 @@
 //! has no terminal code, no clock and no global randomness; the terminal game
 //! lives behind the `tui` feature.
 
+pub mod agent;
 pub mod ai;
 pub mod bench;
 pub mod episode;

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
-use crate::ai::Context;
+use crate::agent::Context;
 use crate::level::Level;
 use crate::solver::Solver;
 use crate::world::{Events, JointAction, JointState, step_events};

@@ -5,9 +5,10 @@
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
+use cobot::agent::{Context, SubGoal};
 use cobot::ai::bayes::{Belief, BeliefParams, Prior};
 use cobot::ai::human_model::is_open;
-use cobot::ai::{Context, ModelKind, ModelParams, SubGoal};
+use cobot::ai::{ModelKind, ModelParams};
 use cobot::human::fickle::Fickle;
 use cobot::human::{HumanKind, HumanParams};
 use cobot::level::Level;

@@ -4,8 +4,9 @@
 
 use std::sync::Arc;
 
-use cobot::ai::solo::greedy;
-use cobot::ai::{Context, Decision, ModelKind, ModelParams};
+use cobot::agent::Context;
+use cobot::agent::solo::greedy;
+use cobot::ai::{Decision, ModelKind, ModelParams};
 use cobot::human::boltzmann::Boltzmann;
 use cobot::human::{HumanKind, HumanParams, SimHuman};
 use cobot::level::Level;
@@ -182,7 +183,7 @@ fn boltzmann_prefers_optimal_actions_and_flattens_at_beta_zero() {
     let ctx = Context { solver: &solver, states: &states, actions: &[] };
     let p = Boltzmann::new(2.0, 0).probabilities(&ctx);
     assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-9);
-    let s = cobot::ai::solo::SoloState::of(&states[0], Agent::Human).unwrap();
+    let s = cobot::agent::solo::SoloState::of(&states[0], Agent::Human).unwrap();
     let optimal: Vec<Action> = s.optimal_actions(&solver).collect();
     assert!(!optimal.is_empty());
     for a in Action::ALL {

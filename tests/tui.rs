@@ -11,7 +11,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
-use cobot::ai::{AiModel, Context, Decision, Explanation, ModelKind, SubGoal};
+use cobot::agent::{Context, SubGoal};
+use cobot::ai::{AiModel, Decision, Explanation, ModelKind};
 use cobot::shipped;
 use cobot::solver::{Plan, Solver};
 use cobot::tui::game::RobotStatus;

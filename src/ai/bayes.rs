@@ -40,7 +40,8 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 use super::human_model::{action_probs, goal_cost, is_open, sub_goals};
-use super::{Context, Decision, Explanation, SubGoal};
+use super::{Decision, Explanation};
+use crate::agent::{Context, SubGoal};
 use crate::solver::{Solver, split_cost};
 use crate::world::{Action, AgentState, ItemSet, JointAction, JointState, Pos, move_target, step};
 

@@ -23,9 +23,10 @@
 //! who stands still in its way ([`Detour`]). With no sub-goal left, an
 //! agent steps off the goal cell and waits.
 
+use crate::agent::solo::{Detour, appraise, clear_goal, collided_last_step, last_action, subgoal_cost, toward, was_blocked};
+use crate::agent::{Context, SubGoal};
 use crate::ai::replan::IDLE_ORDER;
-use crate::ai::solo::{Detour, appraise, clear_goal, collided_last_step, last_action, subgoal_cost, toward, was_blocked};
-use crate::ai::{AiModel, Context, Decision, Explanation, ModelKind, SubGoal};
+use crate::ai::{AiModel, Decision, Explanation, ModelKind};
 use crate::solver::Solver;
 use crate::world::{Action, Agent, ItemId, ItemSet, JointState};
 

@@ -8,7 +8,7 @@
 //! on the floor while the human's hands are empty; `Deliver` is "reach a goal
 //! cell and interact" while the human carries one.
 
-use crate::ai::SubGoal;
+use crate::agent::SubGoal;
 use crate::solver::Solver;
 use crate::world::{Action, AgentState, ItemSet, Pos, move_target};
 

@@ -25,8 +25,9 @@
 //! the step before (a plan follower pushing on); an adaptive robot, which
 //! changes its action after a collision, gives way first.
 
-use crate::ai::solo::{Detour, appraise, collided_last_step, subgoal_cost, toward};
-use crate::ai::{AiModel, Context, Decision, Explanation, ModelKind, SubGoal};
+use crate::agent::solo::{Detour, appraise, collided_last_step, subgoal_cost, toward};
+use crate::agent::{Context, SubGoal};
+use crate::ai::{AiModel, Decision, Explanation, ModelKind};
 use crate::solver::Solver;
 use crate::world::{Action, Agent, Event, JointAction, JointState, step, step_events};
 

@@ -38,7 +38,8 @@ use super::bayes::{
     hypothesis_value, prior, robot_target, standoff,
 };
 use super::human_model::is_open;
-use super::{ActionValue, Context, Decision, SubGoal};
+use super::{ActionValue, Decision};
+use crate::agent::{Context, SubGoal};
 use crate::solver::Solver;
 use crate::world::{Action, JointAction, JointState, move_target, step};
 

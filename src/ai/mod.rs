@@ -8,8 +8,9 @@
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
+use crate::agent::{Context, SubGoal};
 use crate::solver::Solver;
-use crate::world::{Action, Agent, ItemId, JointAction, JointState};
+use crate::world::{Action, Agent};
 
 pub mod bayes;
 pub mod goal;
@@ -17,16 +18,7 @@ pub mod human_model;
 pub mod joint;
 pub mod mcts;
 pub mod replan;
-pub mod solo;
 pub mod static_plan;
-
-/// A sub-goal of an agent: fetch an item, or deliver what it holds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SubGoal {
-    Item(ItemId),
-    Deliver,
-}
 
 /// The value of one of the robot's actions, for models that search.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -63,27 +55,6 @@ pub struct Explanation {
 pub struct Decision {
     pub action: Action,
     pub explanation: Explanation,
-}
-
-/// What an agent may look at when it decides: the level (through its
-/// solver), every state so far and every past joint action.
-#[derive(Clone, Copy)]
-pub struct Context<'a> {
-    pub solver: &'a Solver,
-    /// `states[0]` is the level's start, `states[t]` the current state.
-    pub states: &'a [JointState],
-    /// `actions[i]` led from `states[i]` to `states[i + 1]`.
-    pub actions: &'a [JointAction],
-}
-
-impl<'a> Context<'a> {
-    pub fn state(&self) -> &'a JointState {
-        self.states.last().expect("a context has at least the start state")
-    }
-    /// The current timestep (steps taken so far).
-    pub fn t(&self) -> usize {
-        self.actions.len()
-    }
 }
 
 /// An AI partner.

@@ -18,8 +18,9 @@
 //! not oscillate. A partner who stands still in its way is walked around
 //! ([`Detour`]).
 
-use crate::ai::solo::{Detour, PathCounter, SoloState, appraise, collided_last_step, greedy, heading, last_action};
-use crate::ai::{AiModel, Context, Decision, Explanation, ModelKind};
+use crate::agent::Context;
+use crate::agent::solo::{Detour, PathCounter, SoloState, appraise, collided_last_step, greedy, heading, last_action};
+use crate::ai::{AiModel, Decision, Explanation, ModelKind};
 use crate::world::{Action, Agent};
 
 /// Actions in the order an agent with nothing to do prefers them.

@@ -13,8 +13,9 @@
 //! goal cell if it stands on one (its partner may need the cell to
 //! deliver) and waits.
 
-use crate::ai::solo::{SoloState, clear_goal};
-use crate::ai::{AiModel, Context, Decision, Explanation, ModelKind, SubGoal};
+use crate::agent::solo::{SoloState, clear_goal};
+use crate::agent::{Context, SubGoal};
+use crate::ai::{AiModel, Decision, Explanation, ModelKind};
 use crate::solver::Solver;
 use crate::world::{Action, Agent, ItemId, Pos};
 

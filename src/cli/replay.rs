@@ -2,7 +2,8 @@
 
 use std::path::PathBuf;
 
-use cobot::ai::{Explanation, SubGoal};
+use cobot::agent::SubGoal;
+use cobot::ai::Explanation;
 use cobot::episode::{Completeness, Episode, EventRecord, HumanSpec, check, load};
 use cobot::level::Level;
 use cobot::session::Outcome;

@@ -5,7 +5,8 @@ use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use cobot::ai::{Decision, ModelKind, ModelParams, SubGoal};
+use cobot::agent::SubGoal;
+use cobot::ai::{Decision, ModelKind, ModelParams};
 use cobot::bench::percentile;
 use cobot::human::{HumanKind, HumanParams};
 use cobot::level::Level;

@@ -251,7 +251,7 @@ mod tests {
 
     #[test]
     fn non_finite_explanation_values_become_finite() {
-        let e = Explanation { belief: vec![(crate::ai::SubGoal::Deliver, f64::NAN)], ..Explanation::default() };
+        let e = Explanation { belief: vec![(crate::agent::SubGoal::Deliver, f64::NAN)], ..Explanation::default() };
         assert_eq!(finite(&e).belief[0].1, 0.0);
         let mut e = Explanation::default();
         e.action_values.push(crate::ai::ActionValue { action: crate::world::Action::Wait, visits: 0, value: f64::INFINITY });

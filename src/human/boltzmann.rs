@@ -6,8 +6,8 @@
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::ai::Context;
-use crate::ai::solo::SoloState;
+use crate::agent::Context;
+use crate::agent::solo::SoloState;
 use crate::human::{HumanKind, SimHuman};
 use crate::world::{Action, Agent};
 

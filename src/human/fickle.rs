@@ -12,7 +12,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
 
-use crate::ai::{Context, SubGoal};
+use crate::agent::{Context, SubGoal};
 use crate::solver::Solver;
 use crate::world::{Action, ItemId, ItemSet, Pos, move_target};
 

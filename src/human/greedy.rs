@@ -4,8 +4,8 @@
 //! order), as if the robot were not there. It never gives way; with
 //! nothing left to do it steps off the goal cell and waits.
 
-use crate::ai::Context;
-use crate::ai::solo::greedy;
+use crate::agent::Context;
+use crate::agent::solo::greedy;
 use crate::human::{HumanKind, SimHuman};
 use crate::world::{Action, Agent};
 

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
-use crate::ai::Context;
+use crate::agent::Context;
 use crate::solver::Solver;
 use crate::world::Action;
 

@@ -3,7 +3,7 @@
 //! user of thesis 5.4.4: the same sub-goal strategy, never giving way) and
 //! `joint` (follows the joint-optimal plan: the ideal partner).
 
-use crate::ai::Context;
+use crate::agent::Context;
 use crate::ai::goal::GoalPredicting;
 use crate::ai::joint::JointFollower;
 use crate::ai::static_plan::StaticPlan;

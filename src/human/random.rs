@@ -4,7 +4,7 @@
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::ai::Context;
+use crate::agent::Context;
 use crate::human::{HumanKind, SimHuman};
 use crate::world::Action;
 

@@ -10,7 +10,8 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 use std::thread;
 use std::time::{Duration, Instant};
 
-use crate::ai::{AiModel, Context, Decision, ModelKind, ModelParams};
+use crate::agent::Context;
+use crate::ai::{AiModel, Decision, ModelKind, ModelParams};
 use crate::solver::Solver;
 use crate::world::{JointAction, JointState};
 

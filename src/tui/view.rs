@@ -8,7 +8,8 @@ use ratatui::style::Style;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Clear, Paragraph, Widget, Wrap};
 
-use crate::ai::{Explanation, ModelKind, SubGoal};
+use crate::agent::SubGoal;
+use crate::ai::{Explanation, ModelKind};
 use crate::level::Level;
 use crate::world::{Agent, Event, Events, ItemId, JointAction, JointState, Pos};
 

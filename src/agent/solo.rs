@@ -5,7 +5,7 @@
 
 use rustc_hash::FxHashMap;
 
-use crate::ai::{Context, SubGoal};
+use crate::agent::{Context, SubGoal};
 use crate::solver::Solver;
 use crate::world::{Action, Agent, AgentState, ItemSet, JointAction, JointState, Pos, move_target, step};
 
