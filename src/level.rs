@@ -7,6 +7,7 @@ use std::collections::{BTreeMap, VecDeque};
 use std::fmt;
 use std::path::Path;
 
+use crate::printable::{printable, printable_lines};
 use crate::world::{Action, Agent, ItemId, ItemSet, JointAction, JointState, Pos, step};
 
 /// The most items a level may hold ([`ItemSet`] is 16 bits).
@@ -73,14 +74,14 @@ pub struct LevelError {
 
 impl fmt::Display for LevelError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file)?;
+        write!(f, "{}", printable(&self.file))?;
         if let Some(line) = self.line {
             write!(f, ":{line}")?;
             if let Some(col) = self.col {
                 write!(f, ":{col}")?;
             }
         }
-        write!(f, ": {}", self.message)
+        write!(f, ": {}", printable(&self.message))
     }
 }
 
@@ -175,10 +176,12 @@ impl Level {
             if name.trim().is_empty() {
                 return Err(err_at(legend_offset(src, key), format!("legend name of '{key}' is empty")));
             }
-            legend.insert(letter, name.clone());
+            legend.insert(letter, printable(name).into_owned());
         }
         let map_start = raw.map.span().start;
-        build(raw.name, raw.description, max_steps, legend, chars, src, file, map_start)
+        // Names reach terminals and logs: control characters arrive escaped.
+        let (name, description) = (printable(&raw.name).into_owned(), printable_lines(&raw.description).into_owned());
+        build(name, description, max_steps, legend, chars, src, file, map_start)
     }
 
     /// Builds a level from a map written as rows of characters (as in the

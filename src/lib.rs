@@ -12,6 +12,7 @@ pub mod episode;
 pub mod generate;
 pub mod human;
 pub mod level;
+pub mod printable;
 pub mod session;
 pub mod shipped;
 pub mod sim;

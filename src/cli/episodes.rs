@@ -174,6 +174,7 @@ pub fn run(args: Args) -> CliResult {
         );
         for (path, r) in &entries {
             let file = path.file_name().map_or_else(|| path.display().to_string(), |f| f.to_string_lossy().into_owned());
+            let file = cobot::printable::printable(&file);
             match r {
                 Ok(s) => {
                     let date = s.start().map_or_else(|| s.start_time.clone(), |t| t.to_string());

@@ -37,6 +37,7 @@ pub fn run(args: Args) -> CliResult {
     let mut bad = 0;
     for (path, level) in &entries {
         let file = path.file_name().map_or_else(|| path.display().to_string(), |f| f.to_string_lossy().into_owned());
+        let file = cobot::printable::printable(&file);
         match level {
             Ok(l) => {
                 let t = Solver::new(l).joint_optimum().cost();

@@ -6,6 +6,16 @@ use std::path::{Path, PathBuf};
 
 use cobot::level::{Level, LevelError};
 
+// `println!` and `print!` for every command, in scope for the modules below:
+// std's panic when stdout cannot be written becomes `out`'s one-line error.
+macro_rules! println {
+    () => { $crate::cli::out(format_args!("\n")) };
+    ($($arg:tt)*) => { $crate::cli::out(format_args!("{}\n", format_args!($($arg)*))) };
+}
+macro_rules! print {
+    ($($arg:tt)*) => { $crate::cli::out(format_args!($($arg)*)) };
+}
+
 mod bench;
 mod beyond;
 mod episodes;
@@ -38,9 +48,10 @@ impl CliError {
 }
 
 impl fmt::Display for CliError {
+    /// Messages quote file names and file contents: escaped for the terminal.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            CliError::Input(m) | CliError::Other(m) => f.write_str(m),
+            CliError::Input(m) | CliError::Other(m) => f.write_str(&cobot::printable::printable_lines(m)),
         }
     }
 }
@@ -58,6 +69,33 @@ impl From<std::io::Error> for CliError {
 }
 
 pub type CliResult = Result<(), CliError>;
+
+/// Writes command output to stdout. When that fails, the command cannot
+/// go on: a closed pipe (`cobot levels | head -1`) ends it silently, as
+/// Unix tools do, and any other error (`> /dev/full`) with one line on
+/// stderr and status 1; never with a panic.
+pub fn out(args: fmt::Arguments) {
+    use std::io::Write;
+    if let Err(e) = std::io::stdout().lock().write_fmt(args) {
+        output_failed(&e);
+    }
+}
+
+/// Flushes what [`out`] buffered (the last line without a newline): std
+/// would drop a failure at exit without a word.
+pub fn flush_output() {
+    use std::io::Write;
+    if let Err(e) = std::io::stdout().lock().flush() {
+        output_failed(&e);
+    }
+}
+
+fn output_failed(e: &std::io::Error) -> ! {
+    if e.kind() != std::io::ErrorKind::BrokenPipe {
+        eprintln!("cobot: cannot write the output: {e}");
+    }
+    std::process::exit(1)
+}
 
 /// cobot: a kitchen shared by a human and an AI partner.
 ///

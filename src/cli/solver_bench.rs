@@ -98,6 +98,7 @@ pub fn run(args: Args) -> CliResult {
             for (path, level) in large {
                 let (ms, t, e) = time_solve(&level);
                 let file = path.file_name().map_or_else(String::new, |f| f.to_string_lossy().into_owned());
+                let file = cobot::printable::printable(&file);
                 println!("{file:<30} {:>5} {:>5} {ms:>9.3} {t:>4} {e:>9}", format!("{}x{}", level.width, level.height), level.n_items());
             }
         }

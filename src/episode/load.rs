@@ -11,6 +11,7 @@ use std::path::Path;
 
 use crate::ai::ModelKind;
 use crate::level::Level;
+use crate::printable::printable;
 use crate::session::Outcome;
 use crate::world::{Agent, AgentState, ItemSet, JointState, step};
 
@@ -28,9 +29,10 @@ pub struct EpisodeError {
 
 impl fmt::Display for EpisodeError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (file, message) = (printable(&self.file), printable(&self.message));
         match self.line {
-            Some(line) => write!(f, "{}:{line}: {}", self.file, self.message),
-            None => write!(f, "{}: {}", self.file, self.message),
+            Some(line) => write!(f, "{file}:{line}: {message}"),
+            None => write!(f, "{file}: {message}"),
         }
     }
 }
@@ -235,7 +237,14 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Episode, EpisodeError> {
 
     let mut values = values.into_iter();
     let (_, first) = values.next().expect("line 1 parsed or returned an error");
-    let header = parse_header(first).map_err(|m| at(1, m))?;
+    let mut header = parse_header(first).map_err(|m| at(1, m))?;
+    // The header's free text reaches terminals and tables: escaped here, once.
+    for text in [&mut header.cobot, &mut header.start_time] {
+        *text = printable(text).into_owned();
+    }
+    if let Some(p) = &mut header.level_path {
+        *p = printable(p).into_owned();
+    }
     let level = embedded_level(&header).map_err(|m| at(1, m))?;
     let start = if header.human.present() { JointState::start(&level) } else { JointState::start_solo(&level, Agent::Robot) };
     let mut attempts = vec![Attempt::new(start)];
@@ -324,7 +333,7 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Episode, EpisodeError> {
         (None, false) => Completeness::Incomplete("no footer: the episode was not finished".into()),
         (Some(_), false) => Completeness::Complete,
     };
-    Ok(Episode { file: file.to_string(), header, level, attempts, footer, footer_line, completeness })
+    Ok(Episode { file: printable(file).into_owned(), header, level, attempts, footer, footer_line, completeness })
 }
 
 fn parse_header(v: serde_json::Value) -> Result<Header, String> {

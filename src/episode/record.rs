@@ -15,6 +15,24 @@ use crate::world::{Events, JointAction};
 use super::format::{EventRecord, Footer, Header, Record, StepRecord, level_hash};
 use super::stamp::Timestamp;
 
+/// Where an episode's lines go: a [`File`], or in tests a writer that fails
+/// on demand (a full disk without root or tmpfs).
+pub trait Sink: Write + Send {
+    /// Cuts the output back to its first `len` bytes.
+    fn truncate(&mut self, len: u64) -> io::Result<()>;
+    /// Makes what was written durable.
+    fn sync(&mut self) -> io::Result<()>;
+}
+
+impl Sink for File {
+    fn truncate(&mut self, len: u64) -> io::Result<()> {
+        self.set_len(len)
+    }
+    fn sync(&mut self) -> io::Result<()> {
+        self.sync_data()
+    }
+}
+
 /// A [`Session`] that writes itself to an episode file.
 ///
 /// It derefs to the session for reading, but not mutably: a step can only be
@@ -23,10 +41,19 @@ use super::stamp::Timestamp;
 /// process), so `kill -9` loses at most the step in flight. Dropping it
 /// without [`RecordingSession::finish`] leaves a file without a footer,
 /// which loads as incomplete.
+///
+/// The first failed write (a full disk) stops the recording for good: the
+/// part of the line that got through is cut off again and nothing more is
+/// written, so the file stays a valid incomplete episode of the whole lines
+/// before. Every later write returns the same error; the game plays on.
 pub struct RecordingSession {
     session: Session,
-    file: File,
+    file: Box<dyn Sink>,
     path: PathBuf,
+    /// Bytes of whole lines written so far.
+    written: u64,
+    /// Why the recording stopped, once it has.
+    stopped: Option<(io::ErrorKind, String)>,
     human_present: bool,
     model: ModelKind,
     paused: bool,
@@ -57,7 +84,7 @@ impl RecordingSession {
                 with_path(path, e)
             }
         })?;
-        Self::start(file, path.to_path_buf(), solver, header)
+        Self::start_file(file, path.to_path_buf(), solver, header)
     }
 
     /// Starts recording into a new file in `dir` named after the level and
@@ -75,22 +102,37 @@ impl RecordingSession {
             let name = if n == 1 { base.clone() } else { base.replacen(".jsonl", &format!("-{n}.jsonl"), 1) };
             let path = dir.join(name);
             match OpenOptions::new().write(true).create_new(true).open(&path) {
-                Ok(file) => return Self::start(file, path, solver, header),
+                Ok(file) => return Self::start_file(file, path, solver, header),
                 Err(e) if e.kind() == io::ErrorKind::AlreadyExists && n < u32::MAX => n += 1,
                 Err(e) => return Err(with_path(&path, e)),
             }
         }
     }
 
-    fn start(file: File, path: PathBuf, solver: Arc<Solver>, header: Header) -> io::Result<RecordingSession> {
+    /// A file whose header cannot be written holds nothing to replay: it is removed.
+    fn start_file(file: File, path: PathBuf, solver: Arc<Solver>, header: Header) -> io::Result<RecordingSession> {
+        Self::start(Box::new(file), path.clone(), solver, header).inspect_err(|_| {
+            let _ = std::fs::remove_file(&path);
+        })
+    }
+
+    /// Starts recording into `sink`, which `path` names in messages; the
+    /// header is written at once.
+    pub fn start(sink: Box<dyn Sink>, path: PathBuf, solver: Arc<Solver>, header: Header) -> io::Result<RecordingSession> {
         if header.level_hash != level_hash(&solver.level().source) || header.level != solver.level().source {
             return Err(io::Error::new(io::ErrorKind::InvalidInput, "the episode header describes another level than the solver's"));
         }
         let human_present = header.human.present();
         let model = header.model;
-        let mut rec = RecordingSession { session: Session::new(solver, human_present), file, path, human_present, model, paused: false };
+        let session = Session::new(solver, human_present);
+        let mut rec = RecordingSession { session, file: sink, path, written: 0, stopped: None, human_present, model, paused: false };
         rec.write(&Record::Header(header))?;
         Ok(rec)
+    }
+
+    /// Why the recording stopped (the first failed write), if it has.
+    pub fn stopped(&self) -> Option<&str> {
+        self.stopped.as_ref().map(|(_, m)| m.as_str())
     }
 
     /// The file being written.
@@ -108,9 +150,39 @@ impl RecordingSession {
     }
 
     fn write(&mut self, record: &Record) -> io::Result<()> {
+        if let Some((kind, message)) = &self.stopped {
+            return Err(io::Error::new(*kind, message.clone()));
+        }
         let mut line = serde_json::to_string(record).map_err(io::Error::other)?;
         line.push('\n');
-        self.file.write_all(line.as_bytes()).and_then(|()| self.file.flush()).map_err(|e| with_path(&self.path, e))
+        match self.file.write_all(line.as_bytes()).and_then(|()| self.file.flush()) {
+            Ok(()) => {
+                self.written += line.len() as u64;
+                Ok(())
+            }
+            Err(e) => Err(self.stop(record, e)),
+        }
+    }
+
+    /// Stops the recording after a failed write of `record`: the torn part
+    /// of its line is cut off (when that fails too, the torn line is the
+    /// last one, which still loads as incomplete) and nothing more is written.
+    fn stop(&mut self, record: &Record, e: io::Error) -> io::Error {
+        let _ = self.file.truncate(self.written);
+        let what = match record {
+            Record::Header(_) => "the header".to_string(),
+            Record::Step(s) => format!("step t={}", s.t),
+            Record::Event(ev) => format!("an event at t={}", ev.t()),
+            Record::Footer(_) => "the footer".to_string(),
+        };
+        let message = format!(
+            "recording stopped ({}): {} could not be written to {}: {e}; what was recorded before is kept as an incomplete episode",
+            e.kind(),
+            what,
+            self.path.display()
+        );
+        self.stopped = Some((e.kind(), message.clone()));
+        io::Error::new(e.kind(), message)
     }
 
     fn t(&self) -> u32 {
@@ -184,7 +256,7 @@ impl RecordingSession {
         let outcome = self.session.outcome().expect("a quit session has an outcome");
         let footer = Footer::new(outcome, self.t(), t_star);
         self.write(&Record::Footer(footer.clone()))?;
-        self.file.sync_data().map_err(|e| with_path(&self.path, e))?;
+        self.file.sync().map_err(|e| with_path(&self.path, e))?;
         Ok(footer)
     }
 }

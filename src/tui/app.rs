@@ -479,7 +479,8 @@ fn render_play(g: &Game, theme: &Theme, area: Rect, buf: &mut Buffer) {
         mode.push_str(&format!(" ({} keys waiting)", g.queued()));
     }
     if let Some(e) = g.record_error() {
-        mode = format!("not recorded: {e}");
+        // The recorder's message starts with what happened: it reads even when cut.
+        mode = e.to_string();
     }
     let scene = Scene {
         level: g.solver().level(),
@@ -518,7 +519,7 @@ fn render_end(g: &Game, outcome: Outcome, theme: &Theme, area: Rect, buf: &mut B
         Line::raw(""),
     ];
     match (g.recorded(), g.record_error()) {
-        (_, Some(e)) => lines.push(Line::styled(format!("not recorded: {e}"), theme.bad())),
+        (_, Some(e)) => lines.push(Line::styled(e.to_string(), theme.bad())),
         (Some(path), None) => {
             let p = std::path::Path::new(path);
             let name = p.file_name().map_or_else(|| path.to_string(), |n| n.to_string_lossy().into_owned());

@@ -1,0 +1,111 @@
+//! Hostile conditions for the library: a disk that fills up mid-episode.
+
+use std::io::{self, Write};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+
+use cobot::ai::{ModelKind, ModelParams};
+use cobot::episode::{Completeness, Header, HumanSpec, RecordingSession, Sink, check, parse};
+use cobot::human::{HumanKind, HumanParams};
+use cobot::shipped;
+use cobot::sim::{Sim, untimed};
+use cobot::solver::Solver;
+
+/// A disk with `room` bytes left: a write takes what fits and then fails
+/// with ENOSPC, as `write(2)` does on a full file system.
+#[derive(Clone, Default)]
+struct Disk {
+    bytes: Arc<Mutex<Vec<u8>>>,
+    room: Arc<AtomicUsize>,
+}
+
+impl Write for Disk {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let room = self.room.load(Ordering::SeqCst);
+        if room == 0 {
+            return Err(io::Error::from_raw_os_error(libc::ENOSPC));
+        }
+        let n = buf.len().min(room);
+        self.room.fetch_sub(n, Ordering::SeqCst);
+        self.bytes.lock().unwrap().extend_from_slice(&buf[..n]);
+        Ok(n)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+impl Sink for Disk {
+    fn truncate(&mut self, len: u64) -> io::Result<()> {
+        self.bytes.lock().unwrap().truncate(len as usize);
+        Ok(())
+    }
+    fn sync(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// Records a whole simulated episode of `07-garden-salad` on `disk`; when
+/// `free_at` is given, the disk gets its space back before that step.
+/// Returns the errors the recorder gave.
+fn record(disk: &Disk, free_at: Option<usize>) -> Vec<String> {
+    let sl = shipped::find("07-garden-salad").unwrap();
+    let solver = Arc::new(Solver::new(&shipped::load(sl).unwrap()));
+    let params = ModelParams { rollouts: Some(32), ..ModelParams::default() };
+    let human = HumanSpec::Simulated { model: HumanKind::Greedy, params: HumanParams::default() };
+    let h = Header::new(solver.level(), None, ModelKind::Goal, params.clone(), human, 5, "2026-12-12T05:41:06Z".into());
+    let mut rec = RecordingSession::start(Box::new(disk.clone()), PathBuf::from("full.jsonl"), solver.clone(), h).unwrap();
+    let mut sim = Sim::build(solver, ModelKind::Goal, HumanKind::Greedy, &params, &HumanParams::default(), 5);
+    let mut errors = Vec::new();
+    while let Some(p) = sim.step(&mut untimed) {
+        if Some(p.t) == free_at {
+            disk.room.store(usize::MAX / 2, Ordering::SeqCst);
+        }
+        if let Err(e) = rec.step(p.action, &p.decision.explanation, 3) {
+            errors.push(e.to_string());
+        }
+    }
+    if let Err(e) = rec.finish() {
+        errors.push(e.to_string());
+    }
+    errors
+}
+
+#[test]
+fn a_full_disk_mid_game_keeps_every_whole_line_and_writes_nothing_after() {
+    let whole = Disk { room: Arc::new(AtomicUsize::new(usize::MAX / 2)), ..Disk::default() };
+    assert!(record(&whole, None).is_empty());
+    let whole = whole.bytes.lock().unwrap().clone();
+    let lines: Vec<usize> = whole.iter().enumerate().filter(|(_, b)| **b == b'\n').map(|(i, _)| i + 1).collect();
+    assert!(lines.len() > 12, "a long enough episode");
+
+    // The disk fills in the middle of the line of step t=10 (line 12), and
+    // space comes back a few steps later, as in the issue.
+    let cut = lines[10] + 40;
+    let full = Disk { room: Arc::new(AtomicUsize::new(cut)), ..Disk::default() };
+    let errors = record(&full, Some(16));
+    let bytes = full.bytes.lock().unwrap().clone();
+
+    assert_eq!(bytes, whole[..lines[10]], "exactly the whole lines before the failed one, nothing glued on");
+    assert!(!errors.is_empty());
+    assert!(errors[0].starts_with("recording stopped (no storage space): step t=10 could not be written"), "{}", errors[0]);
+    assert!(errors.iter().all(|e| *e == errors[0]), "every later write says the same: {errors:?}");
+
+    let ep = parse(&bytes, "full.jsonl").unwrap();
+    assert!(matches!(ep.completeness, Completeness::Incomplete(_)));
+    assert_eq!(ep.last().t(), 10);
+    let report = check(&ep).unwrap();
+    assert!(!report.complete);
+}
+
+#[test]
+fn a_disk_full_at_the_header_says_so() {
+    let disk = Disk::default();
+    let sl = shipped::find("01-first-salad").unwrap();
+    let solver = Arc::new(Solver::new(&shipped::load(sl).unwrap()));
+    let h = Header::new(solver.level(), None, ModelKind::Goal, ModelParams::default(), HumanSpec::Person, 1, "2026-12-12T05:41:06Z".into());
+    let e = RecordingSession::start(Box::new(disk.clone()), PathBuf::from("x.jsonl"), solver, h).err().unwrap();
+    assert!(e.to_string().contains("the header could not be written"), "{e}");
+    assert!(disk.bytes.lock().unwrap().is_empty());
+}
