@@ -1,8 +1,9 @@
 //! Random levels: the thesis's problem set (section 6.1) and `cobot gen`.
 
-use rand::SeedableRng;
 use rand::seq::SliceRandom;
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 use crate::level::{BUILTIN_NAMES, Level, LevelError};
@@ -43,6 +44,14 @@ pub fn generate(p: GenParams) -> Result<Level, LevelError> {
     if p.width == 0 || p.height == 0 || p.width as usize > crate::level::MAX_SIDE || p.height as usize > crate::level::MAX_SIDE {
         return Err(fail(format!("size {}x{} is out of range (1 to {} per side)", p.width, p.height, crate::level::MAX_SIDE)));
     }
+    if cells > crate::level::MAX_CELLS {
+        return Err(fail(format!(
+            "size {}x{} has {cells} cells; a level has at most {} (e.g. 16x15)",
+            p.width,
+            p.height,
+            crate::level::MAX_CELLS
+        )));
+    }
     if p.items == 0 || p.items > crate::level::MAX_ITEMS {
         return Err(fail(format!("--items must be between 1 and {}", crate::level::MAX_ITEMS)));
     }
@@ -76,6 +85,232 @@ pub fn generate(p: GenParams) -> Result<Level, LevelError> {
         }
     }
     Err(fail(format!("no valid {}x{} level with {} walls found in 1000 draws; use fewer walls", p.width, p.height, p.walls)))
+}
+
+/// The kind of kitchen `cobot gen --style` draws.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Style {
+    /// Uniform placement on an open grid ([`generate`]).
+    #[default]
+    Open,
+    /// A room with a one-cell corridor whose dead end is the goal.
+    Corridor,
+    /// Two rooms joined by a one-cell doorway; items in both, the goal in one.
+    Doorway,
+    /// A room with a pantry in a corner behind a one-cell door; some items in the pantry.
+    Pantry,
+}
+
+impl Style {
+    pub const ALL: [Style; 4] = [Style::Open, Style::Corridor, Style::Doorway, Style::Pantry];
+    /// The congested styles (all but open).
+    pub const CONGESTED: [Style; 3] = [Style::Corridor, Style::Doorway, Style::Pantry];
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            Style::Open => "open",
+            Style::Corridor => "corridor",
+            Style::Doorway => "doorway",
+            Style::Pantry => "pantry",
+        }
+    }
+}
+
+impl std::fmt::Display for Style {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// What a congested kitchen is made of, before placing things.
+struct Layout {
+    width: usize,
+    wall: Vec<bool>,
+    /// Cells where the goal goes.
+    goal: Vec<usize>,
+    /// Cells of which at least one must hold an item (empty: no constraint).
+    must_item: Vec<usize>,
+    /// Cells for the starts and the other items.
+    room: Vec<usize>,
+}
+
+impl Layout {
+    fn new(width: usize, height: usize) -> Layout {
+        Layout { width, wall: vec![false; width * height], goal: Vec::new(), must_item: Vec::new(), room: Vec::new() }
+    }
+    fn at(&self, x: usize, y: usize) -> usize {
+        y * self.width + x
+    }
+}
+
+/// The smallest size each congested style is drawn at.
+const CONGESTED_MIN: (u8, u8) = (7, 4);
+
+/// A seeded congested kitchen of `style` (thesis-like, but tight: issue 9's
+/// benchmark): `items` items, size `size` or, when `None`, drawn from the
+/// seed between 7x4 and 9x5. Only valid levels come out (the validator also
+/// refuses kitchens where the cooks can block each other for good). `Open`
+/// is [`generate`] itself, on a `size` grid (default 5x5) without walls.
+pub fn generate_style(style: Style, items: usize, size: Option<(u8, u8)>, seed: u64) -> Result<Level, LevelError> {
+    let fail = |message: String| LevelError { file: "<gen>".into(), line: None, col: None, message };
+    if style == Style::Open {
+        let (width, height) = size.unwrap_or((5, 5));
+        return generate(GenParams { width, height, items, walls: 0, seed });
+    }
+    if items == 0 || items > crate::level::MAX_ITEMS {
+        return Err(fail(format!("--items must be between 1 and {}", crate::level::MAX_ITEMS)));
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (w, h) = match size {
+        Some(s) => s,
+        None => (rng.random_range(7..=9u8), rng.random_range(4..=5u8)),
+    };
+    let (max_w, max_h) = (crate::level::MAX_SIDE as u8, crate::level::MAX_SIDE as u8);
+    if w < CONGESTED_MIN.0 || h < CONGESTED_MIN.1 || w > max_w || h > max_h || w as usize * h as usize > crate::level::MAX_CELLS {
+        return Err(fail(format!(
+            "a {style} kitchen is at least {}x{}, at most {max_w} per side and {} cells; {w}x{h} is not",
+            CONGESTED_MIN.0,
+            CONGESTED_MIN.1,
+            crate::level::MAX_CELLS
+        )));
+    }
+    let letters = letters();
+    for _attempt in 0..1000 {
+        let layout = match style {
+            Style::Corridor => corridor(&mut rng, w as usize, h as usize),
+            Style::Doorway => doorway(&mut rng, w as usize, h as usize),
+            Style::Pantry => pantry(&mut rng, w as usize, h as usize),
+            Style::Open => unreachable!("handled above"),
+        };
+        let Some(grid) = place(&mut rng, &layout, items, &letters) else { continue };
+        let map: String = grid.chunks(layout.width).map(|row| row.iter().collect::<String>() + "\n").collect();
+        let cap = style.name()[..1].to_uppercase() + &style.name()[1..];
+        let name = format!("{cap} {w}x{h} n={items} seed={seed}");
+        let size_arg = size.map_or_else(String::new, |(w, h)| format!(" --size {w}x{h}"));
+        let description = format!("Generated by `cobot gen --style {style} --items {items}{size_arg} --seed {seed}`.");
+        if let Ok(level) = Level::from_map(&name, &description, crate::level::DEFAULT_MAX_STEPS, &map, BTreeMap::new()) {
+            return Ok(level);
+        }
+    }
+    Err(fail(format!("no valid {style} kitchen of {w}x{h} with {items} items found in 1000 draws; use fewer items")))
+}
+
+/// The goal at the dead end of a one-cell corridor (2 or 3 cells long, in
+/// a random row) leaving the room to the right or the left.
+fn corridor(rng: &mut ChaCha8Rng, w: usize, h: usize) -> Layout {
+    let mut l = Layout::new(w, h);
+    let len = rng.random_range(2..=(w - 4).min(3));
+    let row = rng.random_range(0..h);
+    let room_w = w - len;
+    let flip = rng.random_bool(0.5);
+    let x_of = |x: usize| if flip { w - 1 - x } else { x };
+    for y in 0..h {
+        for x in 0..w {
+            let c = l.at(x_of(x), y);
+            if x < room_w {
+                l.room.push(c);
+            } else if y != row {
+                l.wall[c] = true;
+            }
+        }
+    }
+    l.goal.push(l.at(x_of(w - 1), row));
+    l
+}
+
+/// A wall column with one door splits the grid into two rooms at least 3
+/// wide; the goal is in one room, at least one item in the other.
+fn doorway(rng: &mut ChaCha8Rng, w: usize, h: usize) -> Layout {
+    let mut l = Layout::new(w, h);
+    let wall_x = rng.random_range(3..=w - 4);
+    let door = rng.random_range(0..h);
+    let goal_left = rng.random_bool(0.5);
+    for y in 0..h {
+        for x in 0..w {
+            let c = l.at(x, y);
+            if x == wall_x {
+                l.wall[c] = y != door;
+                continue;
+            }
+            l.room.push(c);
+            if (x < wall_x) == goal_left {
+                l.goal.push(c);
+            } else {
+                l.must_item.push(c);
+            }
+        }
+    }
+    l
+}
+
+/// A 2x2 to 3x3 pantry in a random corner, walled off but for one door
+/// cell; at least one item inside, the goal and the starts outside.
+fn pantry(rng: &mut ChaCha8Rng, w: usize, h: usize) -> Layout {
+    let mut l = Layout::new(w, h);
+    let (pw, ph) = (rng.random_range(2..=3usize), rng.random_range(2..=(h - 2).min(3)));
+    let (flip_x, flip_y) = (rng.random_bool(0.5), rng.random_bool(0.5));
+    // Canonical: the pantry at the top right, the wall along x = w-pw-1 and y = ph.
+    let wall_cells: Vec<(usize, usize)> = (0..ph).map(|y| (w - pw - 1, y)).chain((w - pw - 1..w).map(|x| (x, ph))).collect();
+    // The door is any wall cell but the corner, which would lead nowhere.
+    let doors: Vec<(usize, usize)> = wall_cells.iter().copied().filter(|&c| c != (w - pw - 1, ph)).collect();
+    let door = doors[rng.random_range(0..doors.len())];
+    for y in 0..h {
+        for x in 0..w {
+            let (cx, cy) = (if flip_x { w - 1 - x } else { x }, if flip_y { h - 1 - y } else { y });
+            let c = l.at(cx, cy);
+            if wall_cells.contains(&(x, y)) {
+                l.wall[c] = (x, y) != door;
+            } else if x >= w - pw && y < ph {
+                l.must_item.push(c);
+            } else if (x, y) != door {
+                l.room.push(c);
+                l.goal.push(c);
+            }
+        }
+    }
+    l
+}
+
+/// The goal, the two starts and the items on distinct cells of a layout:
+/// one item on a `must_item` cell (when there are any), the others anywhere
+/// in the room or the `must_item` cells. `None` when they do not fit.
+fn place(rng: &mut ChaCha8Rng, l: &Layout, items: usize, letters: &[char]) -> Option<Vec<char>> {
+    let mut grid: Vec<char> = l.wall.iter().map(|&w| if w { '#' } else { '.' }).collect();
+    let goal = l.goal[rng.random_range(0..l.goal.len())];
+    grid[goal] = 'G';
+    let mut starts: Vec<usize> = l.room.iter().copied().filter(|&c| grid[c] == '.' && !l.must_item.contains(&c)).collect();
+    if starts.len() < 2 {
+        return None;
+    }
+    starts.shuffle(rng);
+    grid[starts[0]] = 'R';
+    grid[starts[1]] = 'H';
+    let mut first: Vec<usize> = l.must_item.iter().copied().filter(|&c| grid[c] == '.').collect();
+    first.shuffle(rng);
+    let mut k = 0;
+    if let Some(&c) = first.first() {
+        grid[c] = letters[0];
+        k = 1;
+    }
+    let mut free: Vec<usize> = l.room.iter().chain(&l.must_item).copied().filter(|&c| grid[c] == '.').collect();
+    free.sort_unstable();
+    free.dedup();
+    if free.len() < items - k {
+        return None;
+    }
+    free.shuffle(rng);
+    for (i, &c) in free[..items - k].iter().enumerate() {
+        grid[c] = letters[k + i];
+    }
+    Some(grid)
+}
+
+/// The style of level `index` of a mixed congested set: corridor, doorway,
+/// pantry in turn. (Level i of n items of a set is
+/// `generate_style(style, n, None, problem_seed(set_seed, n, i))`.)
+pub fn mixed_style(index: usize) -> Style {
+    Style::CONGESTED[index % Style::CONGESTED.len()]
 }
 
 /// The seed of level `index` of the problem set for `items` items, derived

@@ -1,8 +1,8 @@
 //! The solver is exact: its optima equal a plain breadth-first search over
 //! joint states built from `cobot::step` alone, and its plans replay.
 
-use cobot::generate::{GenParams, generate};
-use cobot::world::{Action, Agent, JointAction, JointState, step};
+use cobot::generate::{GenParams, Style, generate, generate_style};
+use cobot::world::{Action, Agent, JointAction, JointState, Pos, step};
 use cobot::{Level, Plan, Solver, solo_optimum};
 use pathfinding::prelude::bfs;
 use proptest::prelude::*;
@@ -36,6 +36,25 @@ fn replay(level: &Level, start: &JointState, plan: &Plan) -> Result<(), TestCase
     Ok(())
 }
 
+/// T* equals the plain BFS, the plan replays, and the heuristic A* runs
+/// never overestimates along an optimal path.
+fn check_joint_optimum(level: &Level) -> Result<(), TestCaseError> {
+    let start = JointState::start(level);
+    // Validation refuses levels where the agents block each other for
+    // good, so every valid level has a joint plan.
+    let Some((t_bfs, path)) = try_bfs_optimum(level, &start) else {
+        return Err(TestCaseError::fail(format!("a valid level without a joint plan:\n{}", level.map_string())));
+    };
+    let solver = Solver::new(level);
+    let plan = solver.joint_optimum();
+    prop_assert_eq!(plan.cost(), t_bfs, "T* of\n{}", level.map_string());
+    replay(level, &start, &plan)?;
+    for (i, s) in path.iter().enumerate() {
+        prop_assert!(solver.heuristic(s) <= t_bfs - i as u32, "h overestimates at step {} of\n{}", i, level.map_string());
+    }
+    Ok(())
+}
+
 /// A small random level: at most 20 cells, 1 to 4 items (fewer on bigger
 /// grids, to keep the plain BFS quick), some walls.
 fn small_level(width: u8, height: u8, items: usize, walls: usize, seed: u64) -> Option<Level> {
@@ -56,20 +75,7 @@ proptest! {
         let Some(level) = small_level(width, height, items, walls, seed) else {
             return Err(TestCaseError::reject("no valid level"));
         };
-        let start = JointState::start(&level);
-        // Validation refuses levels where the agents block each other for
-        // good, so every valid level has a joint plan.
-        let Some((t_bfs, path)) = try_bfs_optimum(&level, &start) else {
-            return Err(TestCaseError::fail(format!("a valid level without a joint plan:\n{}", level.map_string())));
-        };
-        let solver = Solver::new(&level);
-        let plan = solver.joint_optimum();
-        prop_assert_eq!(plan.cost(), t_bfs, "T* of\n{}", level.map_string());
-        replay(&level, &start, &plan)?;
-        // The heuristic never overestimates along an optimal path.
-        for (i, s) in path.iter().enumerate() {
-            prop_assert!(solver.heuristic(s) <= t_bfs - i as u32, "h overestimates at step {} of\n{}", i, level.map_string());
-        }
+        check_joint_optimum(&level)?;
     }
 
     #[test]
@@ -187,4 +193,68 @@ proptest! {
         };
         prop_assert_eq!(Solver::new(&level).plan_from(&s).cost(), t_bfs);
     }
+}
+
+/// A small congested kitchen of each style (7x4, 2 or 3 items, so that the
+/// plain BFS stays quick).
+fn small_congested(style: Style, items: usize, seed: u64) -> Level {
+    generate_style(style, 2 + items % 2, Some((7, 4)), seed).expect("a congested kitchen")
+}
+
+/// The floor neighbours of a cell.
+fn floor_neighbours(level: &Level, p: Pos) -> usize {
+    Action::MOVES.iter().filter(|&&a| cobot::world::move_target(level, p, a) != p).count()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 40, ..ProptestConfig::default() })]
+
+    /// The exact solver is exact where the cooks get in each other's way.
+    #[test]
+    fn the_joint_optimum_equals_breadth_first_search_in_congested_kitchens(
+        style in prop::sample::select(Style::CONGESTED.to_vec()), items in 0usize..2, seed in any::<u64>(),
+    ) {
+        check_joint_optimum(&small_congested(style, items, seed))?;
+    }
+
+    /// Each style draws what it says, and the same seed gives the same level.
+    #[test]
+    fn congested_styles_draw_their_kitchen(
+        style in prop::sample::select(Style::CONGESTED.to_vec()), items in 2usize..=5, seed in any::<u64>(),
+    ) {
+        let level = generate_style(style, items, None, seed).expect("valid");
+        prop_assert_eq!(&level, &generate_style(style, items, None, seed).expect("valid"));
+        prop_assert!((7..=9).contains(&level.width) && (4..=5).contains(&level.height), "{}x{}", level.width, level.height);
+        prop_assert_eq!(level.n_items(), items);
+        prop_assert_eq!(level.goals.len(), 1);
+        let goal = level.goals[0];
+        // A one-cell door or corridor: some floor cell with walls or the
+        // border on two opposite sides and floor on the other two.
+        let narrow = |p: Pos| {
+            let open = |a: Action| cobot::world::move_target(&level, p, a) != p;
+            !level.is_wall(p) && ((open(Action::Left) && open(Action::Right) && !open(Action::Up) && !open(Action::Down))
+                || (open(Action::Up) && open(Action::Down) && !open(Action::Left) && !open(Action::Right)))
+        };
+        let cells = (0..level.cells()).map(|c| level.pos_of(c));
+        match style {
+            Style::Corridor => prop_assert_eq!(floor_neighbours(&level, goal), 1, "the goal ends a corridor:\n{}", level.map_string()),
+            _ => prop_assert!(cells.clone().any(narrow), "a one-cell door:\n{}", level.map_string()),
+        }
+        prop_assert!(level.wall_count() > 0);
+    }
+}
+
+#[test]
+fn the_open_style_is_the_plain_generator() {
+    for seed in 0..20 {
+        let p = GenParams { items: 4, seed, ..GenParams::default() };
+        assert_eq!(generate_style(Style::Open, 4, None, seed).expect("valid"), generate(p).expect("valid"));
+    }
+}
+
+#[test]
+fn sizes_beyond_the_cell_limit_are_refused_as_such() {
+    let e = generate(GenParams { width: 16, height: 16, items: 3, ..GenParams::default() }).expect_err("256 cells");
+    assert!(e.message.contains("256 cells") && e.message.contains("255"), "{}", e.message);
+    assert!(generate_style(Style::Pantry, 3, Some((6, 3)), 1).is_err());
 }

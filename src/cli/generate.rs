@@ -2,24 +2,33 @@
 
 use std::path::PathBuf;
 
-use cobot::generate::{GenParams, generate};
+use cobot::generate::{GenParams, Style, generate, generate_style};
 
 use super::{CliError, CliResult};
 
 /// Write a random valid level; the same seed gives the same file.
 ///
-/// The thesis's problem set (section 6.1) is `--size 5x5` with 2 to 8 items.
+/// The thesis's problem set (section 6.1) is `--size 5x5` with 2 to 8 items
+/// (`--style open`, the default). The congested styles draw tight kitchens
+/// (issue 9's benchmark): `corridor` (a one-cell corridor whose dead end is
+/// the goal), `doorway` (two rooms joined by a one-cell door) and `pantry`
+/// (a pantry behind a one-cell door holds some of the items); their size is
+/// drawn from the seed between 7x4 and 9x5 unless `--size` is given.
 ///
 /// Example: cobot gen --items 6 --size 5x5 --seed 7 --out levels/my-kitchen.toml
+/// Example: cobot gen --style corridor --items 3 --seed 7
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Number of items (1 to 16).
     #[arg(long)]
     pub items: usize,
-    /// Grid size as WxH.
-    #[arg(long, default_value = "5x5", value_parser = parse_size)]
-    pub size: (u8, u8),
-    /// Number of walls.
+    /// The kind of kitchen.
+    #[arg(long, value_enum, default_value_t = Style::Open)]
+    pub style: Style,
+    /// Grid size as WxH (open: default 5x5; congested: drawn from the seed).
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u8, u8)>,
+    /// Number of walls (open style only).
     #[arg(long, default_value_t = 0)]
     pub walls: usize,
     /// Seed of the generator.
@@ -42,9 +51,17 @@ pub fn parse_size(s: &str) -> Result<(u8, u8), String> {
 }
 
 pub fn run(args: Args) -> CliResult {
-    let (width, height) = args.size;
-    let level = generate(GenParams { width, height, items: args.items, walls: args.walls, seed: args.seed })
-        .map_err(|e| CliError::Input(e.message))?;
+    let level = match args.style {
+        Style::Open => {
+            let (width, height) = args.size.unwrap_or((5, 5));
+            generate(GenParams { width, height, items: args.items, walls: args.walls, seed: args.seed })
+        }
+        style if args.walls > 0 => {
+            return Err(CliError::Input(format!("--walls is for the open style; a {style} kitchen has its own walls")));
+        }
+        style => generate_style(style, args.items, args.size, args.seed),
+    }
+    .map_err(|e| CliError::Input(e.message))?;
     let text = level.to_toml();
     match args.out {
         None => print!("{text}"),
