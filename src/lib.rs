@@ -10,6 +10,7 @@ pub mod ai;
 pub mod bench;
 pub mod episode;
 pub mod generate;
+pub mod grid;
 pub mod human;
 pub mod level;
 pub mod printable;

@@ -11,8 +11,8 @@
 //! item subsets, which is also the exact solo cost-to-go of one agent.
 
 use serde::{Deserialize, Serialize};
-use std::collections::VecDeque;
 
+use crate::grid::UNREACHABLE;
 use crate::level::Level;
 use crate::world::{Action, Agent, AgentState, ItemSet, JointAction, JointState, Pos};
 
@@ -65,27 +65,8 @@ impl Solver {
     pub fn new(level: &Level) -> Solver {
         let cells = level.cells();
         let n = level.n_items();
-        let mut dist = vec![INF; cells * cells];
-        for from in 0..cells {
-            let p = level.pos_of(from);
-            if level.is_wall(p) {
-                continue;
-            }
-            let d = &mut dist[from * cells..(from + 1) * cells];
-            d[from] = 0;
-            let mut queue = VecDeque::from([p]);
-            while let Some(q) = queue.pop_front() {
-                let dq = d[level.index(q)];
-                for a in Action::MOVES {
-                    let t = crate::world::move_target(level, q, a);
-                    let ti = level.index(t);
-                    if d[ti] == INF {
-                        d[ti] = dq + 1;
-                        queue.push_back(t);
-                    }
-                }
-            }
-        }
+        let dist: Vec<u32> =
+            (0..cells).flat_map(|from| level.distances(level.pos_of(from), None)).map(|d| if d == UNREACHABLE { INF } else { d }).collect();
         let goal_dist: Vec<u32> =
             (0..cells).map(|c| level.goals.iter().map(|g| dist[c * cells + level.index(*g)]).min().unwrap_or(INF)).collect();
         let item_cell: Vec<usize> = level.items.iter().map(|it| level.index(it.pos)).collect();

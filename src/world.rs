@@ -3,26 +3,8 @@
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
-use crate::level::Level;
-
-/// A cell, as (x, y) = (column, row), (0, 0) top left.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-pub struct Pos {
-    pub x: u8,
-    pub y: u8,
-}
-
-impl Pos {
-    pub const fn new(x: u8, y: u8) -> Self {
-        Pos { x, y }
-    }
-}
-
-impl fmt::Display for Pos {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "({},{})", self.x, self.y)
-    }
-}
+use crate::grid::Grid;
+pub use crate::grid::{ItemId, ItemSet, Pos};
 
 /// One of the six actions of an agent.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -135,12 +117,6 @@ impl JointAction {
     }
 }
 
-/// Index of an item in [`Level::items`].
-pub type ItemId = u8;
-
-/// A set of items as a bit mask (bit i = item i); levels have at most 16 items.
-pub type ItemSet = u16;
-
 /// One agent on the grid.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct AgentState {
@@ -164,18 +140,18 @@ pub struct JointState {
 
 impl JointState {
     /// The start state of a level, both agents present.
-    pub fn start(level: &Level) -> Self {
+    pub fn start(grid: &Grid) -> Self {
         JointState {
-            robot: Some(AgentState { pos: level.robot_start, holding: None }),
-            human: Some(AgentState { pos: level.human_start, holding: None }),
-            floor: level.all_items(),
+            robot: Some(AgentState { pos: grid.robot_start, holding: None }),
+            human: Some(AgentState { pos: grid.human_start, holding: None }),
+            floor: grid.all_items(),
             delivered: 0,
         }
     }
 
     /// The start state with only `agent` on the grid.
-    pub fn start_solo(level: &Level, agent: Agent) -> Self {
-        let mut s = Self::start(level);
+    pub fn start_solo(grid: &Grid, agent: Agent) -> Self {
+        let mut s = Self::start(grid);
         match agent {
             Agent::Robot => s.human = None,
             Agent::Human => s.robot = None,
@@ -198,8 +174,8 @@ impl JointState {
     }
 
     /// Every item is delivered.
-    pub fn is_done(&self, level: &Level) -> bool {
-        self.delivered == level.all_items()
+    pub fn is_done(&self, grid: &Grid) -> bool {
+        self.delivered == grid.all_items()
     }
 
     /// Items held by either agent.
@@ -250,22 +226,15 @@ impl Events {
 }
 
 /// The target cell of a move, or the same cell when it is off the grid or a wall.
-pub fn move_target(level: &Level, pos: Pos, action: Action) -> Pos {
-    let (dx, dy) = action.delta();
-    let nx = pos.x as i16 + dx as i16;
-    let ny = pos.y as i16 + dy as i16;
-    if nx < 0 || ny < 0 || nx >= level.width as i16 || ny >= level.height as i16 {
-        return pos;
-    }
-    let target = Pos::new(nx as u8, ny as u8);
-    if level.is_wall(target) { pos } else { target }
+pub fn move_target(grid: &Grid, pos: Pos, action: Action) -> Pos {
+    grid.offset(pos, action.delta()).unwrap_or(pos)
 }
 
 /// The interact of one agent, from its position at the start of the step.
-fn interact(level: &Level, agent: Agent, a: &mut AgentState, floor: &mut ItemSet, delivered: &mut ItemSet) -> Option<Event> {
+fn interact(grid: &Grid, agent: Agent, a: &mut AgentState, floor: &mut ItemSet, delivered: &mut ItemSet) -> Option<Event> {
     match a.holding {
         None => {
-            let item = level.item_at(a.pos)?;
+            let item = grid.item_at(a.pos)?;
             if *floor & (1 << item) == 0 {
                 return None;
             }
@@ -273,7 +242,7 @@ fn interact(level: &Level, agent: Agent, a: &mut AgentState, floor: &mut ItemSet
             a.holding = Some(item);
             Some(Event::PickedUp { agent, item })
         }
-        Some(item) if level.is_goal(a.pos) => {
+        Some(item) if grid.is_goal(a.pos) => {
             *delivered |= 1 << item;
             a.holding = None;
             Some(Event::Delivered { agent, item })
@@ -285,7 +254,7 @@ fn interact(level: &Level, agent: Agent, a: &mut AgentState, floor: &mut ItemSet
 /// One timestep of RULES.md: interacts first (from the start positions), then
 /// moves; the same target cell or a swap means both stay. Returns the next
 /// state and what was picked up or delivered (robot first).
-pub fn step_events(level: &Level, state: &JointState, action: JointAction) -> (JointState, Events) {
+pub fn step_events(grid: &Grid, state: &JointState, action: JointAction) -> (JointState, Events) {
     let mut next = *state;
     let mut events = Events::default();
     for agent in Agent::BOTH {
@@ -296,27 +265,27 @@ pub fn step_events(level: &Level, state: &JointState, action: JointAction) -> (J
             Agent::Human => human,
         };
         if let (Some(a), Action::Interact) = (slot.as_mut(), act) {
-            events.0[agent.index()] = interact(level, agent, a, floor, delivered);
+            events.0[agent.index()] = interact(grid, agent, a, floor, delivered);
         }
     }
     match (next.robot.as_mut(), next.human.as_mut()) {
         (Some(r), Some(h)) => {
-            let rt = move_target(level, r.pos, action.robot);
-            let ht = move_target(level, h.pos, action.human);
+            let rt = move_target(grid, r.pos, action.robot);
+            let ht = move_target(grid, h.pos, action.human);
             let conflict = rt == ht || (rt == h.pos && ht == r.pos);
             if !conflict {
                 r.pos = rt;
                 h.pos = ht;
             }
         }
-        (Some(r), None) => r.pos = move_target(level, r.pos, action.robot),
-        (None, Some(h)) => h.pos = move_target(level, h.pos, action.human),
+        (Some(r), None) => r.pos = move_target(grid, r.pos, action.robot),
+        (None, Some(h)) => h.pos = move_target(grid, h.pos, action.human),
         (None, None) => {}
     }
     (next, events)
 }
 
 /// The pure step function `JointState × JointAction → JointState`.
-pub fn step(level: &Level, state: &JointState, action: JointAction) -> JointState {
-    step_events(level, state, action).0
+pub fn step(grid: &Grid, state: &JointState, action: JointAction) -> JointState {
+    step_events(grid, state, action).0
 }

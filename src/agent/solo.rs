@@ -6,6 +6,7 @@
 use rustc_hash::FxHashMap;
 
 use crate::agent::{Context, SubGoal};
+use crate::grid::UNREACHABLE;
 use crate::solver::Solver;
 use crate::world::{Action, Agent, AgentState, ItemSet, JointAction, JointState, Pos, move_target, step};
 
@@ -240,23 +241,11 @@ pub fn last_action(ctx: &Context, agent: Agent) -> Option<Action> {
 /// the cell `avoid` (a partner standing still); `None` when there is none.
 pub fn step_around(solver: &Solver, from: Pos, to: Pos, avoid: Pos) -> Option<Action> {
     let level = solver.level();
-    let mut dist = vec![u32::MAX; level.cells()];
-    let mut queue = std::collections::VecDeque::from([to]);
-    dist[level.index(to)] = 0;
-    while let Some(p) = queue.pop_front() {
-        let d = dist[level.index(p)];
-        for a in Action::MOVES {
-            let q = move_target(level, p, a);
-            if q != avoid && dist[level.index(q)] == u32::MAX {
-                dist[level.index(q)] = d + 1;
-                queue.push_back(q);
-            }
-        }
-    }
+    let dist = level.distances(to, Some(avoid));
     let here = dist[level.index(from)];
     Action::MOVES.into_iter().find(|&a| {
         let q = move_target(level, from, a);
-        q != from && q != avoid && dist[level.index(q)] != u32::MAX && dist[level.index(q)] + 1 == here
+        q != from && q != avoid && dist[level.index(q)] != UNREACHABLE && dist[level.index(q)] + 1 == here
     })
 }
 

@@ -42,6 +42,7 @@ use std::sync::Arc;
 use super::human_model::{action_probs, goal_cost, is_open, sub_goals};
 use super::{Decision, Explanation};
 use crate::agent::{Context, SubGoal};
+use crate::grid::UNREACHABLE;
 use crate::solver::{Solver, split_cost};
 use crate::world::{Action, AgentState, ItemSet, JointAction, JointState, Pos, move_target, step};
 
@@ -307,23 +308,8 @@ pub fn goal_conditioned_value(solver: &Solver, state: &JointState, goal: Option<
 /// wall (breadth-first search); `None` when no goal is reachable so.
 fn delivery_around(solver: &Solver, from: Pos, blocked: Pos) -> Option<u32> {
     let level = solver.level();
-    let mut dist = vec![u32::MAX; level.cells()];
-    let mut queue = std::collections::VecDeque::from([from]);
-    dist[level.index(from)] = 0;
-    while let Some(p) = queue.pop_front() {
-        let d = dist[level.index(p)];
-        if level.is_goal(p) {
-            return Some(d + 1);
-        }
-        for a in Action::MOVES {
-            let q = move_target(level, p, a);
-            if q != blocked && dist[level.index(q)] == u32::MAX {
-                dist[level.index(q)] = d + 1;
-                queue.push_back(q);
-            }
-        }
-    }
-    None
+    let dist = level.distances(from, Some(blocked));
+    level.goals.iter().map(|g| dist[level.index(*g)]).filter(|&d| d != UNREACHABLE).min().map(|d| d + 1)
 }
 
 /// What the robot heads for when it takes `items` (exact solo order): the
