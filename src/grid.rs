@@ -15,6 +15,47 @@ pub const MAX_ITEMS: usize = 16;
 pub const MAX_SIDE: usize = 16;
 pub const MAX_CELLS: usize = 255;
 
+/// Whether the two cooks get in each other's way (RULES.md, "A timestep").
+///
+/// `Block` is our rule: the same target cell or a swap means both stay.
+/// `None` is the thesis's world: both always make their moves, may share a
+/// cell and pass through each other. Under `None`, if both pick up the same
+/// item in the same step, the robot gets it (the step resolves the robot's
+/// interact first, as it always has) and the human's interact does nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Collisions {
+    #[default]
+    Block,
+    None,
+}
+
+impl Collisions {
+    pub const fn name(self) -> &'static str {
+        match self {
+            Collisions::Block => "block",
+            Collisions::None => "none",
+        }
+    }
+}
+
+impl fmt::Display for Collisions {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Collisions {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "block" => Ok(Collisions::Block),
+            "none" => Ok(Collisions::None),
+            _ => Err(format!("unknown collision rule '{s}' (expected \"block\" or \"none\")")),
+        }
+    }
+}
+
 /// A distance of [`Grid::distances`] to a cell that cannot be reached.
 pub const UNREACHABLE: u32 = u32::MAX;
 
@@ -64,6 +105,8 @@ pub struct Grid {
     item_at: Vec<Option<ItemId>>,
     pub robot_start: Pos,
     pub human_start: Pos,
+    /// Whether the cooks block each other (the level's `collisions`).
+    pub collisions: Collisions,
 }
 
 impl Grid {
@@ -81,6 +124,7 @@ impl Grid {
             item_at: vec![None; cells],
             robot_start,
             human_start,
+            collisions: Collisions::Block,
         };
         for g in grid.goals.clone() {
             let i = grid.index(g);

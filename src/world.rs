@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 
 use crate::grid::Grid;
-pub use crate::grid::{ItemId, ItemSet, Pos};
+pub use crate::grid::{Collisions, ItemId, ItemSet, Pos};
 
 /// One of the six actions of an agent.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -251,8 +251,10 @@ fn interact(grid: &Grid, agent: Agent, a: &mut AgentState, floor: &mut ItemSet, 
     }
 }
 
-/// One timestep of RULES.md: interacts first (from the start positions), then
-/// moves; the same target cell or a swap means both stay. Returns the next
+/// One timestep of RULES.md: interacts first (from the start positions; the
+/// robot's first, which is the tie rule of [`Collisions::None`]), then moves;
+/// under [`Collisions::Block`] the same target cell or a swap means both stay,
+/// under [`Collisions::None`] both always move. Returns the next
 /// state and what was picked up or delivered (robot first).
 pub fn step_events(grid: &Grid, state: &JointState, action: JointAction) -> (JointState, Events) {
     let mut next = *state;
@@ -273,7 +275,7 @@ pub fn step_events(grid: &Grid, state: &JointState, action: JointAction) -> (Joi
             let rt = move_target(grid, r.pos, action.robot);
             let ht = move_target(grid, h.pos, action.human);
             let conflict = rt == ht || (rt == h.pos && ht == r.pos);
-            if !conflict {
+            if grid.collisions == Collisions::None || !conflict {
                 r.pos = rt;
                 h.pos = ht;
             }

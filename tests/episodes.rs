@@ -11,7 +11,7 @@ use cobot::session::Outcome;
 use cobot::shipped::{self, ShippedLevel};
 use cobot::sim::{Sim, untimed};
 use cobot::solver::Solver;
-use cobot::world::JointState;
+use cobot::world::{Action, Collisions, JointAction, JointState};
 
 const START: &str = "2026-12-12T05:41:06Z";
 
@@ -451,4 +451,57 @@ fn quitting_early_records_a_quit_without_a_score() {
     // Out of steps counts T = max_steps, as sim and the benchmark do.
     assert_eq!(Footer::new(Outcome::OutOfSteps, 150, 20).c, Some(0.133333));
     assert_eq!(Footer::new(Outcome::Success, 12, 10).c, Some(0.833333));
+}
+
+/// A recorded episode on a level where the cooks meet on (1,0) in the first
+/// step, under `collisions`.
+fn meeting(dir: &Path, collisions: Collisions) -> PathBuf {
+    let level = Level::from_map("meet", "", 50, "R.H\n...\nb.G", Default::default()).unwrap().with_collisions(collisions, "meet").unwrap();
+    let solver = Arc::new(Solver::new(&level));
+    let h = header(&level, "meet.toml", ModelKind::Joint, HumanKind::Joint, 1, START);
+    let mut rec = RecordingSession::create_in(dir, solver, h).unwrap();
+    rec.step(JointAction::new(Action::Right, Action::Left), &Default::default(), 1).unwrap();
+    rec.step(JointAction::new(Action::Down, Action::Wait), &Default::default(), 1).unwrap();
+    let path = rec.path().to_path_buf();
+    drop(rec);
+    path
+}
+
+#[test]
+fn an_episode_without_collisions_records_its_rule_and_replays_under_it() {
+    let dir = scratch("collisions_none");
+    let path = meeting(&dir, Collisions::None);
+    let lines: Vec<String> = std::fs::read_to_string(&path).unwrap().lines().map(str::to_string).collect();
+    assert!(lines[0].contains("\"collisions\":\"none\""), "{}", lines[0]);
+    let ep = parse_lines(&lines).unwrap();
+    assert_eq!(ep.level.collisions, Collisions::None);
+    assert_eq!(ep.attempts[0].states[1].robot.unwrap().pos, ep.attempts[0].states[1].human.unwrap().pos, "they shared a cell");
+    check(&ep).unwrap();
+    // The same steps read under `block` disagree with the recorded states.
+    let mut as_block = lines.clone();
+    as_block[0] = edit(&lines[0], |v| v["collisions"] = "block".into());
+    assert_err(parse_lines(&as_block), &["step t=0", "robot at (1,0) recorded, (0,0) re-simulated"]);
+}
+
+#[test]
+fn an_old_episode_without_the_rule_loads_and_checks_as_block() {
+    let dir = scratch("collisions_old");
+    let path = meeting(&dir, Collisions::Block);
+    let lines: Vec<String> = std::fs::read_to_string(&path).unwrap().lines().map(str::to_string).collect();
+    let old: Vec<String> = std::iter::once(edit(&lines[0], |v| {
+        v.as_object_mut().unwrap().remove("collisions");
+    }))
+    .chain(lines[1..].iter().cloned())
+    .collect();
+    assert!(!old[0].contains("collisions"));
+    let ep = parse_lines(&old).unwrap();
+    assert_eq!(ep.header.collisions, Collisions::Block);
+    assert_eq!(ep.level.collisions, Collisions::Block);
+    check(&ep).unwrap();
+    // The shipped samples were written before the rule existed.
+    for sample in ["assets/sample-02-thesis-example.jsonl", "assets/sample-05-kitchen-counter.jsonl"] {
+        let ep = load(Path::new(sample)).unwrap();
+        assert_eq!(ep.level.collisions, Collisions::Block, "{sample}");
+        check(&ep).unwrap();
+    }
 }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use cobot::level::{DEFAULT_MAX_STEPS, load_dir};
 use cobot::shipped::{self, LEVELS};
-use cobot::world::{Agent, JointState, Pos, step};
+use cobot::world::{Agent, Collisions, JointState, Pos, step};
 use cobot::{Level, Plan, Solver};
 
 fn levels_dir() -> PathBuf {
@@ -300,9 +300,45 @@ fn agents_that_block_each_other_for_good() {
 }
 
 #[test]
+fn the_collision_rule_is_block_unless_the_file_says_none() {
+    let block = Level::parse("name = \"x\"\nmap = \"Rb.GH\"\n", "x.toml").expect("valid");
+    assert_eq!(block.collisions, Collisions::Block);
+    let none = Level::parse("name = \"x\"\ncollisions = \"none\"\nmap = \"Rb.GH\"\n", "x.toml").expect("valid");
+    assert_eq!(none.collisions, Collisions::None);
+    // It survives the round trip through the file format.
+    assert_eq!(Level::parse(&none.to_toml(), "y.toml").expect("valid").collisions, Collisions::None);
+    let explicit = Level::parse("name = \"x\"\ncollisions = \"block\"\nmap = \"Rb.GH\"\n", "x.toml").expect("valid");
+    assert_eq!(explicit.collisions, Collisions::Block);
+}
+
+#[test]
+fn an_unknown_collision_rule_is_refused_where_it_is_written() {
+    assert_eq!(
+        error("name = \"x\"\ncollisions = \"soft\"\nmap = \"Rb.GH\"\n"),
+        "x.toml:2:14: unknown collision rule 'soft' (expected \"block\" or \"none\")"
+    );
+    assert_eq!(error("name = \"x\"\ncollisions = 1\nmap = \"Rb.GH\"\n"), "x.toml:2:14: invalid type: integer `1`, expected a string");
+}
+
+#[test]
+fn agents_that_would_block_each_other_are_fine_without_collisions() {
+    // Under "none" the corridor of `agents_that_block_each_other_for_good` is playable.
+    let level = Level::parse("name = \"x\"\ncollisions = \"none\"\nmap = \"bR.HG\"\n", "x.toml").expect("valid without collisions");
+    // Switching it to block (`--collisions block`) is refused, saying why.
+    let e = level.with_collisions(Collisions::Block, "x.toml").expect_err("blocks under block");
+    assert_eq!(
+        e.to_string(),
+        "x.toml: under collisions = \"block\": the robot at (1,0) can never reach a goal: the robot and the human block each other's way"
+    );
+}
+
+#[test]
 fn unknown_toml_key() {
     let text = "name = \"x\"\ncolour = \"blue\"\nmap = \"\"\"\nR.b.H\n..G..\n\"\"\"\n";
-    assert_eq!(error(text), "x.toml:2:1: unknown field `colour`, expected one of `name`, `description`, `max_steps`, `map`, `legend`");
+    assert_eq!(
+        error(text),
+        "x.toml:2:1: unknown field `colour`, expected one of `name`, `description`, `max_steps`, `collisions`, `map`, `legend`"
+    );
 }
 
 #[test]

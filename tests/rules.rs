@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use cobot::generate::{GenParams, generate};
 use cobot::session::{Outcome, Session};
-use cobot::world::{Action, Agent, AgentState, Event, JointAction, JointState, Pos, step, step_events};
+use cobot::world::{Action, Agent, AgentState, Collisions, Event, JointAction, JointState, Pos, move_target, step, step_events};
 use cobot::{Level, Solver};
 use proptest::prelude::*;
 
@@ -125,6 +125,69 @@ fn both_stay_when_one_moves_into_an_agent_that_does_not_move() {
         let s = step(&l, &JointState::start(&l), ja(still, Left));
         assert_eq!((pos(&s, Agent::Robot), pos(&s, Agent::Human)), (p(0, 0), p(1, 0)), "robot {still}");
     }
+}
+
+// ---- without collisions (the thesis's world) -------------------------------
+
+fn level_none(map: &str) -> Level {
+    level(map).with_collisions(Collisions::None, "test").expect("any level is valid without collisions")
+}
+
+#[test]
+fn without_collisions_both_enter_the_same_cell() {
+    let l = level_none("R.H\n...\nb.G");
+    let s = step(&l, &JointState::start(&l), ja(Right, Left));
+    assert_eq!((pos(&s, Agent::Robot), pos(&s, Agent::Human)), (p(1, 0), p(1, 0)), "they share (1,0)");
+    // And leave it again, each its own way.
+    let s = step(&l, &s, ja(Down, Right));
+    assert_eq!((pos(&s, Agent::Robot), pos(&s, Agent::Human)), (p(1, 1), p(2, 0)));
+}
+
+#[test]
+fn without_collisions_they_pass_through_each_other() {
+    let l = level_none("RH.\n...\nb.G");
+    let s = step(&l, &JointState::start(&l), ja(Right, Left));
+    assert_eq!((pos(&s, Agent::Robot), pos(&s, Agent::Human)), (p(1, 0), p(0, 0)), "they swap cells");
+}
+
+#[test]
+fn without_collisions_one_walks_into_a_partner_that_stays() {
+    let l = level_none("RH.\n...\nb.G");
+    for still in [Wait, Interact] {
+        let s = step(&l, &JointState::start(&l), ja(Right, still));
+        assert_eq!((pos(&s, Agent::Robot), pos(&s, Agent::Human)), (p(1, 0), p(1, 0)), "human {still}");
+    }
+    // Walls and the grid's edge still stop a move.
+    let s = step(&l, &JointState::start(&l), ja(Up, Up));
+    assert_eq!((pos(&s, Agent::Robot), pos(&s, Agent::Human)), (p(0, 0), p(1, 0)));
+}
+
+#[test]
+fn without_collisions_the_robot_gets_an_item_both_pick_up_in_one_step() {
+    // The tie rule of `Collisions::None`: the robot's interact is resolved first.
+    let l = level_none("Rb.H\n....\n..G.");
+    let b = l.item_at(p(1, 0)).unwrap();
+    let both_on_b = play(&l, &JointState::start(&l), &[ja(Right, Left), ja(Wait, Left)]);
+    assert_eq!((pos(&both_on_b, Agent::Robot), pos(&both_on_b, Agent::Human)), (p(1, 0), p(1, 0)));
+    let (s, ev) = step_events(&l, &both_on_b, ja(Interact, Interact));
+    assert_eq!(s.robot.unwrap().holding, Some(b));
+    assert_eq!(s.human.unwrap().holding, None, "the human's interact finds the cell empty");
+    assert_eq!(ev.iter().copied().collect::<Vec<_>>(), vec![Event::PickedUp { agent: Agent::Robot, item: b }]);
+    // One cook alone on the item still takes it, robot or human.
+    let (s, _) = step_events(&l, &both_on_b, ja(Wait, Interact));
+    assert_eq!((s.robot.unwrap().holding, s.human.unwrap().holding), (None, Some(b)));
+}
+
+#[test]
+fn without_collisions_both_deliver_on_one_goal_in_one_step() {
+    let l = level_none("Rb.H\n...c\n..G.");
+    let (b, c) = (l.item_at(p(1, 0)).unwrap(), l.item_at(p(3, 1)).unwrap());
+    let s = play(&l, &JointState::start(&l), &[ja(Right, Down), ja(Interact, Interact), ja(Down, Down), ja(Down, Left), ja(Right, Wait)]);
+    assert_eq!((pos(&s, Agent::Robot), pos(&s, Agent::Human)), (p(2, 2), p(2, 2)));
+    let (s, ev) = step_events(&l, &s, ja(Interact, Interact));
+    assert_eq!(s.delivered, (1 << b) | (1 << c));
+    assert!(s.is_done(&l));
+    assert_eq!(ev.iter().count(), 2);
 }
 
 // ---- interact ------------------------------------------------------------
@@ -355,6 +418,14 @@ fn random_level(width: u8, height: u8, items: usize, walls: usize, seed: u64) ->
 }
 
 fn check_invariants(l: &Level, s: &JointState) -> Result<(), TestCaseError> {
+    check_items_and_cells(l, s)?;
+    if let (Some(r), Some(h), Collisions::Block) = (s.robot, s.human, l.collisions) {
+        prop_assert_ne!(r.pos, h.pos, "agents share a cell");
+    }
+    Ok(())
+}
+
+fn check_items_and_cells(l: &Level, s: &JointState) -> Result<(), TestCaseError> {
     let n = l.n_items() as u32;
     let agents: Vec<&AgentState> = [s.robot.as_ref(), s.human.as_ref()].into_iter().flatten().collect();
     let held: Vec<u8> = agents.iter().filter_map(|a| a.holding).collect();
@@ -366,9 +437,6 @@ fn check_invariants(l: &Level, s: &JointState) -> Result<(), TestCaseError> {
         prop_assert!(l.in_bounds(a.pos), "agent off the grid at {}", a.pos);
         prop_assert!(!l.is_wall(a.pos), "agent on a wall at {}", a.pos);
     }
-    if let (Some(r), Some(h)) = (s.robot, s.human) {
-        prop_assert_ne!(r.pos, h.pos, "agents share a cell");
-    }
     Ok(())
 }
 
@@ -378,12 +446,13 @@ proptest! {
     #[test]
     fn random_play_keeps_the_invariants(
         width in 2u8..=6, height in 2u8..=6, items in 0usize..8, walls in 0usize..6, seed in any::<u64>(),
-        presence in 0usize..3,
+        presence in 0usize..3, none in any::<bool>(),
         actions in prop::collection::vec((0usize..6, 0usize..6), 0..120),
     ) {
         let Some(l) = random_level(width, height, items, walls, seed) else {
             return Err(TestCaseError::reject("no valid level for these parameters"));
         };
+        let l = if none { l.with_collisions(Collisions::None, "random").expect("valid without collisions") } else { l };
         let mut s = match presence {
             0 => JointState::start(&l),
             1 => JointState::start_solo(&l, Agent::Robot),
@@ -391,7 +460,16 @@ proptest! {
         };
         check_invariants(&l, &s)?;
         for (r, h) in actions {
-            let next = step(&l, &s, JointAction::new(Action::ALL[r], Action::ALL[h]));
+            let action = JointAction::new(Action::ALL[r], Action::ALL[h]);
+            let next = step(&l, &s, action);
+            if none {
+                // Without collisions every move is made: each agent ends where it alone would.
+                for agent in Agent::BOTH {
+                    if let (Some(a), Some(b)) = (s.agent(agent), next.agent(agent)) {
+                        prop_assert_eq!(b.pos, move_target(&l, a.pos, action.of(agent)), "{} did not make its move", agent);
+                    }
+                }
+            }
             check_invariants(&l, &next)?;
             prop_assert_eq!(next.delivered & s.delivered, s.delivered, "a delivery is never undone");
             prop_assert_eq!(next.floor & !s.floor, 0, "nothing returns to the floor");

@@ -331,6 +331,10 @@ impl Detour {
     /// agent whose best action would change nothing.
     pub fn around(ctx: &Context, me: Agent, other: Action, target: Option<SubGoal>) -> Option<(Detour, Action)> {
         let partner = ctx.state().agent(me.other())?;
+        // Without collisions a partner standing still is in nobody's way.
+        if ctx.solver.level().collisions == crate::world::Collisions::None {
+            return None;
+        }
         if move_target(ctx.solver.level(), partner.pos, other) != partner.pos {
             return None;
         }

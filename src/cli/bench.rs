@@ -50,6 +50,8 @@ pub struct Args {
     /// item count), e.g. `levels`.
     #[arg(long)]
     pub levels: Option<PathBuf>,
+    #[command(flatten)]
+    pub collisions: super::CollisionsArg,
     /// Every AI model with every simulated human, per n and overall.
     #[arg(long)]
     pub matrix: bool,
@@ -236,11 +238,15 @@ fn problems(args: &Args) -> Result<(Vec<Problem>, String), CliError> {
             return Err(CliError::Input(format!("{}: no *.toml level files", dir.display())));
         }
         let what = format!("{} levels of {}", levels.len(), dir.display());
+        let levels = levels.into_iter().map(|l| args.collisions.apply(l)).collect::<Result<Vec<_>, CliError>>()?;
         return Ok((problems_from_levels(levels, args.seed), what));
     }
     let (a, b) = args.items;
     let (w, h) = args.size;
-    let set = problem_set(w, h, a..=b, args.per_n, args.seed).map_err(|e| CliError::Input(e.message))?;
+    let mut set = problem_set(w, h, a..=b, args.per_n, args.seed).map_err(|e| CliError::Input(e.message))?;
+    for p in &mut set {
+        p.level = args.collisions.apply(p.level.clone())?;
+    }
     let what = format!("{} random {w}x{h} levels (n = {a}..{b}, {} per n, seed {})", set.len(), args.per_n, args.seed);
     Ok((set, what))
 }

@@ -5,6 +5,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 use cobot::level::{Level, LevelError};
+use cobot::world::Collisions;
 
 // `println!` and `print!` for every command, in scope for the modules below:
 // std's panic when stdout cannot be written becomes `out`'s one-line error.
@@ -158,4 +159,28 @@ pub fn load_level(arg: &Path) -> Result<Level, CliError> {
         return Ok(cobot::shipped::load(shipped)?);
     }
     Err(CliError::Input(format!("{}: no such level file, nor a shipped level of that name", arg.display())))
+}
+
+/// `--collisions`, shared by solve, sim, bench and play.
+#[derive(clap::Args, Debug, Default, Clone, Copy)]
+pub struct CollisionsArg {
+    /// The collision rule, over the level's own `collisions`: `block` (ours,
+    /// RULES.md: the same target cell or a swap means both stay) or `none`
+    /// (the thesis's world: cooks may share a cell and pass through each
+    /// other).
+    #[arg(long, value_enum, value_name = "RULE")]
+    pub collisions: Option<Collisions>,
+}
+
+impl CollisionsArg {
+    /// `level` under the rule given, or as it is without the flag.
+    pub fn apply(self, level: Level) -> Result<Level, CliError> {
+        match self.collisions {
+            None => Ok(level),
+            Some(c) => {
+                let name = level.name.clone();
+                Ok(level.with_collisions(c, &name)?)
+            }
+        }
+    }
 }

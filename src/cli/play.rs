@@ -31,6 +31,8 @@ pub struct Args {
     /// The AI partner (default: joint).
     #[arg(long, value_enum)]
     pub model: Option<ModelKind>,
+    #[command(flatten)]
+    pub collisions: super::CollisionsArg,
     /// Advance the world every MS milliseconds, your last key (or Wait) being
     /// your action, instead of one step per key.
     #[arg(long, value_name = "MS", value_parser = clap::value_parser!(u64).range(20..=60_000))]
@@ -63,7 +65,7 @@ pub struct Args {
 
 /// The picker's levels: every shipped level, and the level given on the
 /// command line (selected) when it is not one of them.
-fn picker_levels(arg: Option<&Path>) -> Result<(Vec<LevelEntry>, Option<usize>), CliError> {
+fn picker_levels(arg: Option<&Path>, collisions: super::CollisionsArg) -> Result<(Vec<LevelEntry>, Option<usize>), CliError> {
     let mut levels: Vec<(Level, Option<String>)> = Vec::new();
     for s in shipped::LEVELS {
         levels.push((shipped::load(s)?, Some(format!("levels/{}", s.file))));
@@ -80,6 +82,7 @@ fn picker_levels(arg: Option<&Path>) -> Result<(Vec<LevelEntry>, Option<usize>),
             }
         }
     }
+    let levels = levels.into_iter().map(|(l, p)| Ok((collisions.apply(l)?, p))).collect::<Result<Vec<_>, CliError>>()?;
     let entries = levels.iter().map(|(l, p)| LevelEntry::new(l, p.clone())).collect();
     Ok((entries, selected))
 }
@@ -115,7 +118,7 @@ fn start_logging(log: Option<&Path>) -> CliResult {
 }
 
 pub fn run(args: Args) -> CliResult {
-    let (mut levels, selected) = picker_levels(args.level.as_deref())?;
+    let (mut levels, selected) = picker_levels(args.level.as_deref(), args.collisions)?;
     let model = args.model.unwrap_or(ModelKind::Joint);
     if args.bench_render {
         let entry = &levels[selected.unwrap_or(0)];

@@ -81,11 +81,12 @@ fn check_episode(ep: &Episode) -> CliResult {
     let restarts = if r.attempts > 1 { format!(" in {} attempts", r.attempts) } else { String::new() };
     println!("{}: {} steps{restarts} re-simulated, every recorded state matches", ep.file, r.steps_checked);
     println!(
-        "level \"{}\", model {}, human: {}, seed {}",
+        "level \"{}\", model {}, human: {}, seed {}, collisions {}",
         ep.level.name,
         ep.header.model.name(),
         human_name(&ep.header.human),
-        ep.header.seed
+        ep.header.seed,
+        ep.level.collisions
     );
     let c = r.c.map_or("-".into(), |c| format!("{c:.3}"));
     match r.outcome {
@@ -139,7 +140,7 @@ fn describe(ep: &Episode) -> String {
     let level = &ep.level;
     let mut out = String::new();
     out.push_str(&format!(
-        "{} ({}x{}, {} items), started {}\nmodel {}, human: {}, seed {}\n",
+        "{} ({}x{}, {} items), started {}\nmodel {}, human: {}, seed {}, collisions {}\n",
         level.name,
         level.width,
         level.height,
@@ -147,7 +148,8 @@ fn describe(ep: &Episode) -> String {
         ep.header.start_time,
         ep.header.model.name(),
         human_name(&ep.header.human),
-        ep.header.seed
+        ep.header.seed,
+        level.collisions
     ));
     for (k, attempt) in ep.attempts.iter().enumerate() {
         out.push('\n');

@@ -28,6 +28,8 @@ use super::{CliResult, load_level};
 pub struct Args {
     /// Level file (or the name of a shipped level).
     pub level: PathBuf,
+    #[command(flatten)]
+    pub collisions: super::CollisionsArg,
     /// The AI model.
     #[arg(long, value_enum, default_value_t = ModelKind::Goal)]
     pub model: ModelKind,
@@ -70,6 +72,7 @@ struct SimJson<'a> {
     model: ModelKind,
     human: HumanKind,
     seed: u64,
+    collisions: cobot::world::Collisions,
     #[serde(flatten)]
     summary: &'a Summary,
     actions: &'a [JointAction],
@@ -108,7 +111,7 @@ fn row(level: &Level, p: &Played, human_present: bool) -> String {
 }
 
 pub fn run(args: Args) -> CliResult {
-    let level = load_level(&args.level)?;
+    let level = args.collisions.apply(load_level(&args.level)?)?;
     let solver = std::sync::Arc::new(Solver::new(&level));
     let joint_optimum = solver.joint_optimum().cost();
     let mut model_params = ModelParams { beta: args.beta, ..ModelParams::default() };
@@ -137,6 +140,7 @@ pub fn run(args: Args) -> CliResult {
             model: args.model,
             human: args.human,
             seed: args.seed,
+            collisions: level.collisions,
             summary: &summary,
             actions: sim.session().actions(),
             decisions: sim.decisions(),
@@ -146,7 +150,7 @@ pub fn run(args: Args) -> CliResult {
         return Ok(());
     }
     println!(
-        "{} ({}x{}, {} items): AI {} ({}) with human {}, seed {}",
+        "{} ({}x{}, {} items): AI {} ({}) with human {}, seed {}, collisions {}",
         level.name,
         level.width,
         level.height,
@@ -154,7 +158,8 @@ pub fn run(args: Args) -> CliResult {
         args.model.name(),
         args.model.thesis_name(),
         args.human.name(),
-        args.seed
+        args.seed,
+        level.collisions
     );
     println!();
     println!("{:<6} {:<9} {:<9} {:<12} {:<18} events", "T", "robot", "human", "robot heads", "robot predicts");

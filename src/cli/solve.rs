@@ -21,6 +21,8 @@ use super::{CliResult, load_level};
 pub struct Args {
     /// Level file (or the name of a shipped level).
     pub level: PathBuf,
+    #[command(flatten)]
+    pub collisions: super::CollisionsArg,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -35,6 +37,7 @@ struct SoloOptima {
 #[derive(Serialize)]
 struct SolveJson<'a> {
     level: &'a str,
+    collisions: cobot::world::Collisions,
     joint_optimum: u32,
     solo_optimum: SoloOptima,
     plan: &'a [JointAction],
@@ -71,7 +74,7 @@ pub fn step_table(level: &Level, start: &JointState, steps: &[JointAction]) -> S
 }
 
 pub fn run(args: Args) -> CliResult {
-    let level = load_level(&args.level)?;
+    let level = args.collisions.apply(load_level(&args.level)?)?;
     let started = Instant::now();
     let solver = Solver::new(&level);
     let plan: Plan = solver.joint_optimum();
@@ -82,6 +85,7 @@ pub fn run(args: Args) -> CliResult {
     if args.json {
         let out = SolveJson {
             level: &level.name,
+            collisions: level.collisions,
             joint_optimum: plan.cost(),
             solo_optimum: SoloOptima { robot, human },
             plan: &plan.steps,
@@ -90,7 +94,7 @@ pub fn run(args: Args) -> CliResult {
         println!("{}", serde_json::to_string(&out).expect("serializes"));
         return Ok(());
     }
-    println!("{} ({}x{}, {} items)", level.name, level.width, level.height, level.n_items());
+    println!("{} ({}x{}, {} items, collisions {})", level.name, level.width, level.height, level.n_items(), level.collisions);
     println!("joint optimum T* = {}   solo optima: robot {robot}, human {human}   ({solve_ms:.2} ms)", plan.cost());
     println!();
     print!("{}", step_table(&level, &start, &plan.steps));

@@ -7,7 +7,7 @@ use crate::ai::{Explanation, ModelKind, ModelParams};
 use crate::human::{HumanKind, HumanParams};
 use crate::level::Level;
 use crate::session::Outcome;
-use crate::world::{Action, JointAction, JointState};
+use crate::world::{Action, Collisions, JointAction, JointState};
 
 /// The format this cobot writes, and the newest it reads.
 pub const FORMAT_VERSION: u32 = 1;
@@ -59,6 +59,11 @@ pub struct Header {
     pub level_hash: u64,
     /// The level file's TOML text, whole.
     pub level: String,
+    /// The collision rule the episode was played under (the level's, or
+    /// `--collisions`); files written before it existed were played under
+    /// `block`.
+    #[serde(default)]
+    pub collisions: Collisions,
 }
 
 impl Header {
@@ -83,6 +88,7 @@ impl Header {
             level_path,
             level_hash: level_hash(&level.source),
             level: level.source.clone(),
+            collisions: level.collisions,
         }
     }
 }

@@ -370,14 +370,15 @@ fn embedded_level(h: &Header) -> Result<Level, String> {
             h.level_hash
         ));
     }
-    Level::parse(&h.level, "level").map_err(|e| {
+    let invalid = |e: crate::level::LevelError| {
         let place = match (e.line, e.col) {
             (Some(l), Some(c)) => format!(" at its line {l}, column {c}"),
             (Some(l), None) => format!(" at its line {l}"),
             _ => String::new(),
         };
         format!("the embedded level is invalid{place}: {}", e.message)
-    })
+    };
+    Level::parse(&h.level, "level").and_then(|l| l.with_collisions(h.collisions, "level")).map_err(invalid)
 }
 
 pub(super) fn outcome_name(o: Outcome) -> &'static str {

@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::path::Path;
 
-use crate::grid::Grid;
+use crate::grid::{Collisions, Grid};
 use crate::printable::{printable, printable_lines};
 
 mod validate;
@@ -76,6 +76,7 @@ struct RawLevel {
     #[serde(default)]
     description: String,
     max_steps: Option<toml::Spanned<i64>>,
+    collisions: Option<toml::Spanned<String>>,
     map: toml::Spanned<String>,
     #[serde(default)]
     legend: BTreeMap<String, String>,
@@ -144,6 +145,10 @@ impl Level {
                 v as u32
             }
         };
+        let collisions = match &raw.collisions {
+            None => Collisions::default(),
+            Some(c) => c.get_ref().parse().map_err(|e: String| err_at(c.span().start, e))?,
+        };
         let chars = map_chars(src, &raw.map);
         let mut legend = BTreeMap::new();
         for (key, name) in &raw.legend {
@@ -162,7 +167,8 @@ impl Level {
         }
         let (ml, mc) = line_col(src, raw.map.span().start);
         let map = validate::Map { file, line: ml, col: mc };
-        let grid = map.grid(&chars, &legend)?;
+        let mut grid = map.grid(&chars, &legend)?;
+        grid.collisions = collisions;
         // Names reach terminals and logs: control characters arrive escaped.
         let (name, description) = (printable(&raw.name).into_owned(), printable_lines(&raw.description).into_owned());
         let level = Level { name, description, max_steps, grid, legend, source: src.to_string() };
@@ -179,6 +185,23 @@ impl Level {
         Level::parse(&level.source, "<map>")
     }
 
+    /// The same level under another collision rule (`--collisions`); the
+    /// file's text (`source`) is kept as written. Refused under `block` when
+    /// the agents could block each other for good (RULES.md).
+    pub fn with_collisions(mut self, collisions: Collisions, file: &str) -> Result<Level, LevelError> {
+        if self.collisions == collisions {
+            return Ok(self);
+        }
+        self.grid.collisions = collisions;
+        match validate::blocking(&self) {
+            Some((_, message)) => {
+                let message = format!("under collisions = \"block\": {message}");
+                Err(LevelError { file: file.into(), line: None, col: None, message })
+            }
+            None => Ok(self),
+        }
+    }
+
     /// The level as a TOML file in the format of RULES.md.
     pub fn to_toml(&self) -> String {
         let mut out = String::new();
@@ -187,6 +210,9 @@ impl Level {
             out.push_str(&format!("description = {}\n", toml_str(&self.description)));
         }
         out.push_str(&format!("max_steps = {}\n", self.max_steps));
+        if self.collisions != Collisions::default() {
+            out.push_str(&format!("collisions = \"{}\"\n", self.collisions));
+        }
         out.push_str("map = \"\"\"\n");
         out.push_str(&self.map_string());
         out.push_str("\"\"\"\n");

@@ -6,7 +6,7 @@
 use std::collections::{BTreeMap, VecDeque};
 
 use super::{Level, LevelError, MapChar, builtin_name};
-use crate::grid::{Grid, Item, MAX_CELLS, MAX_ITEMS, MAX_SIDE, Pos, UNREACHABLE};
+use crate::grid::{Collisions, Grid, Item, MAX_CELLS, MAX_ITEMS, MAX_SIDE, Pos, UNREACHABLE};
 use crate::world::{Action, Agent, JointAction, JointState, step};
 
 /// A map being checked: the file it is in and where the map starts there.
@@ -144,29 +144,35 @@ impl Map<'_> {
                 return Err(self.err_cell(at(start), format!("no goal (G) can be reached from the {agent}'s start {start}")));
             }
         }
-        // The agents can block each other for good in a corridor. Moves can
-        // always be undone, so the joint positions reachable from the start are
-        // one connected set; every item and each agent's way to a goal must lie
-        // in it, or some episode could never end.
-        let (agent_at, item_touched) = joint_reach(level);
-        for agent in Agent::BOTH {
-            let start = start_of(level, agent);
-            if !level.goals.iter().any(|g| agent_at[agent.index()][level.index(*g)]) {
-                let message = format!("the {agent} at {start} can never reach a goal: the robot and the human block each other's way");
-                return Err(self.err_cell(at(start), message));
-            }
+        match blocking(level) {
+            Some((p, message)) => Err(self.err_cell(at(p), message)),
+            None => Ok(()),
         }
-        for (i, it) in level.items.iter().enumerate() {
-            if !item_touched[i] {
-                let message = format!(
-                    "item '{}' at {} can never be picked up: the robot and the human block each other's way to it",
-                    it.letter, it.pos
-                );
-                return Err(self.err_cell(at(it.pos), message));
-            }
-        }
-        Ok(())
     }
+}
+
+/// Under [`Collisions::Block`], the first start or item that the two agents'
+/// blocking makes unusable, with what is wrong; `None` when there is none.
+pub(super) fn blocking(level: &Level) -> Option<(Pos, String)> {
+    // The agents can block each other for good in a corridor. Moves can
+    // always be undone, so the joint positions reachable from the start are
+    // one connected set; every item and each agent's way to a goal must lie
+    // in it, or some episode could never end. Without collisions nobody
+    // blocks anybody, and the reachability over the floor is enough.
+    if level.collisions == Collisions::None {
+        return None;
+    }
+    let (agent_at, item_touched) = joint_reach(level);
+    for agent in Agent::BOTH {
+        let start = start_of(level, agent);
+        if !level.goals.iter().any(|g| agent_at[agent.index()][level.index(*g)]) {
+            return Some((start, format!("the {agent} at {start} can never reach a goal: the robot and the human block each other's way")));
+        }
+    }
+    let (it, _) = level.items.iter().zip(item_touched).find(|(_, touched)| !touched)?;
+    let message =
+        format!("item '{}' at {} can never be picked up: the robot and the human block each other's way to it", it.letter, it.pos);
+    Some((it.pos, message))
 }
 
 fn start_of(level: &Level, agent: Agent) -> Pos {
