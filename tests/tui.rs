@@ -18,7 +18,7 @@ use cobot::solver::{Plan, Solver};
 use cobot::tui::game::RobotStatus;
 use cobot::tui::replay::{ReplayAttempt, ReplayStep};
 use cobot::tui::robot::ModelFactory;
-use cobot::tui::{App, LevelEntry, Pace, Replay, Settings, Theme};
+use cobot::tui::{App, LevelEntry, Pace, PlayOptions, Replay, Settings, Theme};
 use cobot::world::{Action, JointAction, JointState, step};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -561,4 +561,24 @@ fn the_render_benchmark_reports_every_model() {
         let row = text.lines().find(|l| l.starts_with(kind.name())).unwrap_or_else(|| panic!("a row for {}: {text}", kind.name()));
         assert!(row.split_whitespace().nth(1) == Some("15"), "15 keys measured for {}: {row}", kind.name());
     }
+}
+
+#[test]
+fn a_blinded_game_hides_the_model_and_its_keys() {
+    let mut app = app_on(&["02-thesis-example"], Theme::default(), None);
+    app.start_with(0, PlayOptions { blind: Some("Partner A".into()) });
+    settle(&mut app);
+    press(&mut app, key(KeyCode::Char('.')));
+    let s = screen(&app, 80, 24);
+    assert!(s.contains("Partner A"), "{s}");
+    for kind in ModelKind::ALL {
+        assert!(!s.contains(kind.thesis_name()), "the model's name is hidden:\n{s}");
+    }
+    assert!(!s.contains("belief") && !s.contains("you next") && !s.contains("model"), "no belief, prediction or model key:\n{s}");
+    press(&mut app, key(KeyCode::Char('3')));
+    press(&mut app, key(KeyCode::Tab));
+    assert_eq!(app.game().unwrap().model(), ModelKind::Joint, "model keys are not bound");
+    press(&mut app, key(KeyCode::Char('?')));
+    let help = screen(&app, 80, 24);
+    assert!(!help.contains("AI model"), "the help lists no model key:\n{help}");
 }

@@ -7,8 +7,9 @@ use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
-use crate::ai::ModelKind;
-use crate::world::{Action, Agent, JointAction, step};
+use crate::ai::{Context, ModelKind};
+use crate::human::{HumanKind, HumanParams, SimHuman};
+use crate::world::Action;
 
 use super::app::{App, LevelEntry, Settings};
 use super::game::Pace;
@@ -62,17 +63,12 @@ fn key_of(a: Action) -> KeyEvent {
     KeyEvent::new(code, KeyModifiers::NONE)
 }
 
-/// A sensible human for the benchmark: the action that lowers its own
-/// solo cost-to-go the most (cheap: table lookups).
-fn greedy_human(app: &App) -> Action {
+/// The key the benchmark's player presses: the library's `greedy`
+/// simulated human (its own solo-optimal plan, cheap table lookups).
+fn human_key(human: &mut dyn SimHuman, app: &App) -> Action {
     let Some(g) = app.game() else { return Action::Wait };
-    let solver = g.solver();
-    let s = *g.state();
-    let cost = |a: Action| {
-        let next = step(solver.level(), &s, JointAction::new(Action::Wait, a));
-        next.agent(Agent::Human).map_or(u32::MAX, |h| solver.solo_cost(h, next.floor))
-    };
-    Action::ALL.into_iter().min_by_key(|a| (cost(*a), a.index())).unwrap_or(Action::Wait)
+    let session = g.session();
+    human.act(&Context { solver: g.solver(), states: session.states(), actions: session.actions() })
 }
 
 /// Plays `keys` key presses with each model on `entry` in a `size` terminal.
@@ -82,6 +78,7 @@ pub fn run(entry: &LevelEntry, models: &[ModelKind], factory: ModelFactory, keys
         let settings = Settings { theme: Theme::default(), pace: Pace::TurnBased, episodes: None, seed: 1 };
         let mut app = App::new(vec![entry.clone()], model, settings, factory.clone());
         app.start(0);
+        let mut human = HumanKind::Greedy.build(entry.solver.clone(), &HumanParams::default(), 1).expect("greedy is on the grid");
         let mut terminal = Terminal::new(TestBackend::new(size.0, size.1)).expect("a test terminal");
         let (mut render, mut k2f, mut decision) = (Vec::new(), Vec::new(), Vec::new());
         let mut error = None;
@@ -102,7 +99,7 @@ pub fn run(entry: &LevelEntry, models: &[ModelKind], factory: ModelFactory, keys
                 error = Some(e.clone());
                 break;
             }
-            let key = key_of(greedy_human(&app));
+            let key = key_of(human_key(human.as_mut(), &app));
             let started = Instant::now();
             app.handle_key(&key);
             terminal.draw(|f| f.render_widget(&app, f.area())).expect("draws");

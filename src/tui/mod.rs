@@ -1,5 +1,6 @@
 //! The terminal game (feature `tui`): a level picker, the play screen with
-//! an AI partner, help, the end screen, and the replay screen.
+//! an AI partner, help, the end screen, and the replay screen, each a
+//! [`Screen`] in `screens/`.
 //!
 //! The core never imports this module. The terminal is taken with
 //! `ratatui::try_init` and given back with `ratatui::restore` on quit, on
@@ -9,8 +10,9 @@ pub mod app;
 pub mod bench;
 pub mod game;
 pub mod keys;
-pub mod replay;
 pub mod robot;
+pub mod screen;
+pub mod screens;
 pub mod theme;
 pub mod view;
 
@@ -21,9 +23,11 @@ use std::time::Instant;
 
 use ratatui::crossterm::event::{self, Event, KeyEvent};
 
-pub use app::{App, LevelEntry, Settings};
+pub use app::{App, LevelEntry, Settings, Shared};
 pub use game::{Game, Pace};
-pub use replay::Replay;
+pub use screen::{Screen, Transition};
+pub use screens::play::PlayOptions;
+pub use screens::replay::{self as replay, Replay};
 pub use theme::Theme;
 
 /// The log file when `--log` is not given: `$XDG_STATE_HOME/cobot/cobot.log`

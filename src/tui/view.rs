@@ -39,6 +39,9 @@ pub struct Scene<'a> {
     pub t: usize,
     pub par: u32,
     pub model: ModelKind,
+    /// Blinded: the robot is shown under this label, with no model name,
+    /// belief or predictions.
+    pub blind: Option<&'a str>,
     pub thought: Thought<'a>,
     /// Past steps: (state before, joint action, events), oldest first.
     pub history: Vec<(JointAction, Events)>,
@@ -47,12 +50,19 @@ pub struct Scene<'a> {
 }
 
 impl Scene<'_> {
+    /// The explanation the board marks and the panel show (none when blinded).
     fn explanation(&self) -> Option<&Explanation> {
         match &self.thought {
-            Thought::Explained { explanation, .. } => Some(explanation),
+            Thought::Explained { explanation, .. } if self.blind.is_none() => Some(explanation),
             _ => None,
         }
     }
+}
+
+/// A model as the picker and the help list it: its hotkey, name and thesis name.
+pub fn model_line(kind: ModelKind, theme: &Theme) -> Line<'static> {
+    let place = ModelKind::ALL.iter().position(|k| *k == kind).map_or(0, |i| i + 1);
+    Line::from(vec![Span::styled(format!("{place} {}", kind.name()), theme.robot()), Span::raw(format!(": {}", kind.thesis_name()))])
 }
 
 /// The item a sub-goal names.
@@ -337,7 +347,9 @@ impl Widget for Panel<'_, '_> {
         let place = crate::ai::ModelKind::ALL.iter().position(|k| *k == scene.model).map_or(String::new(), |i| format!("{} ", i + 1));
         let model = format!("{place}{}", scene.model.name());
         let thesis = scene.model.thesis_name();
-        if 3 + model.len() + 2 + thesis.chars().count() <= inner.width as usize {
+        if let Some(label) = scene.blind {
+            lines.push(Line::from(vec![Span::raw("AI "), Span::styled(label.to_string(), theme.robot())]));
+        } else if 3 + model.len() + 2 + thesis.chars().count() <= inner.width as usize {
             lines.push(Line::from(vec![Span::raw("AI "), Span::styled(model, theme.robot()), Span::raw(format!(": {thesis}"))]));
         } else {
             lines.push(Line::from(vec![Span::raw("AI "), Span::styled(model, theme.robot())]));
@@ -352,8 +364,10 @@ impl Widget for Panel<'_, '_> {
         ]));
         lines.push(Line::styled(scene.mode.clone(), theme.dim()));
         lines.push(Line::raw(""));
-        lines.extend(thought_lines(scene, theme, inner.width as usize));
-        lines.push(Line::raw(""));
+        if scene.blind.is_none() {
+            lines.extend(thought_lines(scene, theme, inner.width as usize));
+            lines.push(Line::raw(""));
+        }
         lines.push(Line::styled("Last moves", theme.title()));
         let used = lines.len() as u16;
         let room = inner.height.saturating_sub(used) as usize;
@@ -500,6 +514,7 @@ mod tests {
             par: 4,
             model: ModelKind::ALL[0],
             thought: Thought::Explained { explanation: &e, decision_us: None },
+            blind: None,
             history: Vec::new(),
             mode: String::new(),
         };

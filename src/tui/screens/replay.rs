@@ -4,6 +4,7 @@
 use std::time::Duration;
 
 use ratatui::buffer::Buffer;
+use ratatui::crossterm::event::KeyEvent;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget};
@@ -15,9 +16,46 @@ use crate::session::Outcome;
 use crate::solver::Solver;
 use crate::world::{Events, JointAction, JointState, step_events};
 
-use super::keys::ReplayInput;
-use super::theme::Theme;
-use super::view::{Scene, Thought, render_scene};
+use super::super::app::Shared;
+use super::super::keys::{self, Binding, bind, lookup};
+use super::super::screen::{Screen, Transition};
+use super::super::theme::Theme;
+use super::super::view::{self, Scene, Thought, render_scene};
+
+/// Keys of the replay screen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ReplayInput {
+    PlayPause,
+    Back,
+    Forward,
+    First,
+    Last,
+    Faster,
+    Slower,
+    Quit,
+}
+
+use ratatui::crossterm::event::KeyCode::{Char, End, Esc, Home, Left, Right};
+
+static REPLAY: [Binding<ReplayInput>; 8] = [
+    bind(&[Char(' ')], "Space", "play / pause", Some(("space", "play/pause")), ReplayInput::PlayPause),
+    bind(&[Left, Char('h')], "Left h", "one step back", Some(("<- ->", "step")), ReplayInput::Back),
+    bind(&[Right, Char('l')], "Right l", "one step forward", Some(("<- ->", "step")), ReplayInput::Forward),
+    bind(&[Home, Char('g')], "Home g", "first step", Some(("home/end", "first/last")), ReplayInput::First),
+    bind(&[End, Char('G')], "End G", "last step", Some(("home/end", "first/last")), ReplayInput::Last),
+    bind(&[Char('+'), Char('=')], "+", "faster", Some(("+/-", "speed")), ReplayInput::Faster),
+    bind(&[Char('-')], "-", "slower", Some(("+/-", "speed")), ReplayInput::Slower),
+    bind(&[Char('q'), Esc], "q Esc", "quit", Some(("q", "quit")), ReplayInput::Quit),
+];
+
+impl ReplayInput {
+    pub fn from_key_event(ev: &KeyEvent) -> Option<Self> {
+        lookup(&REPLAY, ev)
+    }
+    pub fn bindings() -> &'static [Binding<ReplayInput>] {
+        &REPLAY
+    }
+}
 
 /// Replay speeds, in steps per second.
 const SPEEDS: [f64; 7] = [0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0];
@@ -182,7 +220,7 @@ impl Replay {
         steps.get(t).or_else(|| steps.last())
     }
 
-    pub fn render(&self, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    fn render(&self, theme: &Theme, area: Rect, buf: &mut Buffer) {
         let (a, t) = self.frame();
         let empty = ReplayAttempt { states: vec![JointState::start(&self.level)], steps: Vec::new(), switches: Vec::new() };
         let attempt = self.attempts.get(a).unwrap_or(&empty);
@@ -200,6 +238,7 @@ impl Replay {
             t,
             par: self.par,
             model,
+            blind: None,
             thought,
             history,
             mode,
@@ -253,5 +292,38 @@ impl Replay {
             }
         }
         Paragraph::new(vec![Line::from(spans), Line::from(info)]).render(inner, buf);
+    }
+}
+
+impl Screen for Replay {
+    fn key(&mut self, ev: &KeyEvent, _app: &mut Shared) -> Transition {
+        match ReplayInput::from_key_event(ev) {
+            Some(ReplayInput::Quit) => Transition::Quit,
+            Some(input) => {
+                self.input(input);
+                Transition::Stay
+            }
+            None => Transition::Stay,
+        }
+    }
+    fn tick_period(&self, _app: &Shared) -> Option<Duration> {
+        self.period()
+    }
+    fn tick(&mut self, _app: &mut Shared) -> Transition {
+        self.advance();
+        Transition::Stay
+    }
+    fn size(&self, _app: &Shared) -> (u16, u16) {
+        let (w, h) = view::needed_size(self.level());
+        (w, h + 3)
+    }
+    fn draw(&self, app: &Shared, area: Rect, buf: &mut Buffer) {
+        self.render(app.theme(), area, buf);
+    }
+    fn hints(&self, _app: &Shared) -> Vec<(&'static str, &'static str)> {
+        keys::hints(&REPLAY)
+    }
+    fn replay(&self) -> Option<&Replay> {
+        Some(self)
     }
 }

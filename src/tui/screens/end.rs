@@ -1,0 +1,152 @@
+//! The end screen: the ended game under a card with T, T*, C and where the
+//! episode was recorded.
+
+use ratatui::buffer::Buffer;
+use ratatui::crossterm::event::KeyCode::{Backspace, Char, Enter, Esc};
+use ratatui::crossterm::event::KeyEvent;
+use ratatui::layout::Rect;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Clear, Paragraph, Widget, Wrap};
+
+use crate::session::Outcome;
+
+use super::super::app::Shared;
+use super::super::game::Game;
+use super::super::keys::{self, Binding, bind, lookup};
+use super::super::screen::{Screen, Transition};
+use super::super::theme::Theme;
+use super::super::view::{self, centered};
+use super::picker::Picker;
+use super::play::{self, PlayOptions, render_game};
+
+/// Keys of the end screen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EndInput {
+    Retry,
+    NextLevel,
+    PrevLevel,
+    Picker,
+    Quit,
+}
+
+static END: [Binding<EndInput>; 5] = [
+    bind(&[Char('r')], "r", "play the level again", Some(("r", "retry")), EndInput::Retry),
+    bind(&[Char('n'), Enter], "n Enter", "next level", Some(("n/enter", "next level")), EndInput::NextLevel),
+    bind(&[Char('p')], "p", "previous level", None, EndInput::PrevLevel),
+    bind(&[Char('b'), Backspace], "b Backspace", "back to the level picker", Some(("b", "levels")), EndInput::Picker),
+    bind(&[Char('q'), Esc], "q Esc", "quit", Some(("q", "quit")), EndInput::Quit),
+];
+
+impl EndInput {
+    pub fn from_key_event(ev: &KeyEvent) -> Option<Self> {
+        lookup(&END, ev)
+    }
+    pub fn bindings() -> &'static [Binding<EndInput>] {
+        &END
+    }
+}
+
+pub struct End {
+    game: Box<Game>,
+    options: PlayOptions,
+}
+
+impl End {
+    /// The end screen of a game that is over.
+    pub fn new(game: Box<Game>, options: PlayOptions) -> End {
+        End { game, options }
+    }
+}
+
+impl Screen for End {
+    fn key(&mut self, ev: &KeyEvent, app: &mut Shared) -> Transition {
+        let Some(input) = EndInput::from_key_event(ev) else { return Transition::Stay };
+        match input {
+            EndInput::Retry => Transition::Replace(play::start_with(app, app.selected, self.options.clone())),
+            EndInput::NextLevel => Transition::Replace(play::start_with(app, app.shift_level(1), self.options.clone())),
+            EndInput::PrevLevel => Transition::Replace(play::start_with(app, app.shift_level(-1), self.options.clone())),
+            EndInput::Picker => Transition::Replace(Box::new(Picker)),
+            EndInput::Quit => Transition::Quit,
+        }
+    }
+
+    fn size(&self, _app: &Shared) -> (u16, u16) {
+        view::needed_size(self.game.solver().level())
+    }
+
+    fn draw(&self, app: &Shared, area: Rect, buf: &mut Buffer) {
+        render_game(&self.game, &self.options, app.theme(), area, buf);
+        if let Some(outcome) = self.game.outcome() {
+            EndCard { game: &self.game, outcome, options: &self.options, theme: app.theme() }.render(area, buf);
+        }
+    }
+
+    fn hints(&self, _app: &Shared) -> Vec<(&'static str, &'static str)> {
+        keys::hints(&END)
+    }
+
+    fn game(&self) -> Option<&Game> {
+        Some(&self.game)
+    }
+    fn game_mut(&mut self) -> Option<&mut Game> {
+        Some(&mut self.game)
+    }
+}
+
+/// The card over the kitchen.
+struct EndCard<'a> {
+    game: &'a Game,
+    outcome: Outcome,
+    options: &'a PlayOptions,
+    theme: &'a Theme,
+}
+
+impl Widget for EndCard<'_> {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let EndCard { game: g, outcome, options, theme } = self;
+        let level = g.solver().level();
+        let t = g.session().t();
+        let (title, style) = match outcome {
+            Outcome::Success => (" Level complete ", theme.good()),
+            Outcome::OutOfSteps => (" Out of steps ", theme.bad()),
+            Outcome::Quit => (" Left early ", theme.dim()),
+        };
+        let done = g.state().delivered.count_ones();
+        let c = (outcome == Outcome::Success && t > 0).then(|| g.par() as f64 / t as f64);
+        let partner = match &options.blind {
+            Some(label) => label.clone(),
+            None => format!("{} ({})", g.model().name(), g.model().thesis_name()),
+        };
+        let mut lines = vec![
+            Line::raw(format!("{done} of {} items delivered in T = {t} steps.", level.n_items())),
+            Line::from(vec![
+                Span::raw(format!("par T* = {}   ", g.par())),
+                Span::styled(format!("C = T*/T = {}", c.map_or("- (not finished)".into(), |c| format!("{c:.2}"))), style),
+            ]),
+            Line::raw(format!("AI partner at the end: {partner}")),
+            Line::raw(format!("An ideal partner (joint AI with a joint human) takes T = T* = {}: C = 1.00.", g.par())),
+            Line::raw(""),
+        ];
+        match (g.recorded(), g.record_error()) {
+            (_, Some(e)) => lines.push(Line::styled(e.to_string(), theme.bad())),
+            (Some(path), None) => {
+                let p = std::path::Path::new(path);
+                let name = p.file_name().map_or_else(|| path.to_string(), |n| n.to_string_lossy().into_owned());
+                lines.push(Line::from(vec![Span::raw("Recorded to "), Span::styled(name, theme.key())]));
+                if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+                    lines.push(Line::raw(format!("in {}", dir.display())));
+                }
+            }
+            (None, None) => lines.push(Line::styled("Not recorded (no episodes directory).", theme.dim())),
+        }
+        let width = 64u16.min(area.width);
+        let inner_w = width.saturating_sub(2).max(1) as usize;
+        let rows: u16 = lines.iter().map(|l| (l.width().max(1).div_ceil(inner_w)) as u16).sum();
+        let rect = centered(area, width, rows + 2);
+        Clear.render(rect, buf);
+        Paragraph::new(lines)
+            .wrap(Wrap { trim: false })
+            .block(theme.block().title(Line::styled(title, style)).border_style(style))
+            .render(rect, buf);
+    }
+}

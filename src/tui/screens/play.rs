@@ -1,0 +1,277 @@
+//! The play screen: the kitchen, the AI's panel and the move log while a
+//! level is played. When the episode ends it hands over to the end screen.
+
+use std::time::Duration;
+
+use ratatui::buffer::Buffer;
+use ratatui::crossterm::event::KeyCode::{BackTab, Char, Down, Esc, Left, Right, Tab, Up};
+use ratatui::crossterm::event::KeyEvent;
+use ratatui::layout::Rect;
+use ratatui::text::Line;
+
+use crate::ai::ModelKind;
+use crate::world::Action;
+
+use super::super::app::Shared;
+use super::super::game::{Game, Pace, RobotStatus};
+use super::super::keys::{self, Binding, MODEL_HINT, bind, lookup};
+use super::super::screen::{Screen, Transition};
+use super::super::theme::Theme;
+use super::super::view::{self, Scene, Thought, render_scene};
+use super::end::End;
+use super::help::{self, Help};
+use super::picker::Picker;
+
+/// Keys of the play screen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlayInput {
+    /// The human's action for the coming timestep.
+    Act(Action),
+    /// Choose the AI model at this place of `ModelKind::ALL` (0-based).
+    Model(usize),
+    NextModel,
+    PrevModel,
+    Restart,
+    NextLevel,
+    PrevLevel,
+    Help,
+    Quit,
+}
+
+const MOVE_HINT: Option<(&str, &str)> = Some(("arrows/wasd/hjkl", "move"));
+
+static PLAY: [Binding<PlayInput>; 22] = [
+    bind(&[Up, Char('w'), Char('k')], "Up w k", "move up", MOVE_HINT, PlayInput::Act(Action::Up)),
+    bind(&[Down, Char('s'), Char('j')], "Down s j", "move down", MOVE_HINT, PlayInput::Act(Action::Down)),
+    bind(&[Left, Char('a'), Char('h')], "Left a h", "move left", MOVE_HINT, PlayInput::Act(Action::Left)),
+    bind(&[Right, Char('d'), Char('l')], "Right d l", "move right", MOVE_HINT, PlayInput::Act(Action::Right)),
+    bind(
+        &[Char(' '), Char('e')],
+        "Space e",
+        "interact: pick up an item, or deliver on a goal",
+        Some(("space/e", "interact")),
+        PlayInput::Act(Action::Interact),
+    ),
+    bind(&[Char('.')], ".", "wait one timestep", Some((".", "wait")), PlayInput::Act(Action::Wait)),
+    bind(&[Char('1')], "1", "AI model 1 of the list below", MODEL_HINT, PlayInput::Model(0)),
+    bind(&[Char('2')], "2", "AI model 2", MODEL_HINT, PlayInput::Model(1)),
+    bind(&[Char('3')], "3", "AI model 3", MODEL_HINT, PlayInput::Model(2)),
+    bind(&[Char('4')], "4", "AI model 4", MODEL_HINT, PlayInput::Model(3)),
+    bind(&[Char('5')], "5", "AI model 5", MODEL_HINT, PlayInput::Model(4)),
+    bind(&[Char('6')], "6", "AI model 6", MODEL_HINT, PlayInput::Model(5)),
+    bind(&[Char('7')], "7", "AI model 7", MODEL_HINT, PlayInput::Model(6)),
+    bind(&[Char('8')], "8", "AI model 8", MODEL_HINT, PlayInput::Model(7)),
+    bind(&[Char('9')], "9", "AI model 9", MODEL_HINT, PlayInput::Model(8)),
+    bind(&[Tab], "Tab", "next AI model (from the next step)", Some(("tab", "next model")), PlayInput::NextModel),
+    bind(&[BackTab], "Shift-Tab", "previous AI model", None, PlayInput::PrevModel),
+    bind(&[Char('r')], "r", "restart the level", Some(("r", "restart")), PlayInput::Restart),
+    bind(&[Char('n')], "n", "next level", Some(("n/p", "level")), PlayInput::NextLevel),
+    bind(&[Char('p')], "p", "previous level", Some(("n/p", "level")), PlayInput::PrevLevel),
+    bind(&[Char('?')], "?", "this help", Some(("?", "help")), PlayInput::Help),
+    bind(&[Char('q'), Esc], "q Esc", "quit (the episode is already recorded)", Some(("q", "quit")), PlayInput::Quit),
+];
+
+impl PlayInput {
+    pub fn from_key_event(ev: &KeyEvent) -> Option<Self> {
+        lookup(&PLAY, ev)
+    }
+    pub fn bindings() -> impl Iterator<Item = &'static Binding<PlayInput>> {
+        PLAY.iter()
+    }
+    pub fn hints() -> Vec<(&'static str, &'static str)> {
+        keys::hints(&PLAY)
+    }
+    /// Whether the key is about the AI model (not bound when blinded).
+    pub fn is_model_key(self) -> bool {
+        matches!(self, PlayInput::Model(_) | PlayInput::NextModel | PlayInput::PrevModel)
+    }
+}
+
+/// How the play screen shows the robot.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct PlayOptions {
+    /// Blinded (a study): the model's name, belief, predictions and model
+    /// keys are hidden; the robot is shown under this label.
+    pub blind: Option<String>,
+}
+
+pub struct Play {
+    /// The game; handed over to the end screen when the episode is over.
+    game: Option<Box<Game>>,
+    options: PlayOptions,
+}
+
+/// The play screen of level `i` with the chosen model, or the picker with
+/// the reason when the game cannot start.
+pub fn start(app: &mut Shared, i: usize) -> Box<dyn Screen> {
+    start_with(app, i, PlayOptions::default())
+}
+
+/// [`start`] with options (e.g. blinded).
+pub fn start_with(app: &mut Shared, i: usize, options: PlayOptions) -> Box<dyn Screen> {
+    match app.new_game(i) {
+        Ok(game) => {
+            app.message = None;
+            Box::new(Play::new(game, options))
+        }
+        Err(e) => {
+            tracing::error!("cannot start the game: {e}");
+            app.message = Some(format!("cannot record the episode: {e}"));
+            Box::new(Picker)
+        }
+    }
+}
+
+impl Play {
+    pub fn new(game: Game, options: PlayOptions) -> Play {
+        Play { game: Some(Box::new(game)), options }
+    }
+
+    fn g(&mut self) -> &mut Game {
+        self.game.as_mut().expect("the play screen has its game until it hands it over")
+    }
+
+    fn blind(&self) -> bool {
+        self.options.blind.is_some()
+    }
+
+    fn choose_model(&mut self, app: &mut Shared, kind: ModelKind) {
+        app.model = kind;
+        self.g().set_model(kind);
+    }
+
+    /// The end screen once the episode is over.
+    fn after_step(&mut self, app: &mut Shared) -> Transition {
+        let Some(outcome) = self.game.as_ref().and_then(|g| g.outcome()) else { return Transition::Stay };
+        let Some(game) = self.game.take() else { return Transition::Stay };
+        if outcome == crate::session::Outcome::Success {
+            app.note_score(game.par() as f64 / game.session().t().max(1) as f64);
+        }
+        Transition::Replace(Box::new(End::new(game, self.options.clone())))
+    }
+
+    fn help_rows(&self, theme: &Theme) -> Vec<Line<'static>> {
+        let blind = self.blind();
+        let mut rows = help::rows(
+            PLAY.iter().filter(|b| !(blind && b.input.is_model_key())),
+            |i| if let PlayInput::Model(n) = i { Some(*n) } else { None },
+            theme,
+        );
+        if !blind {
+            rows.push(Line::styled(" A model switch takes effect from the next step.", theme.dim()));
+        }
+        rows
+    }
+}
+
+impl Screen for Play {
+    fn key(&mut self, ev: &KeyEvent, app: &mut Shared) -> Transition {
+        let Some(input) = PlayInput::from_key_event(ev).filter(|i| !(self.blind() && i.is_model_key())) else {
+            return Transition::Stay;
+        };
+        match input {
+            PlayInput::Act(a) => self.g().human_key(a),
+            PlayInput::Model(i) => {
+                if let Some(k) = ModelKind::ALL.get(i) {
+                    self.choose_model(app, *k);
+                }
+            }
+            PlayInput::NextModel => self.choose_model(app, app.next_model(1)),
+            PlayInput::PrevModel => self.choose_model(app, app.next_model(-1)),
+            PlayInput::Restart => self.g().restart(),
+            PlayInput::NextLevel => return Transition::Replace(start_with(app, app.shift_level(1), self.options.clone())),
+            PlayInput::PrevLevel => return Transition::Replace(start_with(app, app.shift_level(-1), self.options.clone())),
+            PlayInput::Help => return Transition::Push(Box::new(Help::new(self.help_rows(app.theme())))),
+            PlayInput::Quit => return Transition::Quit,
+        }
+        self.after_step(app)
+    }
+
+    fn tick_period(&self, _app: &Shared) -> Option<Duration> {
+        match self.game.as_ref().map(|g| (g.pace(), g.outcome())) {
+            Some((Pace::Realtime(d), None)) => Some(d),
+            _ => None,
+        }
+    }
+
+    fn tick(&mut self, app: &mut Shared) -> Transition {
+        self.g().tick();
+        self.after_step(app)
+    }
+
+    fn wake(&mut self, app: &mut Shared) -> Transition {
+        self.g().poll();
+        self.after_step(app)
+    }
+
+    fn size(&self, _app: &Shared) -> (u16, u16) {
+        self.game.as_ref().map_or((0, 0), |g| view::needed_size(g.solver().level()))
+    }
+
+    fn draw(&self, app: &Shared, area: Rect, buf: &mut Buffer) {
+        if let Some(g) = &self.game {
+            render_game(g, &self.options, app.theme(), area, buf);
+        }
+    }
+
+    fn hints(&self, _app: &Shared) -> Vec<(&'static str, &'static str)> {
+        let blind = self.blind();
+        let mut out = Vec::new();
+        for b in PLAY.iter().filter(|b| !(blind && b.input.is_model_key())) {
+            if let Some(h) = b.hint.filter(|h| !out.contains(h)) {
+                out.push(h);
+            }
+        }
+        out
+    }
+
+    fn leave(&mut self) {
+        if let Some(g) = &mut self.game {
+            g.quit();
+        }
+    }
+
+    fn game(&self) -> Option<&Game> {
+        self.game.as_deref()
+    }
+    fn game_mut(&mut self) -> Option<&mut Game> {
+        self.game.as_deref_mut()
+    }
+}
+
+/// The kitchen and panel of a game, as the play and the end screen show it.
+pub fn render_game(g: &Game, options: &PlayOptions, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let session = g.session();
+    let thought = match (g.status(), g.explanation()) {
+        (RobotStatus::Failed(e), _) if g.outcome().is_none() => Thought::Failed(e),
+        (RobotStatus::Thinking, _) if g.outcome().is_none() => Thought::Thinking,
+        (_, Some((_, e, us))) => Thought::Explained { explanation: e, decision_us: us },
+        _ => Thought::None,
+    };
+    let mut mode = match g.pace() {
+        Pace::TurnBased => "turn-based: one key, one step".to_string(),
+        Pace::Realtime(d) => {
+            let next = g.last_key().map_or("Wait".to_string(), |a| a.name().to_string());
+            format!("realtime: a step every {} ms, next: {next}", d.as_millis())
+        }
+    };
+    if g.queued() > 0 {
+        mode.push_str(&format!(" ({} keys waiting)", g.queued()));
+    }
+    if let Some(e) = g.record_error() {
+        // The recorder's message starts with what happened: it reads even when cut.
+        mode = e.to_string();
+    }
+    let scene = Scene {
+        level: g.solver().level(),
+        state: g.state(),
+        t: session.t(),
+        par: g.par(),
+        model: g.model(),
+        blind: options.blind.as_deref(),
+        thought,
+        history: session.actions().iter().copied().zip(session.events().iter().copied()).collect(),
+        mode,
+    };
+    render_scene(&scene, theme, area, buf);
+}
