@@ -7,7 +7,8 @@ use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
-use crate::ai::{Context, ModelKind};
+use crate::agent::Context;
+use crate::ai::ModelKind;
 use crate::human::{HumanKind, HumanParams, SimHuman};
 use crate::world::Action;
 
