@@ -291,3 +291,18 @@ pub fn step_events(grid: &Grid, state: &JointState, action: JointAction) -> (Joi
 pub fn step(grid: &Grid, state: &JointState, action: JointAction) -> JointState {
     step_events(grid, state, action).0
 }
+
+/// One agent's action with its partner removed from the grid: the step
+/// function itself, for the models and humans that ask what an action does
+/// for one agent (its cost-to-go, whether it changes anything). Returns the
+/// agent's new state, the items left on the floor and what it picked up or
+/// delivered.
+pub fn solo_step(grid: &Grid, me: Agent, agent: AgentState, floor: ItemSet, action: Action) -> (AgentState, ItemSet, Option<Event>) {
+    let (slot, joint) = match me {
+        Agent::Robot => ((Some(agent), None), JointAction::new(action, Action::Wait)),
+        Agent::Human => ((None, Some(agent)), JointAction::new(Action::Wait, action)),
+    };
+    let state = JointState { robot: slot.0, human: slot.1, floor, delivered: 0 };
+    let (next, events) = step_events(grid, &state, joint);
+    (*next.agent(me).expect("an agent stays on the grid"), next.floor, events.0[me.index()])
+}

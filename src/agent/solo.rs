@@ -8,7 +8,7 @@ use rustc_hash::FxHashMap;
 use crate::agent::{Context, SubGoal};
 use crate::grid::UNREACHABLE;
 use crate::solver::Solver;
-use crate::world::{Action, Agent, AgentState, ItemSet, JointAction, JointState, Pos, move_target, step};
+use crate::world::{Action, Agent, AgentState, ItemSet, JointAction, JointState, Pos, move_target, solo_step, step};
 
 /// One agent alone: its own state and the items on the floor.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -30,9 +30,8 @@ impl SoloState {
 
     /// One step alone, through the world's own step function.
     pub fn step(&self, solver: &Solver, action: Action) -> SoloState {
-        let js = JointState { robot: Some(self.agent), human: None, floor: self.floor, delivered: 0 };
-        let next = step(solver.level(), &js, JointAction::new(action, Action::Wait));
-        SoloState { agent: next.robot.expect("the agent stays on the grid"), floor: next.floor }
+        let (agent, floor, _) = solo_step(solver.level(), Agent::Robot, self.agent, self.floor, action);
+        SoloState { agent, floor }
     }
 
     /// The actions that start a solo-optimal plan, in [`Action::ALL`] order;

@@ -44,7 +44,7 @@ use super::{Decision, Explanation};
 use crate::agent::{Context, SubGoal};
 use crate::grid::UNREACHABLE;
 use crate::solver::{Solver, split_cost};
-use crate::world::{Action, AgentState, ItemSet, JointAction, JointState, Pos, move_target, step};
+use crate::world::{Action, Agent, AgentState, ItemSet, JointAction, JointState, Pos, move_target, solo_step, step};
 
 /// The prior probability that the human acts at random, toward no
 /// sub-goal (a partner who wanders, or is not playing). Without it the robot
@@ -334,18 +334,7 @@ pub fn robot_target(solver: &Solver, robot: &AgentState, items: ItemSet) -> Opti
 /// action that does nothing (a move into a wall, a useless Interact).
 pub fn distinct_robot_actions(solver: &Solver, state: &JointState) -> Vec<Action> {
     let Some(r) = state.robot else { return vec![Action::Wait] };
-    let level = solver.level();
-    Action::ALL
-        .into_iter()
-        .filter(|&a| match a {
-            Action::Wait => true,
-            Action::Interact => match r.holding {
-                None => level.item_at(r.pos).is_some_and(|k| state.floor & (1 << k) != 0),
-                Some(_) => level.is_goal(r.pos),
-            },
-            _ => move_target(level, r.pos, a) != r.pos,
-        })
-        .collect()
+    Action::ALL.into_iter().filter(|&a| a == Action::Wait || solo_step(solver.level(), Agent::Robot, r, state.floor, a).0 != r).collect()
 }
 
 /// Weight of "the human repeats its last move" in the predicted human action

@@ -10,7 +10,7 @@
 
 use crate::agent::SubGoal;
 use crate::solver::Solver;
-use crate::world::{Action, AgentState, ItemSet, Pos, move_target};
+use crate::world::{Action, Agent, AgentState, Event, ItemSet, Pos, solo_step};
 
 /// Large but finite, so that exp(−β·Q) stays a number for unreachable cells.
 const UNREACHABLE: u32 = 1 << 12;
@@ -41,24 +41,25 @@ pub fn goal_cost(solver: &Solver, p: Pos, goal: SubGoal) -> u32 {
 /// Q_g(s, a): one timestep plus the cost-to-go to `goal` after the human
 /// takes `action` from `human` with `floor` on the floor.
 pub fn q_value(solver: &Solver, human: &AgentState, floor: ItemSet, goal: SubGoal, action: Action) -> u32 {
-    let level = solver.level();
-    if action != Action::Interact {
-        return 1 + goal_cost(solver, move_target(level, human.pos, action), goal);
-    }
-    let here = human.pos;
-    match (human.holding, goal) {
-        (Some(_), SubGoal::Deliver) if level.is_goal(here) => 1,
-        (None, SubGoal::Item(k)) if level.item_at(here) == Some(k) && floor & (1 << k) != 0 => 1,
+    let (next, _, event) = solo_step(solver.level(), Agent::Human, *human, floor, action);
+    match (event, goal) {
+        (Some(Event::Delivered { .. }), SubGoal::Deliver) => 1,
+        (Some(Event::PickedUp { item, .. }), SubGoal::Item(k)) if item == k => 1,
         // Picking up another item: it must be delivered before item k can be
         // picked up, so the detour runs through a goal cell.
-        (None, SubGoal::Item(k)) if level.item_at(here).is_some_and(|j| floor & (1 << j) != 0) => {
-            let target = level.items[k as usize].pos;
-            let via =
-                level.goals.iter().filter_map(|g| Some(solver.dist(here, *g)? + 1 + solver.dist(*g, target)?)).min().unwrap_or(UNREACHABLE);
+        (Some(Event::PickedUp { .. }), SubGoal::Item(k)) => {
+            let (here, target) = (human.pos, solver.level().items[k as usize].pos);
+            let via = solver
+                .level()
+                .goals
+                .iter()
+                .filter_map(|g| Some(solver.dist(here, *g)? + 1 + solver.dist(*g, target)?))
+                .min()
+                .unwrap_or(UNREACHABLE);
             1 + via + 1
         }
-        // An Interact that does nothing is a wasted step.
-        _ => 1 + goal_cost(solver, here, goal),
+        // A move, or an Interact that does nothing toward the goal.
+        _ => 1 + goal_cost(solver, next.pos, goal),
     }
 }
 
