@@ -502,6 +502,7 @@ fn an_old_episode_without_the_rule_loads_and_checks_as_block() {
     for sample in ["assets/sample-02-thesis-example.jsonl", "assets/sample-05-kitchen-counter.jsonl"] {
         let ep = load(Path::new(sample)).unwrap();
         assert_eq!(ep.level.collisions, Collisions::Block, "{sample}");
+        assert!(ep.attempts[0].steps.iter().all(|s| s.ms.is_none() && !s.idle), "{sample}: no times, no idle ticks");
         check(&ep).unwrap();
     }
 }

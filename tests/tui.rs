@@ -582,3 +582,34 @@ fn a_blinded_game_hides_the_model_and_its_keys() {
     let help = screen(&app, 80, 24);
     assert!(!help.contains("AI model"), "the help lists no model key:\n{help}");
 }
+
+#[test]
+fn a_played_episode_records_each_steps_time_and_realtime_ticks_without_a_key_as_idle() {
+    let dir = temp_dir("timing");
+    let mut app = App::new(
+        vec![entry("02-thesis-example")],
+        ModelKind::Joint,
+        Settings { pace: Pace::Realtime(Duration::from_millis(100)), ..settings(Theme::default(), Some(dir.clone())) },
+        factory(None),
+    );
+    app.start(0);
+    settle(&mut app);
+    press(&mut app, key(KeyCode::Right));
+    app.tick();
+    settle(&mut app);
+    app.tick();
+    settle(&mut app);
+    press(&mut app, key(KeyCode::Char('.')));
+    app.tick();
+    let file = app.game().unwrap().recorded().unwrap().to_string();
+    press(&mut app, key(KeyCode::Char('q')));
+    let ep = cobot::episode::load(std::path::Path::new(&file)).unwrap();
+    let steps = &ep.attempts[0].steps;
+    assert_eq!(steps.len(), 3);
+    assert_eq!(steps.iter().map(|s| s.idle).collect::<Vec<_>>(), vec![false, true, false], "only the tick without a key is idle");
+    assert_eq!(steps[1].human, Action::Wait, "an idle tick still plays Wait");
+    assert_eq!(steps[2].human, Action::Wait, "a chosen Wait is not idle");
+    let ms: Vec<u64> = steps.iter().map(|s| s.ms.expect("every played step has its time")).collect();
+    assert!(ms.windows(2).all(|w| w[0] <= w[1]), "times only grow: {ms:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

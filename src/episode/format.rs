@@ -112,6 +112,25 @@ pub struct StepRecord {
     pub hash: u64,
     /// The joint state after the step.
     pub state: JointState,
+    /// Wall-clock milliseconds from the start of the episode (the header)
+    /// to when the step was played; played episodes only (`None` in
+    /// simulations and in files written before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ms: Option<u64>,
+    /// In `--realtime`, the person pressed no key in this tick: the human's
+    /// `Wait` was no choice but no input.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub idle: bool,
+}
+
+/// When a played step happened and whether the person gave any input:
+/// what [`crate::episode::RecordingSession::step_timed`] adds to a step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StepTiming {
+    /// [`StepRecord::ms`].
+    pub ms: Option<u64>,
+    /// [`StepRecord::idle`].
+    pub idle: bool,
 }
 
 impl StepRecord {

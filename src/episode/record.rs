@@ -12,7 +12,7 @@ use crate::session::Session;
 use crate::solver::Solver;
 use crate::world::{Events, JointAction};
 
-use super::format::{EventRecord, Footer, Header, Record, StepRecord, level_hash};
+use super::format::{EventRecord, Footer, Header, Record, StepRecord, StepTiming, level_hash};
 use super::stamp::Timestamp;
 
 /// Where an episode's lines go: a [`File`], or in tests a writer that fails
@@ -193,6 +193,18 @@ impl RecordingSession {
     /// in use and how long its decision took. Once the episode is over it
     /// does nothing and returns `None`, like [`Session::step`].
     pub fn step(&mut self, action: JointAction, explanation: &Explanation, decision_us: u64) -> io::Result<Option<Events>> {
+        self.step_timed(action, explanation, decision_us, StepTiming::default())
+    }
+
+    /// [`RecordingSession::step`] for a played episode: with the step's
+    /// wall-clock time and whether the person gave input.
+    pub fn step_timed(
+        &mut self,
+        action: JointAction,
+        explanation: &Explanation,
+        decision_us: u64,
+        timing: StepTiming,
+    ) -> io::Result<Option<Events>> {
         let t = self.t();
         let Some(events) = self.session.step(action) else { return Ok(None) };
         let state = *self.session.state();
@@ -205,6 +217,8 @@ impl RecordingSession {
             decision_us,
             hash: state.hash64(),
             state,
+            ms: timing.ms,
+            idle: timing.idle,
         };
         self.write(&Record::Step(record))?;
         Ok(Some(events))

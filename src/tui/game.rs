@@ -5,13 +5,13 @@
 
 use std::collections::VecDeque;
 use std::sync::Arc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use time::OffsetDateTime;
 use time::format_description::well_known::Rfc3339;
 
 use crate::ai::{Decision, Explanation, ModelKind, ModelParams};
-use crate::episode::{Header, HumanSpec, RecordingSession};
+use crate::episode::{Header, HumanSpec, RecordingSession, StepTiming};
 use crate::session::{Outcome, Session};
 use crate::solver::Solver;
 use crate::world::{Action, JointAction, JointState};
@@ -24,6 +24,8 @@ pub struct StepInfo {
     pub model: ModelKind,
     pub explanation: Explanation,
     pub decision_us: u64,
+    /// In realtime, the tick passed without a key (recorded as `idle`).
+    pub idle: bool,
 }
 
 /// The robot's state for the coming step.
@@ -52,7 +54,8 @@ pub enum Pace {
 /// Every change of the episode goes through here.
 enum Play {
     Plain(Session),
-    Recorded(RecordingSession),
+    /// With the moment the recording started (the steps' `ms` count from it).
+    Recorded(RecordingSession, Instant),
     /// A recorded episode after its footer is written.
     Finished {
         session: Session,
@@ -71,20 +74,20 @@ impl Play {
             .format(&Rfc3339)
             .map_err(|e| format!("cannot write the start time: {e}"))?;
         let header = Header::new(solver.level(), to.level_path.clone(), model, ModelParams::default(), HumanSpec::Person, seed, start_time);
-        RecordingSession::create_in(&to.dir, solver, header).map(Play::Recorded).map_err(io_err)
+        RecordingSession::create_in(&to.dir, solver, header).map(|r| Play::Recorded(r, Instant::now())).map_err(io_err)
     }
 
     fn session(&self) -> &Session {
         match self {
             Play::Plain(s) | Play::Finished { session: s, .. } => s,
-            Play::Recorded(r) => r,
+            Play::Recorded(r, _) => r,
         }
     }
 
     fn path(&self) -> Option<&str> {
         match self {
             Play::Plain(_) => None,
-            Play::Recorded(r) => r.path().to_str(),
+            Play::Recorded(r, _) => r.path().to_str(),
             Play::Finished { path, .. } => Some(path),
         }
     }
@@ -96,14 +99,17 @@ impl Play {
                 s.step(action);
                 Ok(())
             }
-            Play::Recorded(r) => r.step(action, &info.explanation, info.decision_us).map(|_| ()).map_err(io_err),
+            Play::Recorded(r, started) => {
+                let timing = StepTiming { ms: Some(started.elapsed().as_millis() as u64), idle: info.idle };
+                r.step_timed(action, &info.explanation, info.decision_us, timing).map(|_| ()).map_err(io_err)
+            }
             Play::Finished { .. } => Ok(()),
         }
     }
 
     fn set_model(&mut self, to: ModelKind) -> Result<(), String> {
         match self {
-            Play::Recorded(r) => r.set_model(to).map_err(io_err),
+            Play::Recorded(r, _) => r.set_model(to).map_err(io_err),
             Play::Plain(_) | Play::Finished { .. } => Ok(()),
         }
     }
@@ -114,7 +120,7 @@ impl Play {
                 *s = Session::new(s.solver().clone(), true);
                 Ok(())
             }
-            Play::Recorded(r) => r.restart().map_err(io_err),
+            Play::Recorded(r, _) => r.restart().map_err(io_err),
             Play::Finished { .. } => Ok(()),
         }
     }
@@ -126,7 +132,7 @@ impl Play {
         session.quit();
         match std::mem::replace(self, Play::Plain(session.clone())) {
             Play::Plain(_) => Ok(None),
-            Play::Recorded(r) => {
+            Play::Recorded(r, _) => {
                 let path = r.path().display().to_string();
                 *self = Play::Finished { session, path: path.clone() };
                 r.finish_with(t_star).map(|_| Some(path)).map_err(io_err)
@@ -335,8 +341,9 @@ impl Game {
         if self.outcome().is_some() || !matches!(self.status, RobotStatus::Ready { .. }) {
             return false;
         }
-        let human = self.last_key.take().unwrap_or(Action::Wait);
-        self.play_step(human);
+        // No key in this tick: the human waits, and the file says it was no choice.
+        let (human, idle) = self.last_key.take().map_or((Action::Wait, true), |a| (a, false));
+        self.play_step(human, idle);
         true
     }
 
@@ -344,17 +351,17 @@ impl Game {
     fn advance(&mut self) {
         while self.outcome().is_none() && matches!(self.status, RobotStatus::Ready { .. }) {
             let Some(human) = self.queued.pop_front() else { break };
-            self.play_step(human);
+            self.play_step(human, false);
         }
     }
 
     /// The one place a step is played: the robot's decision for the state
     /// before the key, the key as the human's action.
-    fn play_step(&mut self, human: Action) {
+    fn play_step(&mut self, human: Action, idle: bool) {
         let RobotStatus::Ready { decision, decision_us } = std::mem::replace(&mut self.status, RobotStatus::Thinking) else {
             return;
         };
-        let info = StepInfo { model: self.model, explanation: decision.explanation, decision_us };
+        let info = StepInfo { model: self.model, explanation: decision.explanation, decision_us, idle };
         let r = self.play.step(JointAction::new(decision.action, human), &info);
         self.note_error(r);
         self.steps.push(info);
