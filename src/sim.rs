@@ -24,9 +24,11 @@ pub fn untimed(f: &mut dyn FnMut()) -> u64 {
     0
 }
 
-/// C = T* / T of RULES.md (1 for an episode of no steps).
+/// C = T* / T of RULES.md (1 for an episode of no steps), never above 1:
+/// T < T* only on a level whose `max_steps` is below T\*, which `sim`
+/// refuses ([`crate::level::Level::too_few_steps`]).
 pub fn score(joint_optimum: u32, steps: usize) -> f64 {
-    if steps == 0 { 1.0 } else { joint_optimum as f64 / steps as f64 }
+    if steps == 0 { 1.0 } else { (joint_optimum as f64 / steps as f64).min(1.0) }
 }
 
 /// One step as played.

@@ -109,3 +109,42 @@ fn a_disk_full_at_the_header_says_so() {
     assert!(e.to_string().contains("the header could not be written"), "{e}");
     assert!(disk.bytes.lock().unwrap().is_empty());
 }
+
+/// Records `level` played along its joint optimum, with a person as the human.
+fn record_perfect(dir: &std::path::Path, level: &cobot::Level) {
+    let solver = Arc::new(Solver::new(level));
+    let h = Header::new(level, None, ModelKind::Joint, ModelParams::default(), HumanSpec::Person, 1, "2026-12-12T05:41:06Z".into());
+    let mut rec = RecordingSession::create_in(dir, solver.clone(), h).unwrap();
+    for a in solver.joint_optimum().steps {
+        rec.step(a, &Default::default(), 1).unwrap();
+    }
+    let footer = rec.finish().unwrap();
+    assert_eq!(footer.c, Some(1.0));
+}
+
+#[test]
+fn the_best_score_is_the_level_s_own_not_its_namesake_s() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("reliability-best");
+    let _ = std::fs::remove_dir_all(&dir);
+    let shipped = shipped::load(shipped::find("01-first-salad").unwrap()).unwrap();
+    let namesake = cobot::Level::parse("name = \"First salad\"\nmap = \"\"\"\nRl.H\n..G.\n\"\"\"\n", "namesake.toml").unwrap();
+    assert_eq!(namesake.name, shipped.name);
+    record_perfect(&dir, &namesake);
+    let best = cobot::episode::best_scores(&dir);
+    assert_eq!(best.get(&cobot::episode::level_hash(&namesake.source)), Some(&1.0));
+    assert_eq!(best.get(&cobot::episode::level_hash(&shipped.source)), None, "another level's episode does not count");
+}
+
+#[test]
+fn a_level_with_fewer_steps_than_its_optimum_has_no_score_above_one() {
+    let level = cobot::Level::parse("name = \"Short\"\nmax_steps = 3\nmap = \"\"\"\nR.....a\nG.....H\n\"\"\"\n", "short.toml").unwrap();
+    let t_star = Solver::new(&level).joint_optimum().cost();
+    assert!(t_star > 3);
+    let why = level.too_few_steps(t_star).unwrap();
+    assert!(why.starts_with("max_steps = 3 is below the joint optimum T* = "), "{why}");
+    assert_eq!(cobot::episode::Footer::new(cobot::session::Outcome::OutOfSteps, 3, t_star).c, None);
+    assert_eq!(cobot::sim::score(t_star, 3), 1.0_f64.min(cobot::sim::score(t_star, 3)));
+    assert!(cobot::sim::score(t_star, 3) <= 1.0);
+    let fine = shipped::load(shipped::find("01-first-salad").unwrap()).unwrap();
+    assert_eq!(fine.too_few_steps(Solver::new(&fine).joint_optimum().cost()), None);
+}

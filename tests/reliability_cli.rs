@@ -99,3 +99,59 @@ fn escape_sequences_in_a_bad_file_never_reach_the_terminal() {
     assert_no_controls("replay (bad)", &cobot(&["replay", ep.to_str().unwrap(), "--check"]));
     assert_no_controls("episodes (bad)", &cobot(&["episodes", dir.to_str().unwrap()]));
 }
+
+/// Records one `sim` episode of `level` into a fresh directory and returns its file.
+fn recorded(name: &str, level: &str) -> (PathBuf, PathBuf) {
+    let dir = scratch(name);
+    let o = cobot(&["sim", level, "--model", "joint", "--human", "joint", "--record", "--episodes", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let file = std::fs::read_dir(&dir).unwrap().next().unwrap().unwrap().path();
+    (dir, file)
+}
+
+/// The file with its footer line edited.
+fn forge(file: &std::path::Path, f: impl Fn(&mut serde_json::Value)) {
+    let text = std::fs::read_to_string(file).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut footer: serde_json::Value = serde_json::from_str(lines.last().unwrap()).unwrap();
+    f(&mut footer);
+    *lines.last_mut().unwrap() = footer.to_string();
+    std::fs::write(file, lines.join("\n") + "\n").unwrap();
+}
+
+#[test]
+fn a_forged_footer_is_listed_as_invalid_not_as_its_score() {
+    let (dir, file) = recorded("forged-c", "03-split-the-work");
+    forge(&file, |f| f["C"] = serde_json::json!(99.0));
+    let o = cobot(&["episodes", dir.to_str().unwrap()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(out.contains("INVALID") && out.contains("the footer says C=99.0000"), "{out}");
+    assert!(!out.contains("99.000 "), "{out}");
+
+    // T* and C forged together so that C = T*/T holds: the recomputed T* tells.
+    let (dir, file) = recorded("forged-t-star", "03-split-the-work");
+    forge(&file, |f| {
+        let t = f["T"].as_u64().unwrap();
+        f["T*"] = serde_json::json!(t - 1);
+        f["C"] = serde_json::json!(((t - 1) as f64 / t as f64 * 1e6).round() / 1e6);
+    });
+    let o = cobot(&["episodes", dir.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(2));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v[0]["error"].as_str().unwrap().contains("the footer says T*="), "{v}");
+}
+
+#[test]
+fn a_level_with_fewer_steps_than_its_optimum_is_warned_about_and_not_simulated() {
+    let dir = scratch("short");
+    let level = dir.join("short.toml");
+    std::fs::write(&level, "name = \"Short\"\nmax_steps = 3\nmap = \"\"\"\nR.....a\nG.....H\n\"\"\"\n").unwrap();
+    let o = cobot(&["sim", level.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("max_steps = 3 is below the joint optimum T* = "), "{}", stderr(&o));
+    let o = cobot(&["levels", dir.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("WARNING: max_steps = 3 is below"));
+    let o = cobot(&["solve", level.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("warning: max_steps = 3 is below"));
+}

@@ -42,6 +42,9 @@ pub fn run(args: Args) -> CliResult {
             Ok(l) => {
                 let t = Solver::new(l).joint_optimum().cost();
                 println!("{:<28} {:<26} {:>5} {:>5} {:>4}", file, l.name, format!("{}x{}", l.width, l.height), l.n_items(), t);
+                if let Some(why) = l.too_few_steps(t) {
+                    println!("{:<28} WARNING: {why}", "");
+                }
             }
             Err(e) => {
                 bad += 1;

@@ -87,18 +87,12 @@ fn picker_levels(arg: Option<&Path>, collisions: super::CollisionsArg) -> Result
     Ok((entries, selected))
 }
 
-/// The player's best C on each level, from the recorded episodes.
+/// The player's best C on each level, from the recorded episodes (checked
+/// by the listing); a level is known by its hash, not its name.
 fn best_scores(levels: &mut [LevelEntry], dir: &Path) {
-    let Ok(list) = cobot::episode::list(dir) else { return };
-    for (_, summary) in list {
-        let Ok(s) = summary else { continue };
-        if s.human != "person" {
-            continue;
-        }
-        let Some(c) = s.c else { continue };
-        for e in levels.iter_mut().filter(|e| e.level().name == s.level) {
-            e.best_c = Some(e.best_c.map_or(c, |b| b.max(c)));
-        }
+    let best = cobot::episode::best_scores(dir);
+    for e in levels.iter_mut() {
+        e.best_c = best.get(&cobot::episode::level_hash(&e.level().source)).copied();
     }
 }
 

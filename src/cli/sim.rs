@@ -15,7 +15,7 @@ use cobot::solver::Solver;
 use cobot::world::{Event, JointAction};
 
 use super::solve::describe_events;
-use super::{CliResult, load_level};
+use super::{CliError, CliResult, load_level};
 
 /// Play one episode headless: an AI model (`--model`) with a simulated
 /// human (`--human`), and print the timestep table, T, T* and C = T*/T.
@@ -114,6 +114,9 @@ pub fn run(args: Args) -> CliResult {
     let level = args.collisions.apply(load_level(&args.level)?)?;
     let solver = std::sync::Arc::new(Solver::new(&level));
     let joint_optimum = solver.joint_optimum().cost();
+    if let Some(why) = level.too_few_steps(joint_optimum) {
+        return Err(CliError::Input(format!("{}: {why}", args.level.display())));
+    }
     let mut model_params = ModelParams { beta: args.beta, ..ModelParams::default() };
     let mut human_params = HumanParams { beta: args.beta, ..HumanParams::default() };
     args.beyond.apply(&mut model_params, &mut human_params)?;

@@ -96,6 +96,9 @@ pub fn run(args: Args) -> CliResult {
     }
     println!("{} ({}x{}, {} items, collisions {})", level.name, level.width, level.height, level.n_items(), level.collisions);
     println!("joint optimum T* = {}   solo optima: robot {robot}, human {human}   ({solve_ms:.2} ms)", plan.cost());
+    if let Some(why) = level.too_few_steps(plan.cost()) {
+        println!("warning: {why}");
+    }
     println!();
     print!("{}", step_table(&level, &start, &plan.steps));
     Ok(())

@@ -28,7 +28,12 @@ pub struct CheckReport {
 /// with the exact solver: the footer's T\* and C must be right. The
 /// planners of the AI models are never run.
 pub fn check(ep: &Episode) -> Result<CheckReport, EpisodeError> {
-    let t_star = Solver::new(&ep.level).joint_optimum().cost();
+    check_against(ep, Solver::new(&ep.level).joint_optimum().cost())
+}
+
+/// [`check`] for a caller that knows the level's joint optimum `t_star`
+/// (a listing of many episodes of one level solves it once).
+pub fn check_against(ep: &Episode, t_star: u32) -> Result<CheckReport, EpisodeError> {
     let t = ep.last().t();
     if let Some(f) = &ep.footer {
         let at = |message: String| EpisodeError { file: ep.file.clone(), line: ep.footer_line, message };

@@ -190,10 +190,12 @@ pub struct Footer {
 
 impl Footer {
     /// The footer of an episode of `t` steps that ended with `outcome`.
+    /// C <= 1 always: T < T\* happens only when a level's `max_steps` is
+    /// below its T\* ([`Level::too_few_steps`]), and then a failure has no C.
     pub fn new(outcome: Outcome, t: u32, t_star: u32) -> Footer {
         // Six decimals: they read back exactly (serde_json's float parsing is
         // exact only for short numbers), so a footer compares equal on reload.
-        let c = (outcome != Outcome::Quit && t > 0).then(|| (t_star as f64 / t as f64 * 1e6).round() / 1e6);
+        let c = (outcome != Outcome::Quit && t > 0 && t >= t_star).then(|| (t_star as f64 / t as f64 * 1e6).round() / 1e6);
         Footer { outcome, t, t_star, c }
     }
 }
@@ -220,7 +222,7 @@ pub fn level_hash(text: &str) -> u64 {
 
 /// Hashes as 16 hex digits: JSON readers that hold numbers in doubles
 /// would lose the low bits of a `u64`.
-mod hex64 {
+pub(super) mod hex64 {
     use serde::{Deserialize, Deserializer, Serializer, de::Error};
 
     pub fn serialize<S: Serializer>(v: &u64, s: S) -> Result<S::Ok, S::Error> {

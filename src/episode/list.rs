@@ -1,13 +1,16 @@
 //! `cobot episodes`: a directory of episode files, summarised.
 
 use serde::Serialize;
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use crate::ai::ModelKind;
 use crate::session::Outcome;
 
+use super::check::{CheckReport, check_against};
 use super::load::{Episode, EpisodeError, load};
 use super::stamp::Timestamp;
+use crate::solver::Solver;
 
 /// One episode in a listing.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -16,6 +19,10 @@ pub struct Summary {
     pub start_time: String,
     /// The level's name.
     pub level: String,
+    /// [`super::level_hash`] of the embedded level: what identifies a level
+    /// (two levels may share a name).
+    #[serde(with = "super::format::hex64")]
+    pub level_hash: u64,
     /// The AI models used, in order of first use.
     pub models: Vec<ModelKind>,
     /// `person` or the simulated human's name.
@@ -33,18 +40,22 @@ pub struct Summary {
 }
 
 impl Summary {
-    pub fn of(ep: &Episode) -> Summary {
+    /// The summary of a loaded episode and what [`check_against`] found:
+    /// T is counted from the steps and C recomputed from T\*, so a forged
+    /// footer shows nowhere.
+    pub fn of(ep: &Episode, report: &CheckReport) -> Summary {
         Summary {
             file: ep.file.clone(),
             start_time: ep.header.start_time.clone(),
             level: ep.level.name.clone(),
+            level_hash: ep.header.level_hash,
             models: ep.models(),
             human: ep.header.human.name(),
-            outcome: ep.outcome(),
-            complete: ep.is_complete(),
-            t: ep.last().t(),
-            t_star: ep.footer.as_ref().map(|f| f.t_star),
-            c: ep.footer.as_ref().and_then(|f| f.c),
+            outcome: report.outcome,
+            complete: report.complete,
+            t: report.t,
+            t_star: report.complete.then_some(report.t_star),
+            c: report.c,
         }
     }
 
@@ -55,18 +66,39 @@ impl Summary {
     }
 }
 
-/// Every `*.jsonl` file of `dir`, loaded: the episodes newest first, then
-/// the files that failed to load, by name.
+/// A person's best C on each level recorded in `dir`, by
+/// [`super::level_hash`]: a level is known by its text, not its name, and
+/// only episodes that pass [`list`]'s check count.
+pub fn best_scores(dir: &Path) -> HashMap<u64, f64> {
+    let mut best: HashMap<u64, f64> = HashMap::new();
+    for (_, s) in list(dir).unwrap_or_default() {
+        let Ok(s) = s else { continue };
+        if let (Some(c), "person") = (s.c, s.human.as_str()) {
+            let b = best.entry(s.level_hash).or_insert(c);
+            *b = b.max(c);
+        }
+    }
+    best
+}
+
+/// Every `*.jsonl` file of `dir`, loaded and checked ([`check_against`]:
+/// a footer whose T\* or C is not the rules' makes the file invalid): the
+/// episodes newest first, then the files that failed, by name. Each level
+/// is solved once, however many episodes it has.
 pub fn list(dir: &Path) -> std::io::Result<Vec<(PathBuf, Result<Summary, EpisodeError>)>> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.is_file() && p.extension().is_some_and(|e| e == "jsonl"))
         .collect();
     paths.sort();
+    let mut optima: HashMap<u64, u32> = HashMap::new();
     let mut out: Vec<(PathBuf, Result<Summary, EpisodeError>)> = paths
         .into_iter()
         .map(|p| {
-            let s = load(&p).map(|ep| Summary::of(&ep));
+            let s = load(&p).and_then(|ep| {
+                let t_star = *optima.entry(ep.header.level_hash).or_insert_with(|| Solver::new(&ep.level).joint_optimum().cost());
+                check_against(&ep, t_star).map(|report| Summary::of(&ep, &report))
+            });
             (p, s)
         })
         .collect();

@@ -20,9 +20,9 @@ mod load;
 mod record;
 mod stamp;
 
-pub use check::{CheckReport, check};
+pub use check::{CheckReport, check, check_against};
 pub use format::{EventRecord, FORMAT_VERSION, Footer, Header, HumanSpec, Record, StepRecord, StepTiming, level_hash};
-pub use list::{Summary, list};
+pub use list::{Summary, best_scores, list};
 pub use load::{Attempt, Completeness, Episode, EpisodeError, load, parse};
 pub use record::{RecordingSession, Sink, default_dir, episode_file_name};
 pub use stamp::Timestamp;

@@ -224,6 +224,19 @@ impl Level {
         }
         out
     }
+
+    /// Why the level cannot be scored, if it cannot: its `max_steps` is
+    /// below its joint optimum `t_star`, so no team can finish it and a
+    /// failure would score C = T*/max_steps > 1. Such a level is warned
+    /// about (the picker, `levels`, `solve`) and refused by `sim`.
+    pub fn too_few_steps(&self, t_star: u32) -> Option<String> {
+        (self.max_steps < t_star).then(|| {
+            format!(
+                "max_steps = {} is below the joint optimum T* = {t_star}: no team can finish this level (raise max_steps to at least {t_star})",
+                self.max_steps
+            )
+        })
+    }
 }
 
 impl std::ops::Deref for Level {

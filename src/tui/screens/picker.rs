@@ -153,6 +153,9 @@ impl Widget for PickerView<'_> {
             for l in view::wrap_words(&e.level().description, inner.width as usize, 2) {
                 lines.push(Line::styled(l, theme.dim()));
             }
+            if let Some(why) = e.level().too_few_steps(e.par) {
+                lines.push(Line::styled(format!("warning: {why}"), theme.bad()));
+            }
         }
         if let Some(m) = &app.message {
             lines.push(Line::styled(m.clone(), theme.bad()));
