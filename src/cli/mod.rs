@@ -29,6 +29,7 @@ mod replay;
 mod sim;
 mod solve;
 mod solver_bench;
+mod study;
 
 /// A failed command: what to print and the exit status.
 #[derive(Debug)]
@@ -122,6 +123,7 @@ pub enum Command {
     Levels(levels::Args),
     Gen(generate::Args),
     SolverBench(solver_bench::Args),
+    Study(study::Args),
 }
 
 pub fn run(cli: Cli) -> CliResult {
@@ -134,6 +136,7 @@ pub fn run(cli: Cli) -> CliResult {
         Some(Command::Episodes(a)) => episodes::run(a),
         Some(Command::Sim(a)) => sim::run(a),
         Some(Command::Bench(a)) => bench::run(a),
+        Some(Command::Study(a)) => study::run(a),
         #[cfg(feature = "tui")]
         Some(Command::Play(a)) => play::run(a),
         #[cfg(feature = "tui")]

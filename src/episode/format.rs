@@ -64,6 +64,24 @@ pub struct Header {
     /// `block`.
     #[serde(default)]
     pub collisions: Collisions,
+    /// A study trial's place (`cobot study run`); `None` outside a study.
+    #[serde(flatten)]
+    pub study: Option<Box<StudyTag>>,
+}
+
+/// Where an episode belongs in a study: optional header fields, absent from
+/// episodes played outside one (and from files older than them).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StudyTag {
+    /// The protocol's `name` and `version`.
+    pub study: String,
+    pub study_version: String,
+    /// The pseudonymous id the researcher gave.
+    pub participant: String,
+    /// The condition's label (what the participant saw), never the model.
+    pub condition: String,
+    /// 1-based trial number; `None` for a practice episode.
+    pub trial: Option<u32>,
 }
 
 impl Header {
@@ -89,6 +107,7 @@ impl Header {
             level_hash: level_hash(&level.source),
             level: level.source.clone(),
             collisions: level.collisions,
+            study: None,
         }
     }
 }

@@ -21,7 +21,7 @@ mod record;
 mod stamp;
 
 pub use check::{CheckReport, check, check_against};
-pub use format::{EventRecord, FORMAT_VERSION, Footer, Header, HumanSpec, Record, StepRecord, StepTiming, level_hash};
+pub use format::{EventRecord, FORMAT_VERSION, Footer, Header, HumanSpec, Record, StepRecord, StepTiming, StudyTag, level_hash};
 pub use list::{Summary, best_scores, list};
 pub use load::{Attempt, Completeness, Episode, EpisodeError, load, parse};
 pub use record::{RecordingSession, Sink, default_dir, episode_file_name};

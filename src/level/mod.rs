@@ -83,7 +83,7 @@ struct RawLevel {
 }
 
 /// 1-based (line, column) of a byte offset, columns counted in characters.
-fn line_col(src: &str, offset: usize) -> (usize, usize) {
+pub(crate) fn line_col(src: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(src.len());
     let before = &src[..offset];
     let line = before.matches('\n').count() + 1;

@@ -1,0 +1,407 @@
+//! Study protocol files (TOML, documented in `assets/STUDY.md`): what a
+//! participant plays, with which partners, in which design, and what they
+//! are asked. Errors name the file, line and column, as level files do.
+
+use serde::Deserialize;
+use std::collections::BTreeSet;
+use std::path::Path;
+use toml::Spanned;
+
+use crate::ai::bayes::Prior;
+use crate::ai::mcts::Leaf;
+use crate::ai::{ModelKind, ModelParams};
+use crate::level::{Level, LevelError, line_col};
+use crate::shipped;
+
+/// A protocol file that cannot be used: the same shape (file:line:col and
+/// why) as a bad level file.
+pub type ProtocolError = LevelError;
+
+/// Where a study directory keeps copies of its level files (shipped levels
+/// need none).
+pub const COPIED_LEVELS: &str = "levels";
+
+/// The most points a scale may have (each answer is one digit key).
+pub const MAX_SCALE_POINTS: i64 = 10;
+
+/// Within subjects (every participant meets every condition) or between
+/// (each participant meets one).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Design {
+    #[default]
+    Within,
+    Between,
+}
+
+/// A level of the protocol: how the file names it, and the level.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StudyLevel {
+    /// The shipped name (`03-split-the-work`) or the file name of a level
+    /// file: what episodes record, never a path of this machine.
+    pub name: String,
+    pub level: Level,
+}
+
+/// A partner as the study names it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Condition {
+    /// What the participant sees, e.g. "Partner A".
+    pub label: String,
+    pub model: ModelKind,
+    pub params: ModelParams,
+    /// The robot's decision deadline, for the models that take one.
+    pub deadline_ms: Option<u64>,
+    /// The world advances every this many milliseconds; turn-based without.
+    pub realtime_ms: Option<u64>,
+}
+
+/// A rating question: an integer from `min` to `max`.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Question {
+    pub id: String,
+    pub text: String,
+    pub min: i64,
+    pub max: i64,
+    /// What `min` and `max` mean, e.g. "strongly disagree", "strongly agree".
+    pub anchors: (String, String),
+}
+
+impl Question {
+    fn agree(id: &str, text: &str) -> Question {
+        Question { id: id.into(), text: text.into(), min: 1, max: 7, anchors: ("strongly disagree".into(), "strongly agree".into()) }
+    }
+
+    /// The scale's points.
+    pub fn points(&self) -> std::ops::RangeInclusive<i64> {
+        self.min..=self.max
+    }
+}
+
+/// The one free-text question at the end of the session.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FreeText {
+    pub id: String,
+    pub text: String,
+}
+
+/// A validated study protocol.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Protocol {
+    pub name: String,
+    pub version: String,
+    /// The text of the start screen.
+    pub instructions: String,
+    /// Played first with [`Protocol::practice_model`], not analysed.
+    pub practice: Vec<StudyLevel>,
+    pub practice_model: ModelKind,
+    pub levels: Vec<StudyLevel>,
+    pub conditions: Vec<Condition>,
+    pub design: Design,
+    /// Asked after every trial.
+    pub questions: Vec<Question>,
+    /// Asked once, after the last trial.
+    pub end_questions: Vec<Question>,
+    pub free_text: Option<FreeText>,
+    /// Every trial's seed derives from it, the participant and the trial.
+    pub seed: u64,
+    /// The file's text, whole (a study directory keeps a copy).
+    pub source: String,
+}
+
+/// The default questions after each trial: items of Hoffman's fluency
+/// scales (Hoffman 2019, "Evaluating Fluency in Human-Robot Collaboration")
+/// as 7-point agree statements, and Overcooked-AI's (Carroll et al. 2019)
+/// "How smooth was cooperation with your partner?".
+pub fn default_questions() -> Vec<Question> {
+    vec![
+        Question::agree("fluent", "The robot and I worked fluently together."),
+        Question::agree("contributed", "The robot contributed to the fluency of the team."),
+        Question::agree("trust", "I trusted the robot to do the right thing at the right time."),
+        Question::agree("understood", "The robot perceived accurately what my goals were."),
+        Question::agree("committed", "The robot was committed to the success of the team."),
+        Question {
+            id: "smooth".into(),
+            text: "How smooth was cooperation with your partner?".into(),
+            min: 1,
+            max: 7,
+            anchors: ("not smooth at all".into(), "very smooth".into()),
+        },
+    ]
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawProtocol {
+    name: Spanned<String>,
+    version: Spanned<String>,
+    #[serde(default)]
+    instructions: String,
+    #[serde(default)]
+    practice: Option<Spanned<Vec<Spanned<String>>>>,
+    practice_model: Option<Spanned<String>>,
+    levels: Spanned<Vec<Spanned<String>>>,
+    #[serde(default)]
+    design: Design,
+    #[serde(default)]
+    seed: u64,
+    condition: Option<Spanned<Vec<Spanned<RawCondition>>>>,
+    question: Option<Spanned<Vec<Spanned<RawQuestion>>>>,
+    #[serde(default)]
+    end_question: Vec<Spanned<RawQuestion>>,
+    free_text: Option<RawFreeText>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCondition {
+    label: Spanned<String>,
+    model: Spanned<String>,
+    beta: Option<f64>,
+    switch: Option<f64>,
+    prior: Option<Prior>,
+    budget_ms: Option<f64>,
+    rollouts: Option<u32>,
+    leaf: Option<Leaf>,
+    deadline_ms: Option<Spanned<u64>>,
+    realtime_ms: Option<Spanned<u64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawQuestion {
+    id: Spanned<String>,
+    text: String,
+    scale: Spanned<(i64, i64)>,
+    anchors: (String, String),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFreeText {
+    id: String,
+    text: String,
+}
+
+/// Where errors point: the file's name and text.
+struct Src<'a> {
+    file: &'a str,
+    text: &'a str,
+}
+
+impl Src<'_> {
+    fn at(&self, span: std::ops::Range<usize>, message: impl Into<String>) -> ProtocolError {
+        let (line, col) = line_col(self.text, span.start);
+        LevelError { file: self.file.into(), line: Some(line), col: Some(col), message: message.into() }
+    }
+    fn nowhere(&self, message: impl Into<String>) -> ProtocolError {
+        LevelError { file: self.file.into(), line: None, col: None, message: message.into() }
+    }
+}
+
+impl Protocol {
+    /// Reads and validates a protocol file; level files it names are read
+    /// relative to its directory.
+    pub fn load(path: &Path) -> Result<Protocol, ProtocolError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| LevelError {
+            file: file.clone(),
+            line: None,
+            col: None,
+            message: format!("cannot read: {e}"),
+        })?;
+        Protocol::parse(&text, &file, path.parent().unwrap_or(Path::new(".")))
+    }
+
+    /// Parses and validates protocol text; `file` names it in errors and
+    /// `base` is where relative level paths start.
+    pub fn parse(text: &str, file: &str, base: &Path) -> Result<Protocol, ProtocolError> {
+        let src = Src { file, text };
+        let raw: RawProtocol = toml::from_str(text).map_err(|e| {
+            let message = e.message().trim().to_string();
+            if let Some(key) = message.strip_prefix("missing field ") {
+                return src.nowhere(format!(
+                    "missing key {key} (a protocol needs `name`, `version`, `levels` and a [[condition]], see assets/STUDY.md)"
+                ));
+            }
+            match e.span() {
+                Some(span) => src.at(span, message),
+                None => src.nowhere(message),
+            }
+        })?;
+        for (key, value) in [("name", &raw.name), ("version", &raw.version)] {
+            if value.get_ref().trim().is_empty() {
+                return Err(src.at(value.span(), format!("`{key}` is empty")));
+            }
+        }
+        let levels = study_levels(&src, &raw.levels, base, "levels")?;
+        let practice = match &raw.practice {
+            Some(p) if p.get_ref().is_empty() => Vec::new(),
+            Some(p) => study_levels(&src, p, base, "practice")?,
+            None => Vec::new(),
+        };
+        let practice_model = match &raw.practice_model {
+            Some(m) => model_kind(&src, m)?,
+            None => ModelKind::Joint,
+        };
+        let conditions = conditions(&src, raw.condition.as_ref())?;
+        let questions = match &raw.question {
+            None => default_questions(),
+            Some(q) if q.get_ref().is_empty() => {
+                return Err(src.at(q.span(), "the list of questions is empty (leave `question` out for the default questions)"));
+            }
+            Some(q) => parse_questions(&src, q.get_ref(), &BTreeSet::new())?,
+        };
+        let taken: BTreeSet<String> = questions.iter().map(|q| q.id.clone()).collect();
+        let end_questions = parse_questions(&src, &raw.end_question, &taken)?;
+        let free_text = raw.free_text.map(|f| FreeText { id: f.id, text: f.text });
+        if let Some(f) = &free_text
+            && (f.id.trim().is_empty() || taken.contains(&f.id) || end_questions.iter().any(|q| q.id == f.id))
+        {
+            return Err(src.nowhere(format!("the free-text question's id \"{}\" is empty or already taken", f.id)));
+        }
+        Ok(Protocol {
+            name: raw.name.into_inner(),
+            version: raw.version.into_inner(),
+            instructions: raw.instructions,
+            practice,
+            practice_model,
+            levels,
+            conditions,
+            design: raw.design,
+            questions,
+            end_questions,
+            free_text,
+            seed: raw.seed,
+            source: text.to_string(),
+        })
+    }
+
+    /// The condition of a label.
+    pub fn condition(&self, label: &str) -> Option<&Condition> {
+        self.conditions.iter().find(|c| c.label == label)
+    }
+}
+
+fn model_kind(src: &Src, name: &Spanned<String>) -> Result<ModelKind, ProtocolError> {
+    <ModelKind as clap::ValueEnum>::from_str(name.get_ref(), false).map_err(|_| {
+        let known: Vec<&str> = ModelKind::ALL.iter().map(|m| m.name()).collect();
+        src.at(name.span(), format!("unknown model \"{}\" (one of {})", name.get_ref(), known.join(", ")))
+    })
+}
+
+fn study_levels(src: &Src, list: &Spanned<Vec<Spanned<String>>>, base: &Path, key: &str) -> Result<Vec<StudyLevel>, ProtocolError> {
+    if list.get_ref().is_empty() {
+        return Err(src.at(list.span(), format!("`{key}` is empty: give at least one level")));
+    }
+    let mut out: Vec<StudyLevel> = Vec::new();
+    for entry in list.get_ref() {
+        let name = entry.get_ref();
+        let level = if let Some(s) = shipped::find(name) {
+            StudyLevel { name: s.stem().into(), level: shipped::load(s)? }
+        } else {
+            let mut path = base.join(name);
+            if !path.is_file()
+                && let Some(copy) = Path::new(name).file_name().map(|f| base.join(COPIED_LEVELS).join(f))
+                && copy.is_file()
+            {
+                // The copy a study directory keeps beside its protocol.
+                path = copy;
+            }
+            if !path.is_file() {
+                return Err(src.at(
+                    entry.span(),
+                    format!("\"{name}\" is neither a shipped level nor a level file (paths start at the protocol's directory)"),
+                ));
+            }
+            // Only the file name is recorded: a path would tell where this machine keeps it.
+            let file_name = path.file_name().map_or_else(|| name.clone(), |f| f.to_string_lossy().into_owned());
+            StudyLevel { name: file_name, level: Level::load(&path)? }
+        };
+        if out.iter().any(|l| l.name == level.name) {
+            return Err(src.at(entry.span(), format!("level \"{name}\" is listed twice")));
+        }
+        out.push(level);
+    }
+    Ok(out)
+}
+
+fn conditions(src: &Src, raw: Option<&Spanned<Vec<Spanned<RawCondition>>>>) -> Result<Vec<Condition>, ProtocolError> {
+    let Some(raw) = raw else {
+        return Err(src.nowhere("no [[condition]]: a study needs at least one partner"));
+    };
+    if raw.get_ref().is_empty() {
+        return Err(src.at(raw.span(), "the list of conditions is empty"));
+    }
+    let mut out: Vec<Condition> = Vec::new();
+    for c in raw.get_ref() {
+        let c = c.get_ref();
+        let label = c.label.get_ref().trim();
+        if label.is_empty() {
+            return Err(src.at(c.label.span(), "a condition's label is empty"));
+        }
+        if out.iter().any(|o| o.label == label) {
+            return Err(src.at(c.label.span(), format!("duplicate condition label \"{label}\"")));
+        }
+        let model = model_kind(src, &c.model)?;
+        let mut params = ModelParams::default();
+        params.beta = c.beta.unwrap_or(params.beta);
+        params.switch = c.switch.unwrap_or(params.switch);
+        params.prior = c.prior.unwrap_or(params.prior);
+        params.budget_ms = c.budget_ms.unwrap_or(params.budget_ms);
+        params.rollouts = c.rollouts.or(params.rollouts);
+        params.leaf = c.leaf.unwrap_or(params.leaf);
+        let valid = params.beta >= 0.0
+            && params.beta.is_finite()
+            && (0.0..=1.0).contains(&params.switch)
+            && params.budget_ms > 0.0
+            && params.budget_ms.is_finite();
+        if !valid {
+            return Err(src.at(c.model.span(), format!("condition \"{label}\": beta must be >= 0, switch a probability, budget_ms > 0")));
+        }
+        for (key, v) in [("deadline_ms", &c.deadline_ms), ("realtime_ms", &c.realtime_ms)] {
+            if let Some(v) = v
+                && !(1..=60_000).contains(v.get_ref())
+            {
+                return Err(src.at(v.span(), format!("{key} must be between 1 and 60000, found {}", v.get_ref())));
+            }
+        }
+        out.push(Condition {
+            label: label.to_string(),
+            model,
+            params,
+            deadline_ms: c.deadline_ms.as_ref().map(|v| *v.get_ref()),
+            realtime_ms: c.realtime_ms.as_ref().map(|v| *v.get_ref()),
+        });
+    }
+    Ok(out)
+}
+
+fn parse_questions(src: &Src, raw: &[Spanned<RawQuestion>], taken: &BTreeSet<String>) -> Result<Vec<Question>, ProtocolError> {
+    let mut out: Vec<Question> = Vec::new();
+    for q in raw {
+        let q = q.get_ref();
+        let id = q.id.get_ref().trim();
+        let valid = !id.is_empty() && id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+        if !valid {
+            return Err(src.at(q.id.span(), format!("question id \"{id}\" must be letters, digits, '_' or '-' (it names a column)")));
+        }
+        if taken.contains(id) || out.iter().any(|o| o.id == id) {
+            return Err(src.at(q.id.span(), format!("duplicate question id \"{id}\"")));
+        }
+        let (min, max) = *q.scale.get_ref();
+        if min >= max {
+            return Err(src.at(q.scale.span(), format!("scale [{min}, {max}]: the minimum must be below the maximum")));
+        }
+        if max - min + 1 > MAX_SCALE_POINTS || min < 0 {
+            return Err(
+                src.at(q.scale.span(), format!("scale [{min}, {max}]: at most {MAX_SCALE_POINTS} points, from 0 up (one digit key each)"))
+            );
+        }
+        if q.text.trim().is_empty() {
+            return Err(src.at(q.id.span(), format!("question \"{id}\" has no text")));
+        }
+        out.push(Question { id: id.into(), text: q.text.clone(), min, max, anchors: q.anchors.clone() });
+    }
+    Ok(out)
+}
