@@ -12,6 +12,7 @@ use crate::human::{HumanKind, HumanParams};
 use crate::level::{Level, LevelError};
 use crate::sim::{Sim, Timer, untimed};
 use crate::solver::Solver;
+use crate::stats::{ci95, mean, percentile};
 
 /// An AI model playing with a simulated human.
 pub type Pairing = (ModelKind, HumanKind);
@@ -161,37 +162,12 @@ pub fn run_level(
             human,
             steps: *steps,
             success: *success,
-            c: crate::sim::score(joint_optimum, *steps),
+            c: crate::session::score(joint_optimum, *steps),
             c_bsr: if *steps == 0 { 1.0 } else { ideal(human) as f64 / *steps as f64 },
             decide_ns: decide_ns.clone(),
         })
         .collect();
     LevelFigures { n: problem.n, joint_optimum, episodes }
-}
-
-/// The mean (0 for no values).
-pub fn mean(xs: &[f64]) -> f64 {
-    if xs.is_empty() { 0.0 } else { xs.iter().sum::<f64>() / xs.len() as f64 }
-}
-
-/// Half-width of the 95% confidence interval of the mean (normal
-/// approximation, 1.96 sample standard errors; 0 below two values).
-pub fn ci95(xs: &[f64]) -> f64 {
-    if xs.len() < 2 {
-        return 0.0;
-    }
-    let m = mean(xs);
-    let var = xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (xs.len() - 1) as f64;
-    1.96 * (var / xs.len() as f64).sqrt()
-}
-
-/// The p-th percentile (0..=100) of sorted values, nearest rank; 0 when empty.
-pub fn percentile(sorted: &[u64], p: f64) -> u64 {
-    if sorted.is_empty() {
-        return 0;
-    }
-    let rank = ((p / 100.0) * sorted.len() as f64).ceil() as usize;
-    sorted[rank.clamp(1, sorted.len()) - 1]
 }
 
 /// One line of a report: a pairing over the levels with `n` items, or over
@@ -292,23 +268,6 @@ pub fn aggregate(levels: &[LevelFigures], pairings: &[Pairing]) -> Vec<Row> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn statistics() {
-        assert_eq!(mean(&[1.0, 2.0, 3.0]), 2.0);
-        assert_eq!(mean(&[]), 0.0);
-        // Sample variance 2/3 over 4 values.
-        let xs = [1.0, 2.0, 3.0, 2.0];
-        let sd = ((1.0 + 0.0 + 1.0 + 0.0) / 3.0f64).sqrt();
-        assert!((ci95(&xs) - 1.96 * sd / 2.0).abs() < 1e-12);
-        assert_eq!(ci95(&[5.0]), 0.0);
-        let v: Vec<u64> = (1..=100).collect();
-        assert_eq!(percentile(&v, 50.0), 50);
-        assert_eq!(percentile(&v, 99.0), 99);
-        assert_eq!(percentile(&v, 100.0), 100);
-        assert_eq!(percentile(&[7], 99.0), 7);
-        assert_eq!(percentile(&[], 50.0), 0);
-    }
 
     #[test]
     fn thesis_values_in_place() {

@@ -18,6 +18,7 @@ pub mod session;
 pub mod shipped;
 pub mod sim;
 pub mod solver;
+pub mod stats;
 pub mod study;
 #[cfg(feature = "tui")]
 pub mod tui;

@@ -2,6 +2,7 @@
 //! The game, `sim` and the recorder all drive an episode through this.
 
 use serde::{Deserialize, Serialize};
+use std::fmt;
 use std::sync::Arc;
 
 use crate::agent::Context;
@@ -19,6 +20,24 @@ pub enum Outcome {
     OutOfSteps,
     /// The player left before the end.
     Quit,
+}
+
+impl fmt::Display for Outcome {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Outcome::Success => "success",
+            Outcome::OutOfSteps => "out of steps",
+            Outcome::Quit => "quit",
+        })
+    }
+}
+
+/// C = T*/T of RULES.md, the collaboration score of an episode of `t`
+/// steps (1 for an episode of no steps): the one place it is computed.
+/// Never above 1: T < T\* only on a level whose `max_steps` is below T\*,
+/// which `sim` refuses ([`crate::level::Level::too_few_steps`]).
+pub fn score(joint_optimum: u32, t: usize) -> f64 {
+    if t == 0 { 1.0 } else { (joint_optimum as f64 / t as f64).min(1.0) }
 }
 
 /// An episode: the level's solver, every state, every joint action.
@@ -78,6 +97,13 @@ impl Session {
         self.actions.push(action);
         self.events.push(ev);
         Some(ev)
+    }
+
+    /// C = T*/T of the episode so far, T* given (the solver computes it on
+    /// demand, so callers that know it pass it); `None` for a quit episode,
+    /// whose T says nothing about the team.
+    pub fn score(&self, joint_optimum: u32) -> Option<f64> {
+        (self.outcome() != Some(Outcome::Quit)).then(|| score(joint_optimum, self.t()))
     }
 
     /// Ends the episode early.

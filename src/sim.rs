@@ -7,11 +7,13 @@
 //! nanoseconds ([`untimed`] when nobody cares).
 
 use serde::{Deserialize, Serialize};
+use std::io;
 use std::sync::Arc;
 
 use crate::ai::{AiModel, Decision, ModelKind, ModelParams};
+use crate::episode::RecordingSession;
 use crate::human::{HumanKind, HumanParams, SimHuman};
-use crate::session::{Outcome, Session};
+use crate::session::{Outcome, Session, score};
 use crate::solver::Solver;
 use crate::world::{Action, Events, JointAction};
 
@@ -22,13 +24,6 @@ pub type Timer<'a> = &'a mut dyn FnMut(&mut dyn FnMut()) -> u64;
 pub fn untimed(f: &mut dyn FnMut()) -> u64 {
     f();
     0
-}
-
-/// C = T* / T of RULES.md (1 for an episode of no steps), never above 1:
-/// T < T* only on a level whose `max_steps` is below T\*, which `sim`
-/// refuses ([`crate::level::Level::too_few_steps`]).
-pub fn score(joint_optimum: u32, steps: usize) -> f64 {
-    if steps == 0 { 1.0 } else { (joint_optimum as f64 / steps as f64).min(1.0) }
 }
 
 /// One step as played.
@@ -53,25 +48,66 @@ pub struct Summary {
     pub outcome: Outcome,
 }
 
-/// An episode between a model and a simulated human (or nobody).
-pub struct Sim {
-    session: Session,
+/// The episode a [`Sim`] plays on: a plain [`Session`], or a
+/// [`RecordingSession`] that writes every step to its file as it is played.
+/// Both read as a session; only [`Stepper::play`] takes a step, so a
+/// recorded sim cannot play a step its file misses.
+pub trait Stepper {
+    fn session(&self) -> &Session;
+    /// Plays one timestep with the model's decision and its time (which a
+    /// recording writes down); `None` once the episode is over.
+    fn play(&mut self, action: JointAction, decision: &Decision, decide_ns: u64) -> io::Result<Option<Events>>;
+}
+
+impl Stepper for Session {
+    fn session(&self) -> &Session {
+        self
+    }
+    fn play(&mut self, action: JointAction, _: &Decision, _: u64) -> io::Result<Option<Events>> {
+        Ok(self.step(action))
+    }
+}
+
+impl Stepper for RecordingSession {
+    fn session(&self) -> &Session {
+        self
+    }
+    fn play(&mut self, action: JointAction, decision: &Decision, decide_ns: u64) -> io::Result<Option<Events>> {
+        self.step(action, &decision.explanation, decide_ns / 1000)
+    }
+}
+
+/// An episode between a model and a simulated human (or nobody), on a
+/// [`Session`] or a [`RecordingSession`].
+pub struct Sim<S: Stepper = Session> {
+    session: S,
     model: Box<dyn AiModel>,
     human: Option<Box<dyn SimHuman>>,
     decisions: Vec<Decision>,
     decide_ns: Vec<u64>,
 }
 
+/// Both players from the registries. Model and human draw from different
+/// streams of the same seed.
+fn players(
+    solver: &Arc<Solver>,
+    ai: ModelKind,
+    human: HumanKind,
+    model_params: &ModelParams,
+    human_params: &HumanParams,
+    seed: u64,
+) -> (Box<dyn AiModel>, Option<Box<dyn SimHuman>>) {
+    (ai.build(solver.clone(), model_params, seed), human.build(solver.clone(), human_params, seed ^ 0x5eed_0f4b_0b5e_ed00))
+}
+
 impl Sim {
     /// An episode from the level's start; without a human the human is off
     /// the grid.
     pub fn new(solver: Arc<Solver>, model: Box<dyn AiModel>, human: Option<Box<dyn SimHuman>>) -> Sim {
-        let session = Session::new(solver, human.is_some());
-        Sim { session, model, human, decisions: Vec::new(), decide_ns: Vec::new() }
+        Sim::on(Session::new(solver, human.is_some()), model, human)
     }
 
-    /// Builds both players from the registries. Model and human draw from
-    /// different streams of the same seed.
+    /// [`Sim::new`] with both players from the registries.
     pub fn build(
         solver: Arc<Solver>,
         ai: ModelKind,
@@ -80,13 +116,48 @@ impl Sim {
         human_params: &HumanParams,
         seed: u64,
     ) -> Sim {
-        let model = ai.build(solver.clone(), model_params, seed);
-        let human = human.build(solver.clone(), human_params, seed ^ 0x5eed_0f4b_0b5e_ed00);
+        let (model, human) = players(&solver, ai, human, model_params, human_params, seed);
         Sim::new(solver, model, human)
     }
 
+    /// Decides and plays one timestep; `None` once the episode is over.
+    pub fn step(&mut self, time: Timer) -> Option<Played> {
+        self.try_step(time).expect("a session without a file cannot fail to step")
+    }
+
+    /// Plays to the end.
+    pub fn run(&mut self, time: Timer) {
+        while self.step(time).is_some() {}
+    }
+}
+
+impl<S: Stepper> Sim<S> {
+    /// An episode on `session` (at its start), which must have the human on
+    /// the grid exactly when there is one.
+    pub fn on(session: S, model: Box<dyn AiModel>, human: Option<Box<dyn SimHuman>>) -> Sim<S> {
+        Sim { session, model, human, decisions: Vec::new(), decide_ns: Vec::new() }
+    }
+
+    /// [`Sim::on`] with both players from the registries.
+    pub fn build_on(
+        session: S,
+        ai: ModelKind,
+        human: HumanKind,
+        model_params: &ModelParams,
+        human_params: &HumanParams,
+        seed: u64,
+    ) -> Sim<S> {
+        let solver = session.session().solver().clone();
+        let (model, human) = players(&solver, ai, human, model_params, human_params, seed);
+        Sim::on(session, model, human)
+    }
+
     pub fn session(&self) -> &Session {
-        &self.session
+        self.session.session()
+    }
+    /// The recording (or plain session) the sim plays on, e.g. to finish it.
+    pub fn into_inner(self) -> S {
+        self.session
     }
     /// The model's decisions, one per step played.
     pub fn decisions(&self) -> &[Decision] {
@@ -97,33 +168,33 @@ impl Sim {
         &self.decide_ns
     }
 
-    /// Decides and plays one timestep; `None` once the episode is over.
-    pub fn step(&mut self, time: Timer) -> Option<Played> {
-        self.session.outcome().is_none().then_some(())?;
-        let ctx = self.session.context();
+    /// Decides and plays one timestep; `None` once the episode is over. An
+    /// error is a recording's failed write (the step was played).
+    pub fn try_step(&mut self, time: Timer) -> io::Result<Option<Played>> {
+        let session = self.session.session();
+        if session.outcome().is_some() {
+            return Ok(None);
+        }
+        let ctx = session.context();
         let mut decision = None;
         let model = &mut self.model;
         let decide_ns = time(&mut || decision = Some(model.decide(&ctx)));
         let decision = decision.expect("the timer runs the decision");
         let human = self.human.as_mut().map_or(Action::Wait, |h| h.act(&ctx));
         let action = JointAction::new(decision.action, human);
-        let t = self.session.t();
-        let events = self.session.step(action).expect("the episode is not over");
+        let t = session.t();
+        let played = self.session.play(action, &decision, decide_ns);
         self.decisions.push(decision.clone());
         self.decide_ns.push(decide_ns);
-        Some(Played { t, action, decision, events, decide_ns })
-    }
-
-    /// Plays to the end.
-    pub fn run(&mut self, time: Timer) {
-        while self.step(time).is_some() {}
+        let events = played?.expect("the episode is not over");
+        Ok(Some(Played { t, action, decision, events, decide_ns }))
     }
 
     /// T, T*, C and the outcome so far; `joint_optimum` is the level's T*,
     /// computed once by the caller.
     pub fn summary(&self, joint_optimum: u32) -> Summary {
-        let steps = self.session.t();
-        let outcome = self.session.outcome().unwrap_or(Outcome::Quit);
+        let session = self.session();
+        let (steps, outcome) = (session.t(), session.outcome().unwrap_or(Outcome::Quit));
         Summary { steps, joint_optimum, score: score(joint_optimum, steps), success: outcome == Outcome::Success, outcome }
     }
 }

@@ -216,7 +216,22 @@ pub enum Event {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Events(pub [Option<Event>; 2]);
 
+impl Event {
+    /// The event in words, e.g. "robot picks up carrot (3,0)".
+    pub fn describe(&self, grid: &Grid) -> String {
+        match *self {
+            Event::PickedUp { agent, item } => format!("{agent} picks up {} {}", grid.item_name(item), grid.items[item as usize].pos),
+            Event::Delivered { agent, item } => format!("{agent} delivers {}", grid.item_name(item)),
+        }
+    }
+}
+
 impl Events {
+    /// What the step's interacts did in words, robot first, e.g. "robot
+    /// picks up carrot (3,0), human delivers leek"; empty when nothing.
+    pub fn describe(&self, grid: &Grid) -> String {
+        self.iter().map(|e| e.describe(grid)).collect::<Vec<_>>().join(", ")
+    }
     pub fn iter(&self) -> impl Iterator<Item = &Event> {
         self.0.iter().flatten()
     }

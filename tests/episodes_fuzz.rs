@@ -23,9 +23,8 @@ fn sample() -> &'static [u8] {
         let human = HumanSpec::Simulated { model: HumanKind::Boltzmann, params: HumanParams::default() };
         let h = Header::new(solver.level(), None, ModelKind::Goal, ModelParams::default(), human, 9, "2026-12-12T05:41:06Z".into());
         let mut rec = RecordingSession::create_in(&dir, solver.clone(), h).unwrap();
-        let build =
-            || Sim::build(solver.clone(), ModelKind::Goal, HumanKind::Boltzmann, &ModelParams::default(), &HumanParams::default(), 9);
-        let mut sim = build();
+        let build = |model| Sim::build(solver.clone(), model, HumanKind::Boltzmann, &ModelParams::default(), &HumanParams::default(), 9);
+        let mut sim = build(ModelKind::Goal);
         for _ in 0..4 {
             let p = sim.step(&mut untimed).unwrap();
             rec.step(p.action, &p.decision.explanation, 7).unwrap();
@@ -33,14 +32,20 @@ fn sample() -> &'static [u8] {
         rec.pause().unwrap();
         rec.resume().unwrap();
         rec.restart().unwrap();
-        let mut sim = build();
-        rec.set_model(ModelKind::Goal).unwrap();
+        // A real change of model, so that the sample has a model_change line.
+        let mut sim = build(ModelKind::Replan);
+        rec.set_model(ModelKind::Replan).unwrap();
         while let Some(p) = sim.step(&mut untimed) {
             rec.step(p.action, &p.decision.explanation, 7).unwrap();
         }
         let path = rec.path().to_path_buf();
         rec.finish().unwrap();
-        std::fs::read(path).unwrap()
+        let bytes = std::fs::read(path).unwrap();
+        let text = String::from_utf8_lossy(&bytes);
+        for kind in ["model_change", "pause", "resume", "restart"] {
+            assert!(text.contains(&format!("\"event\":\"{kind}\"")), "the fuzz sample lacks a {kind} line");
+        }
+        bytes
     })
 }
 

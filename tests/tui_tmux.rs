@@ -4,7 +4,9 @@
 //! recorded episode (`cobot replay FILE --check`), a model hotkey, and that
 //! quitting gives the shell back.
 //!
-//! Without tmux the test prints a notice and passes (CI installs tmux).
+//! Without tmux the test prints a notice and passes, except under CI
+//! (`CI=true`), which installs tmux: there a missing tmux fails the test, so
+//! the end-to-end game can never go untested silently.
 #![cfg(feature = "tui")]
 
 use std::path::{Path, PathBuf};
@@ -58,6 +60,11 @@ impl Drop for Tmux {
     }
 }
 
+/// Under CI, as CI services and `.ci/run` say with `CI=true`.
+fn under_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| v.eq_ignore_ascii_case("true") || v == "1")
+}
+
 fn tmux_available() -> bool {
     Command::new("tmux").arg("-V").output().is_ok_and(|o| o.status.success())
 }
@@ -102,6 +109,7 @@ fn episode_files(dir: &Path) -> Vec<PathBuf> {
 #[test]
 fn play_a_level_to_the_end_in_tmux() {
     if !tmux_available() {
+        assert!(!under_ci(), "tmux is not installed, and CI=true: CI must run the end-to-end game test");
         println!("NOTICE: tmux is not installed; skipping the end-to-end game test (CI installs it)");
         return;
     }

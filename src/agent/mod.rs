@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::grid::Grid;
 use crate::solver::Solver;
 use crate::world::{ItemId, JointAction, JointState};
 
@@ -16,6 +17,18 @@ pub mod solo;
 pub enum SubGoal {
     Item(ItemId),
     Deliver,
+}
+
+impl SubGoal {
+    /// The sub-goal in words: the item's name ("carrot") or "deliver"; an
+    /// item the level lacks (a damaged episode file) as "item #3".
+    pub fn describe(self, grid: &Grid) -> String {
+        match self {
+            SubGoal::Item(k) if (k as usize) < grid.n_items() => grid.item_name(k).to_string(),
+            SubGoal::Item(k) => format!("item #{k}"),
+            SubGoal::Deliver => "deliver".into(),
+        }
+    }
 }
 
 /// What an agent may look at when it decides: the level (through its

@@ -17,9 +17,8 @@ use cobot::bench::{
 use cobot::human::HumanParams;
 use cobot::level::load_dir;
 
-use super::generate::parse_size;
-use super::sim::wall_clock;
-use super::{CliError, CliResult};
+use super::args::{parse_range, parse_size};
+use super::{CliError, CliResult, wall_clock};
 
 /// Benchmark the AI models the way thesis chapter 6 does, on its problem
 /// set: random 5x5 levels with n = 2..8 items, `--per-n` levels per n.
@@ -79,19 +78,6 @@ pub enum Format {
     Csv,
     Json,
     Md,
-}
-
-/// Parses `A..B` (or a single `N`).
-pub fn parse_range(s: &str) -> Result<(usize, usize), String> {
-    let num = |x: &str| x.trim().parse::<usize>().map_err(|_| format!("'{x}' is not a number (expected A..B, e.g. 2..8)"));
-    let (a, b) = match s.split_once("..") {
-        Some((a, b)) => (num(a)?, num(b.trim_start_matches('='))?),
-        None => (num(s)?, num(s)?),
-    };
-    if a == 0 || a > b {
-        return Err(format!("'{s}' is not a range A..B with 1 <= A <= B"));
-    }
-    Ok((a, b))
 }
 
 #[derive(Serialize)]

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use cobot::generate::{GenParams, Style, generate, generate_style};
 
+use super::args::parse_size;
 use super::{CliError, CliResult};
 
 /// Write a random valid level; the same seed gives the same file.
@@ -37,17 +38,6 @@ pub struct Args {
     /// Write the level here instead of standard output (never overwrites).
     #[arg(long)]
     pub out: Option<PathBuf>,
-}
-
-/// Parses `WxH`, e.g. `5x5`.
-pub fn parse_size(s: &str) -> Result<(u8, u8), String> {
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("size '{s}' is not WxH (e.g. 5x5)"))?;
-    let w: u8 = w.trim().parse().map_err(|_| format!("width '{w}' is not a number"))?;
-    let h: u8 = h.trim().parse().map_err(|_| format!("height '{h}' is not a number"))?;
-    if w == 0 || h == 0 {
-        return Err("width and height must be at least 1".into());
-    }
-    Ok((w, h))
 }
 
 pub fn run(args: Args) -> CliResult {

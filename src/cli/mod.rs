@@ -17,6 +17,7 @@ macro_rules! print {
     ($($arg:tt)*) => { $crate::cli::out(format_args!($($arg)*)) };
 }
 
+mod args;
 mod bench;
 mod beyond;
 mod episodes;
@@ -30,6 +31,7 @@ mod sim;
 mod solve;
 mod solver_bench;
 mod study;
+mod text;
 
 /// A failed command: what to print and the exit status.
 #[derive(Debug)]
@@ -144,6 +146,13 @@ pub fn run(cli: Cli) -> CliResult {
         #[cfg(not(feature = "tui"))]
         None => Err(CliError::Input("no command given; see `cobot --help`".into())),
     }
+}
+
+/// Times one decision with the wall clock.
+pub fn wall_clock(f: &mut dyn FnMut()) -> u64 {
+    let started = std::time::Instant::now();
+    f();
+    started.elapsed().as_nanos() as u64
 }
 
 /// A level given on the command line: a file path, or the name of a shipped

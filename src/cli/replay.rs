@@ -2,14 +2,12 @@
 
 use std::path::PathBuf;
 
-use cobot::agent::SubGoal;
 use cobot::ai::Explanation;
 use cobot::episode::{Completeness, Episode, EventRecord, HumanSpec, check, load};
 use cobot::level::Level;
-use cobot::session::Outcome;
-use cobot::world::{Event, step_events};
+use cobot::world::step_events;
 
-use super::solve::describe_events;
+use super::text::show_c;
 use super::{CliError, CliResult};
 
 /// Replay a recorded episode (`*.jsonl`).
@@ -61,14 +59,6 @@ fn show(episode: &Episode, table: bool, ascii: bool) -> CliResult {
     Ok(())
 }
 
-fn outcome_name(o: Outcome) -> &'static str {
-    match o {
-        Outcome::Success => "success",
-        Outcome::OutOfSteps => "out of steps",
-        Outcome::Quit => "quit",
-    }
-}
-
 fn human_name(h: &HumanSpec) -> String {
     match h {
         HumanSpec::Person => "a person".into(),
@@ -88,9 +78,9 @@ fn check_episode(ep: &Episode) -> CliResult {
         ep.header.seed,
         ep.level.collisions
     );
-    let c = r.c.map_or("-".into(), |c| format!("{c:.3}"));
+    let c = show_c(r.c);
     match r.outcome {
-        Some(o) if r.complete => println!("outcome {}   T = {}   T* = {}   C = {c}", outcome_name(o), r.t, r.t_star),
+        Some(o) if r.complete => println!("outcome {}   T = {}   T* = {}   C = {c}", o, r.t, r.t_star),
         _ => println!("outcome none: incomplete ({})   T = {} so far   T* = {}", incomplete_reason(ep), r.t, r.t_star),
     }
     Ok(())
@@ -103,23 +93,15 @@ fn incomplete_reason(ep: &Episode) -> &str {
     }
 }
 
-fn goal_name(level: &Level, g: SubGoal) -> String {
-    match g {
-        SubGoal::Item(i) if (i as usize) < level.n_items() => level.item_name(i).to_string(),
-        SubGoal::Item(i) => format!("item #{i}"),
-        SubGoal::Deliver => "deliver".into(),
-    }
-}
-
 fn explain(level: &Level, e: &Explanation) -> String {
     let mut parts = Vec::new();
     if let Some(t) = e.target {
-        parts.push(format!("-> {}", goal_name(level, t)));
+        parts.push(format!("-> {}", t.describe(level)));
     }
     match (e.predicted_action, e.predicted_goal) {
-        (Some(a), Some(g)) => parts.push(format!("human: {a} to {}", goal_name(level, g))),
+        (Some(a), Some(g)) => parts.push(format!("human: {a} to {}", g.describe(level))),
         (Some(a), None) => parts.push(format!("human: {a}")),
-        (None, Some(g)) => parts.push(format!("human to {}", goal_name(level, g))),
+        (None, Some(g)) => parts.push(format!("human to {}", g.describe(level))),
         (None, None) => {}
     }
     parts.join(", ")
@@ -165,7 +147,6 @@ fn describe(ep: &Episode) -> String {
             }
             let before = &attempt.states[t];
             let (_, ev) = step_events(level, before, s.action());
-            let evs: Vec<Event> = ev.iter().copied().collect();
             let human = if before.human.is_some() { s.human.name() } else { "-" };
             let row = format!(
                 "{:<6} {:<9} {:<9} {:<7} {:>7}  {:<40} {}",
@@ -175,7 +156,7 @@ fn describe(ep: &Episode) -> String {
                 s.model.name(),
                 s.decision_us,
                 explain(level, &s.explanation),
-                describe_events(level, &evs)
+                ev.describe(level)
             );
             out.push_str(row.trim_end());
             out.push('\n');
@@ -188,8 +169,8 @@ fn describe(ep: &Episode) -> String {
     out.push('\n');
     match (&ep.footer, &ep.completeness) {
         (Some(f), Completeness::Complete) => {
-            let c = f.c.map_or("-".into(), |c| format!("{c:.3}"));
-            out.push_str(&format!("outcome {}   T = {}   T* = {}   C = {c}\n", outcome_name(f.outcome), f.t, f.t_star));
+            let c = show_c(f.c);
+            out.push_str(&format!("outcome {}   T = {}   T* = {}   C = {c}\n", f.outcome, f.t, f.t_star));
         }
         _ => out.push_str(&format!("incomplete ({}): {} whole steps\n", incomplete_reason(ep), ep.last().t())),
     }

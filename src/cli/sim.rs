@@ -3,19 +3,19 @@
 
 use serde::Serialize;
 use std::path::PathBuf;
-use std::time::Instant;
 
 use cobot::agent::SubGoal;
 use cobot::ai::{Decision, ModelKind, ModelParams};
-use cobot::bench::percentile;
 use cobot::human::{HumanKind, HumanParams};
 use cobot::level::Level;
-use cobot::sim::{Played, Sim, Summary};
+use cobot::session::Session;
+use cobot::sim::{Played, Sim, Stepper, Summary};
 use cobot::solver::Solver;
-use cobot::world::{Event, JointAction};
+use cobot::stats::percentile;
+use cobot::world::JointAction;
 
-use super::solve::describe_events;
-use super::{CliError, CliResult, load_level};
+use super::args::{finish_recording, record_error};
+use super::{CliError, CliResult, load_level, wall_clock};
 
 /// Play one episode headless: an AI model (`--model`) with a simulated
 /// human (`--human`), and print the timestep table, T, T* and C = T*/T.
@@ -47,16 +47,9 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
-    pub record: super::episodes::RecordArgs,
+    pub record: super::args::RecordArgs,
     #[command(flatten)]
     pub beyond: super::beyond::BeyondArgs,
-}
-
-/// Times one decision with the wall clock.
-pub fn wall_clock(f: &mut dyn FnMut()) -> u64 {
-    let started = Instant::now();
-    f();
-    started.elapsed().as_nanos() as u64
 }
 
 #[derive(Serialize)]
@@ -81,11 +74,7 @@ struct SimJson<'a> {
 }
 
 fn goal_name(level: &Level, g: Option<SubGoal>) -> String {
-    match g {
-        Some(SubGoal::Item(k)) => level.item_name(k).to_string(),
-        Some(SubGoal::Deliver) => "deliver".into(),
-        None => "-".into(),
-    }
+    g.map_or("-".into(), |g| g.describe(level))
 }
 
 /// One row of the step table.
@@ -96,7 +85,6 @@ fn row(level: &Level, p: &Played, human_present: bool) -> String {
         (Some(a), None) => a.to_string(),
         (None, g) => goal_name(level, g),
     };
-    let events: Vec<Event> = p.events.iter().copied().collect();
     let human = if human_present { p.action.human.name() } else { "-" };
     let line = format!(
         "{:<6} {:<9} {:<9} {:<12} {:<18} {}",
@@ -105,7 +93,7 @@ fn row(level: &Level, p: &Played, human_present: bool) -> String {
         human,
         goal_name(level, e.target),
         if human_present { predicted } else { "-".into() },
-        describe_events(level, &events)
+        p.events.describe(level)
     );
     line.trim_end().to_string()
 }
@@ -120,15 +108,26 @@ pub fn run(args: Args) -> CliResult {
     let mut model_params = ModelParams { beta: args.beta, ..ModelParams::default() };
     let mut human_params = HumanParams { beta: args.beta, ..HumanParams::default() };
     args.beyond.apply(&mut model_params, &mut human_params)?;
-    let mut recording = args.record.start_sim(&args.level, &solver, args.model, &model_params, args.human, &human_params, args.seed)?;
-    let mut sim = Sim::build(solver, args.model, args.human, &model_params, &human_params, args.seed);
-    let mut rows = Vec::new();
-    // The one place the episode is stepped.
-    while let Some(played) = sim.step(&mut wall_clock) {
-        recording.step(&played)?;
-        rows.push(row(&level, &played, args.human.present()));
+    let recording = args.record.start_sim(&args.level, &solver, args.model, &model_params, args.human, &human_params, args.seed)?;
+    let (ai, human, seed) = (args.model, args.human, args.seed);
+    match recording {
+        None => {
+            let session = Session::new(solver, human.present());
+            play_out(&args, &level, Sim::build_on(session, ai, human, &model_params, &human_params, seed), joint_optimum).map(drop)
+        }
+        Some(rec) => {
+            let sim = play_out(&args, &level, Sim::build_on(rec, ai, human, &model_params, &human_params, seed), joint_optimum)?;
+            finish_recording(sim.into_inner(), joint_optimum)
+        }
     }
-    recording.finish(joint_optimum)?;
+}
+
+/// Plays the episode to its end and prints it.
+fn play_out<S: Stepper>(args: &Args, level: &Level, mut sim: Sim<S>, joint_optimum: u32) -> Result<Sim<S>, CliError> {
+    let mut rows = Vec::new();
+    while let Some(played) = sim.try_step(&mut wall_clock).map_err(record_error)? {
+        rows.push(row(level, &played, args.human.present()));
+    }
     let summary = sim.summary(joint_optimum);
     let mut times = sim.decide_ns().to_vec();
     times.sort_unstable();
@@ -150,7 +149,7 @@ pub fn run(args: Args) -> CliResult {
             decision_times,
         };
         println!("{}", serde_json::to_string(&out).expect("serializes"));
-        return Ok(());
+        return Ok(sim);
     }
     println!(
         "{} ({}x{}, {} items): AI {} ({}) with human {}, seed {}, collisions {}",
@@ -177,5 +176,5 @@ pub fn run(args: Args) -> CliResult {
         "AI decisions: {:.3} ms in total, median {:.1} µs, p99 {:.1} µs",
         decision_times.total_ms, decision_times.p50_us, decision_times.p99_us
     );
-    Ok(())
+    Ok(sim)
 }

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use cobot::level::Level;
 use cobot::solver::{Plan, Solver};
-use cobot::world::{Event, JointAction, JointState, step_events};
+use cobot::world::{JointAction, JointState, step_events};
 
 use super::{CliResult, load_level};
 
@@ -44,18 +44,6 @@ struct SolveJson<'a> {
     solve_ms: f64,
 }
 
-/// What a step's events say, e.g. "robot picks up carrot (3,0)".
-pub fn describe_events(level: &Level, events: &[Event]) -> String {
-    events
-        .iter()
-        .map(|e| match *e {
-            Event::PickedUp { agent, item } => format!("{agent} picks up {} {}", level.item_name(item), level.items[item as usize].pos),
-            Event::Delivered { agent, item } => format!("{agent} delivers {}", level.item_name(item)),
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
 /// The timestep table of a joint plan played from `start`.
 pub fn step_table(level: &Level, start: &JointState, steps: &[JointAction]) -> String {
     let mut out = format!("{:<6} {:<9} {:<9} {}\n", "T", "robot", "human", "events");
@@ -63,10 +51,9 @@ pub fn step_table(level: &Level, start: &JointState, steps: &[JointAction]) -> S
     let mut s = *start;
     for (t, ja) in steps.iter().enumerate() {
         let (next, ev) = step_events(level, &s, *ja);
-        let evs: Vec<Event> = ev.iter().copied().collect();
         let robot = if s.robot.is_some() { ja.robot.name() } else { "-" };
         let human = if s.human.is_some() { ja.human.name() } else { "-" };
-        out.push_str(format!("{:<6} {:<9} {:<9} {}", format!("T={t}"), robot, human, describe_events(level, &evs)).trim_end());
+        out.push_str(format!("{:<6} {:<9} {:<9} {}", format!("T={t}"), robot, human, ev.describe(level)).trim_end());
         out.push('\n');
         s = next;
     }

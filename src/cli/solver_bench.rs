@@ -6,9 +6,10 @@ use std::time::Instant;
 use cobot::bench::problem_set;
 use cobot::level::load_dir;
 use cobot::solver::Solver;
+use cobot::stats::percentile;
 use cobot::world::JointState;
 
-use super::generate::parse_size;
+use super::args::{parse_range, parse_size};
 use super::{CliError, CliResult};
 
 /// Time the exact joint optimum T* on the thesis's problem set and on the
@@ -38,23 +39,6 @@ pub struct Args {
     /// Directory of levels whose larger kitchens are also timed.
     #[arg(long, default_value = "levels")]
     pub levels: PathBuf,
-}
-
-/// Parses `A..B` (or a single `N`).
-pub fn parse_range(s: &str) -> Result<(usize, usize), String> {
-    let (a, b) = s.split_once("..").unwrap_or((s, s));
-    let a: usize = a.trim().parse().map_err(|_| format!("'{s}' is not A..B"))?;
-    let b: usize = b.trim_start_matches('=').trim().parse().map_err(|_| format!("'{s}' is not A..B"))?;
-    if a == 0 || a > b {
-        return Err(format!("'{s}': need 1 <= A <= B"));
-    }
-    Ok((a, b))
-}
-
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    // Nearest rank.
-    let rank = ((p / 100.0) * sorted.len() as f64).ceil() as usize;
-    sorted[rank.clamp(1, sorted.len()) - 1]
 }
 
 fn time_solve(level: &cobot::Level) -> (f64, u32, usize) {

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::ai::{Explanation, ModelKind, ModelParams};
 use crate::human::{HumanKind, HumanParams};
 use crate::level::Level;
-use crate::session::Outcome;
+use crate::session::{Outcome, score};
 use crate::world::{Action, Collisions, JointAction, JointState};
 
 /// The format this cobot writes, and the newest it reads.
@@ -214,7 +214,7 @@ impl Footer {
     pub fn new(outcome: Outcome, t: u32, t_star: u32) -> Footer {
         // Six decimals: they read back exactly (serde_json's float parsing is
         // exact only for short numbers), so a footer compares equal on reload.
-        let c = (outcome != Outcome::Quit && t > 0 && t >= t_star).then(|| (t_star as f64 / t as f64 * 1e6).round() / 1e6);
+        let c = (outcome != Outcome::Quit && t > 0 && t >= t_star).then(|| (score(t_star, t as usize) * 1e6).round() / 1e6);
         Footer { outcome, t, t_star, c }
     }
 }

@@ -270,7 +270,7 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Episode, EpisodeError> {
                     return Err(at(number, format!("step t={} where step t={t} was expected", s.t)));
                 }
                 if let Some(o) = attempt.rules_outcome(&level) {
-                    return Err(at(number, format!("step t={t} after the episode ended ({})", outcome_name(o))));
+                    return Err(at(number, format!("step t={t} after the episode ended ({})", o)));
                 }
                 if s.model != model {
                     return Err(at(
@@ -318,10 +318,7 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Episode, EpisodeError> {
                 }
                 let replayed = attempt.rules_outcome(&level).unwrap_or(Outcome::Quit);
                 if f.outcome != replayed {
-                    return Err(at(
-                        number,
-                        format!("footer says {} but the steps end in {}", outcome_name(f.outcome), outcome_name(replayed)),
-                    ));
+                    return Err(at(number, format!("footer says {} but the steps end in {}", f.outcome, replayed)));
                 }
                 footer = Some(f);
                 footer_line = Some(number);
@@ -379,14 +376,6 @@ fn embedded_level(h: &Header) -> Result<Level, String> {
         format!("the embedded level is invalid{place}: {}", e.message)
     };
     Level::parse(&h.level, "level").and_then(|l| l.with_collisions(h.collisions, "level")).map_err(invalid)
-}
-
-pub(super) fn outcome_name(o: Outcome) -> &'static str {
-    match o {
-        Outcome::Success => "success",
-        Outcome::OutOfSteps => "out of steps",
-        Outcome::Quit => "quit",
-    }
 }
 
 fn items(level: &Level, set: ItemSet) -> String {

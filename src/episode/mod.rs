@@ -25,4 +25,4 @@ pub use format::{EventRecord, FORMAT_VERSION, Footer, Header, HumanSpec, Record,
 pub use list::{Summary, best_scores, list};
 pub use load::{Attempt, Completeness, Episode, EpisodeError, load, parse};
 pub use record::{RecordingSession, Sink, default_dir, episode_file_name};
-pub use stamp::Timestamp;
+pub use stamp::{Timestamp, start_time};

@@ -8,7 +8,6 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use time::OffsetDateTime;
-use time::format_description::well_known::Rfc3339;
 
 use crate::ai::{Decision, Explanation, ModelKind, ModelParams};
 use crate::episode::{Header, HumanSpec, RecordingSession, StepTiming};
@@ -69,10 +68,7 @@ fn io_err(e: std::io::Error) -> String {
 
 impl Play {
     fn recorded(solver: Arc<Solver>, to: &RecordTo, model: ModelKind, seed: u64) -> Result<Play, String> {
-        let start_time = OffsetDateTime::now_local()
-            .unwrap_or_else(|_| OffsetDateTime::now_utc())
-            .format(&Rfc3339)
-            .map_err(|e| format!("cannot write the start time: {e}"))?;
+        let start_time = crate::episode::start_time(OffsetDateTime::now_utc());
         let header = Header::new(solver.level(), to.level_path.clone(), model, ModelParams::default(), HumanSpec::Person, seed, start_time);
         RecordingSession::create_in(&to.dir, solver, header).map(|r| Play::Recorded(r, Instant::now())).map_err(io_err)
     }

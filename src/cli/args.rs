@@ -1,0 +1,115 @@
+//! The flags and argument parsers the commands share.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use cobot::ai::{ModelKind, ModelParams};
+use cobot::episode::{Header, HumanSpec, RecordingSession, default_dir, start_time};
+use cobot::human::{HumanKind, HumanParams};
+use cobot::solver::Solver;
+
+use super::{CliError, CliResult};
+
+/// Parses `WxH`, e.g. `5x5`.
+pub fn parse_size(s: &str) -> Result<(u8, u8), String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("size '{s}' is not WxH (e.g. 5x5)"))?;
+    let w: u8 = w.trim().parse().map_err(|_| format!("width '{w}' is not a number"))?;
+    let h: u8 = h.trim().parse().map_err(|_| format!("height '{h}' is not a number"))?;
+    if w == 0 || h == 0 {
+        return Err("width and height must be at least 1".into());
+    }
+    Ok((w, h))
+}
+
+/// Parses `A..B` (or a single `N`).
+pub fn parse_range(s: &str) -> Result<(usize, usize), String> {
+    let num = |x: &str| x.trim().parse::<usize>().map_err(|_| format!("'{x}' is not a number (expected A..B, e.g. 2..8)"));
+    let (a, b) = match s.split_once("..") {
+        Some((a, b)) => (num(a)?, num(b.trim_start_matches('='))?),
+        None => (num(s)?, num(s)?),
+    };
+    if a == 0 || a > b {
+        return Err(format!("'{s}' is not a range A..B with 1 <= A <= B"));
+    }
+    Ok((a, b))
+}
+
+/// Where and whether to record an episode (flattened into `sim`'s flags).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct RecordArgs {
+    /// Record the episode: into FILE if given (never overwritten), else into
+    /// a new file named after the level and the time in the episodes
+    /// directory. Give it after the level, or as `--record=FILE`.
+    #[arg(long, value_name = "FILE", num_args = 0..=1)]
+    pub record: Option<Option<PathBuf>>,
+    /// Directory for recorded episodes [default: the platform's data
+    /// directory, `$XDG_DATA_HOME/cobot/episodes` on Linux].
+    #[arg(long, value_name = "DIR")]
+    pub episodes: Option<PathBuf>,
+}
+
+impl RecordArgs {
+    pub fn enabled(&self) -> bool {
+        self.record.is_some()
+    }
+
+    /// Starts recording a `sim` episode if `--record` was given; `level_arg`
+    /// is the level as given on the command line.
+    #[allow(clippy::too_many_arguments)]
+    pub fn start_sim(
+        &self,
+        level_arg: &Path,
+        solver: &Arc<Solver>,
+        model: ModelKind,
+        model_params: &ModelParams,
+        human: HumanKind,
+        human_params: &HumanParams,
+        seed: u64,
+    ) -> Result<Option<RecordingSession>, CliError> {
+        if !self.enabled() {
+            return Ok(None);
+        }
+        let level = solver.level();
+        let level_path = match cobot::shipped::find(&level_arg.to_string_lossy()) {
+            Some(s) if !level_arg.exists() => format!("levels/{}", s.file),
+            _ => level_arg.display().to_string(),
+        };
+        let human = HumanSpec::Simulated { model: human, params: human_params.clone() };
+        let header =
+            Header::new(level, Some(level_path), model, model_params.clone(), human, seed, start_time(time::OffsetDateTime::now_utc()));
+        self.open(solver.clone(), header)
+    }
+
+    /// Starts recording if `--record` was given.
+    pub fn open(&self, solver: Arc<Solver>, header: Header) -> Result<Option<RecordingSession>, CliError> {
+        let rec = match &self.record {
+            None => return Ok(None),
+            Some(Some(file)) => RecordingSession::create(file, solver, header),
+            Some(None) => RecordingSession::create_in(&episodes_dir(self.episodes.as_deref())?, solver, header),
+        };
+        rec.map(Some).map_err(record_error)
+    }
+}
+
+/// A recording's failed write, as the commands report it.
+pub fn record_error(e: std::io::Error) -> CliError {
+    CliError::Other(format!("cannot record the episode: {e}"))
+}
+
+/// Writes the footer of a `sim` recording and says where the episode went
+/// (on stderr, so that `--json` output stays one object).
+pub fn finish_recording(rec: RecordingSession, joint_optimum: u32) -> CliResult {
+    let path = rec.path().to_path_buf();
+    rec.finish_with(joint_optimum).map_err(record_error)?;
+    eprintln!("episode recorded in {}", path.display());
+    Ok(())
+}
+
+/// `--episodes DIR`, or the platform's episodes directory.
+pub fn episodes_dir(dir: Option<&Path>) -> Result<PathBuf, CliError> {
+    match dir {
+        Some(d) => Ok(d.to_path_buf()),
+        None => default_dir()
+            .ok_or_else(|| CliError::Other("no data directory on this platform (no home directory?); use --episodes DIR".into())),
+    }
+}
