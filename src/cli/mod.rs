@@ -31,6 +31,8 @@ mod sim;
 mod solve;
 mod solver_bench;
 mod study;
+#[cfg(feature = "tui")]
+mod study_run;
 mod text;
 
 /// A failed command: what to print and the exit status.

@@ -100,7 +100,7 @@ fn clock_seed() -> u64 {
     std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
 }
 
-fn start_logging(log: Option<&Path>) -> CliResult {
+pub fn start_logging(log: Option<&Path>) -> CliResult {
     let path = match log {
         Some(p) => p.to_path_buf(),
         None => match cobot::tui::default_log_path() {

@@ -20,6 +20,8 @@ pub struct Args {
 
 #[derive(clap::Subcommand, Debug)]
 pub enum StudyCommand {
+    #[cfg(feature = "tui")]
+    Run(super::study_run::Args),
     Report(ReportArgs),
 }
 
@@ -51,6 +53,8 @@ pub struct ReportArgs {
 
 pub fn run(args: Args) -> CliResult {
     match args.command {
+        #[cfg(feature = "tui")]
+        StudyCommand::Run(a) => super::study_run::run(a),
         StudyCommand::Report(a) => report(a),
     }
 }

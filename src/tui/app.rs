@@ -100,13 +100,18 @@ impl Shared {
         let entry = self.levels.get(i).ok_or_else(|| format!("no level {}", i + 1))?;
         self.selected = i;
         let record = self.settings.episodes.as_ref().map(|dir| RecordTo { dir: dir.clone(), level_path: entry.path.clone() });
-        let waker: Option<Waker> = self.waker.clone().map(|w| Box::new(move || w()) as Waker);
+        let waker = self.waker();
         let seed = self.settings.seed.wrapping_add(self.games);
         self.games += 1;
         let game =
             Game::new(entry.solver.clone(), entry.par, self.model, self.factory.clone(), seed, self.settings.pace, record.as_ref(), waker)?;
         tracing::info!(level = entry.level().name, model = self.model.name(), seed, "game starts");
         Ok(game)
+    }
+
+    /// What wakes the event loop when the robot of a game has answered.
+    pub fn waker(&self) -> Option<Waker> {
+        self.waker.clone().map(|w| Box::new(move || w()) as Waker)
     }
 
     /// Keeps the picker's best C on the selected level.

@@ -188,10 +188,39 @@ impl Game {
             None => Play::Plain(Session::new(solver.clone(), true)),
             Some(r) => Play::recorded(solver.clone(), r, model, seed)?,
         };
+        Ok(Game::from_play(solver, par, play, model, factory, seed, pace, waker))
+    }
+
+    /// A game recorded into an episode the caller has begun (a study's
+    /// trial, whose header it wrote); the model and seed are the header's.
+    pub fn with_recording(
+        recording: RecordingSession,
+        seed: u64,
+        par: u32,
+        factory: ModelFactory,
+        pace: Pace,
+        waker: Option<Waker>,
+    ) -> Game {
+        let solver = recording.solver().clone();
+        let model = recording.model();
+        Game::from_play(solver, par, Play::Recorded(recording, Instant::now()), model, factory, seed, pace, waker)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn from_play(
+        solver: Arc<Solver>,
+        par: u32,
+        play: Play,
+        model: ModelKind,
+        factory: ModelFactory,
+        seed: u64,
+        pace: Pace,
+        waker: Option<Waker>,
+    ) -> Game {
         let mut robot = Robot::spawn(solver.clone(), factory, waker);
         robot.use_model(model, seed);
         let waiting = robot.decide(play.session().states(), play.session().actions());
-        Ok(Game {
+        Game {
             solver,
             par,
             play,
@@ -208,7 +237,7 @@ impl Game {
             record_error: None,
             finished: false,
             restarts: 0,
-        })
+        }
     }
 
     pub fn solver(&self) -> &Arc<Solver> {

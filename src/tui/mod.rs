@@ -13,6 +13,7 @@ pub mod keys;
 pub mod robot;
 pub mod screen;
 pub mod screens;
+pub mod study;
 pub mod theme;
 pub mod view;
 

@@ -409,7 +409,12 @@ impl Widget for Kitchen<'_, '_> {
         let [grid, _, legend] =
             Layout::vertical([Constraint::Length(level.height as u16), Constraint::Length(1), Constraint::Fill(1)]).areas(inner);
         Paragraph::new(grid_lines(level, scene.state, scene.explanation(), theme)).render(grid, buf);
-        Paragraph::new(legend_lines(level, scene.state, theme)).render(legend, buf);
+        let mut legend_text = legend_lines(level, scene.state, theme);
+        if scene.blind.is_some() {
+            // Blinded, no marks are drawn: their two legend lines go too.
+            legend_text.truncate(legend_text.len().saturating_sub(2));
+        }
+        Paragraph::new(legend_text).render(legend, buf);
     }
 }
 

@@ -1,0 +1,71 @@
+//! `cobot study run`: one participant's session in the terminal.
+
+use std::path::PathBuf;
+
+use cobot::ai::ModelKind;
+use cobot::study::{ParticipantSession, Protocol};
+use cobot::tui::study::StudyScreen;
+use cobot::tui::{App, Pace, Settings, Theme};
+
+use super::{CliError, CliResult};
+
+/// Run one participant's session: the instructions, practice, the trials
+/// in this participant's counterbalanced order (blinded: the partner is
+/// shown only by its label), questions after each trial, end-of-session
+/// questions. Every answer is written as it is given; run it again with
+/// the same participant to resume where it stopped.
+///
+/// Example: cobot study run assets/study-example.toml --participant P01 --dir study-data
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The protocol file (format in assets/STUDY.md).
+    pub protocol: PathBuf,
+    /// The participant's pseudonymous id, ending in their number (e.g. P07);
+    /// the number picks their order of conditions.
+    #[arg(long)]
+    pub participant: String,
+    /// The study directory (answers and episodes) [default: study-<name> in
+    /// the current directory].
+    #[arg(long, value_name = "DIR")]
+    pub dir: Option<PathBuf>,
+    /// Only ASCII characters on screen.
+    #[arg(long)]
+    pub ascii: bool,
+}
+
+/// The default study directory: `study-<name>` with the name made file-safe.
+fn default_dir(p: &Protocol) -> PathBuf {
+    let slug: String = p.name.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' }).collect();
+    let slug: Vec<&str> = slug.split('-').filter(|s| !s.is_empty()).collect();
+    PathBuf::from(format!("study-{}", slug.join("-")))
+}
+
+fn now() -> String {
+    time::OffsetDateTime::now_utc().format(&time::format_description::well_known::Rfc3339).unwrap_or_default()
+}
+
+pub fn run(args: Args) -> CliResult {
+    let protocol = Protocol::load(&args.protocol)?;
+    let dir = args.dir.clone().unwrap_or_else(|| default_dir(&protocol));
+    let mut session = ParticipantSession::open(&dir, protocol, &args.participant, &now()).map_err(|e| match e.kind() {
+        std::io::ErrorKind::InvalidInput | std::io::ErrorKind::WouldBlock => CliError::Input(e.to_string()),
+        _ => CliError::Other(e.to_string()),
+    })?;
+    session.recover(&now())?;
+    let note = if session.is_resumed() {
+        session.log_resume(&now())?;
+        Some(session.resume_note())
+    } else {
+        None
+    };
+    if let Some(n) = &note {
+        eprintln!("{}: {n}", args.participant);
+    }
+    super::play::start_logging(None)?;
+    let settings = Settings { theme: Theme::from_env(args.ascii), pace: Pace::TurnBased, episodes: None, seed: 0 };
+    let screen = Box::new(StudyScreen::new(session, note));
+    let app = App::with_screen(Vec::new(), ModelKind::Joint, settings, cobot::tui::robot::registry_factory(), screen);
+    cobot::tui::run(app, None).map_err(|e| CliError::Other(format!("{e:#}")))?;
+    eprintln!("answers and episodes of {} are in {}", args.participant, dir.display());
+    Ok(())
+}
