@@ -9,6 +9,7 @@ pub mod agent;
 pub mod ai;
 pub mod bench;
 pub mod episode;
+pub mod files;
 pub mod generate;
 pub mod grid;
 pub mod human;

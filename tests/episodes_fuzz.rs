@@ -126,6 +126,26 @@ fn byte_edit() -> impl Strategy<Value = ByteEdit> {
     ]
 }
 
+fn mutate(bytes: &mut Vec<u8>, edits: Vec<ByteEdit>) {
+    for e in edits {
+        let n = bytes.len().max(1);
+        match e {
+            ByteEdit::Flip(i, b) => {
+                if !bytes.is_empty() {
+                    bytes[i % n] ^= b | 1;
+                }
+            }
+            ByteEdit::Delete(i) => {
+                if !bytes.is_empty() {
+                    bytes.remove(i % n);
+                }
+            }
+            ByteEdit::Insert(i, b) => bytes.insert(i % (bytes.len() + 1), b),
+            ByteEdit::Truncate(i) => bytes.truncate(i % n),
+        }
+    }
+}
+
 #[test]
 fn the_sample_loads_before_it_is_mutated() {
     let ep = parse(sample(), "sample.jsonl").unwrap();
@@ -153,6 +173,53 @@ fn edited_level_texts_reach_the_level_parser_without_panics() {
     }
 }
 
+/// The hostile corpus of `tests/fixtures/hostile/`: each file and what the
+/// loader must make of it (`Ok` for a file that loads, else the error's start).
+const HOSTILE: [(&str, Result<(), &str>); 6] = [
+    ("bom.jsonl", Ok(())),
+    ("escape-name.jsonl", Ok(())),
+    ("forged-c.jsonl", Ok(())),
+    ("forged-t-star.jsonl", Ok(())),
+    ("duplicate-key.jsonl", Err("duplicate-key.jsonl:12: the line is not JSON (the key \"C\" appears twice")),
+    ("torn-then-more.jsonl", Err("torn-then-more.jsonl:6: the line is not JSON")),
+];
+
+fn hostile(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/hostile").join(name)
+}
+
+#[test]
+fn the_hostile_corpus_loads_or_is_refused_as_it_should() {
+    for (name, expect) in HOSTILE {
+        let got = cobot::episode::load(&hostile(name));
+        match (got, expect) {
+            (Ok(ep), Ok(())) => {
+                assert_consistent(&ep);
+                assert!(!ep.level.name.contains('\u{1b}'), "{name}: names arrive escaped");
+                // The forged footers load (their steps are the rules'), and the check catches them.
+                let checked = cobot::episode::check(&ep);
+                assert_eq!(checked.is_ok(), !name.starts_with("forged"), "{name}: {checked:?}");
+            }
+            (Err(e), Err(start)) => assert!(e.to_string().starts_with(&format!("{}{start}", hostile("").display())), "{name}: {e}"),
+            (got, _) => panic!("{name}: {:?}", got.map(|ep| ep.file)),
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+    #[test]
+    fn byte_mutations_of_the_hostile_corpus_never_panic(pick in 0usize..6, edits in proptest::collection::vec(byte_edit(), 1..4)) {
+        let mut bytes = std::fs::read(hostile(HOSTILE[pick].0)).unwrap();
+        mutate(&mut bytes, edits);
+        match parse(&bytes, "mutated.jsonl") {
+            Ok(ep) => assert_consistent(&ep),
+            Err(e) => prop_assert!(e.to_string().starts_with("mutated.jsonl")),
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
 
@@ -174,15 +241,7 @@ proptest! {
     #[test]
     fn byte_mutations_of_a_real_file_never_panic(edits in proptest::collection::vec(byte_edit(), 1..6)) {
         let mut bytes = sample().to_vec();
-        for e in edits {
-            let n = bytes.len().max(1);
-            match e {
-                ByteEdit::Flip(i, b) => { if !bytes.is_empty() { bytes[i % n] ^= b | 1; } }
-                ByteEdit::Delete(i) => { if !bytes.is_empty() { bytes.remove(i % n); } }
-                ByteEdit::Insert(i, b) => bytes.insert(i % (bytes.len() + 1), b),
-                ByteEdit::Truncate(i) => bytes.truncate(i % n),
-            }
-        }
+        mutate(&mut bytes, edits);
         match parse(&bytes, "mutated.jsonl") {
             Ok(ep) => assert_consistent(&ep),
             Err(e) => prop_assert!(e.to_string().starts_with("mutated.jsonl")),

@@ -148,3 +148,55 @@ fn a_level_with_fewer_steps_than_its_optimum_has_no_score_above_one() {
     let fine = shipped::load(shipped::find("01-first-salad").unwrap()).unwrap();
     assert_eq!(fine.too_few_steps(Solver::new(&fine).joint_optimum().cost()), None);
 }
+
+#[test]
+fn blank_lines_before_the_map_are_dropped_at_once_and_odd_spaces_named_where_they_are() {
+    // 200 KB of blank lines used to take 30 s (removed one at a time).
+    let text = format!("name = \"x\"\nmap = \"\"\"{}Ra.\nG.H\n\"\"\"\n", "\n".repeat(200_000));
+    assert_eq!(cobot::Level::parse(&text, "blank.toml").unwrap().height, 2);
+    for (c, code) in [('\u{a0}', "U+00A0"), ('\u{200b}', "U+200B")] {
+        let e = cobot::Level::parse(&format!("name = \"x\"\nmap = \"\"\"\nRa.\nG{c}H\n\"\"\"\n"), "odd.toml").unwrap_err();
+        assert_eq!((e.line, e.col), (Some(4), Some(2)), "{e}");
+        assert!(e.message.starts_with(&format!("unknown map character '{c}' ({code})")), "{e}");
+    }
+}
+
+/// A recorded episode of the first level, as lines.
+fn sample_lines(name: &str) -> Vec<String> {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("reliability-sample").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    let level = shipped::load(shipped::find("01-first-salad").unwrap()).unwrap();
+    record_perfect(&dir, &level);
+    let file = std::fs::read_dir(&dir).unwrap().next().unwrap().unwrap().path();
+    std::fs::read_to_string(file).unwrap().lines().map(str::to_string).collect()
+}
+
+#[test]
+fn a_byte_order_mark_is_accepted_and_a_key_given_twice_is_not() {
+    let lines = sample_lines("bom");
+    let text = lines.join("\n") + "\n";
+    let ep = parse(format!("\u{feff}{text}").as_bytes(), "bom.jsonl").unwrap();
+    assert!(ep.is_complete());
+    let mut twice = lines.clone();
+    let footer = twice.pop().unwrap();
+    twice.push(footer.replacen('{', "{\"C\":99.0,", 1));
+    let e = parse((twice.join("\n") + "\n").as_bytes(), "twice.jsonl").unwrap_err();
+    assert_eq!(e.line, Some(lines.len()));
+    assert!(e.message.contains("the key \"C\" appears twice"), "{e}");
+}
+
+#[test]
+fn an_episode_has_at_most_its_level_s_worth_of_lines() {
+    let lines = sample_lines("long");
+    let ep = parse((lines.join("\n") + "\n").as_bytes(), "ok.jsonl").unwrap();
+    let cap = cobot::episode::max_lines(&ep.level);
+    let mut long = vec![lines[0].clone()];
+    long.extend(std::iter::repeat_n(r#"{"kind":"event","event":"pause","t":0}"#.to_string(), cap));
+    let e = parse((long.join("\n") + "\n").as_bytes(), "long.jsonl").unwrap_err();
+    assert_eq!(e.line, Some(cap + 1));
+    assert!(e.message.starts_with(&format!("more than {cap} lines")), "{e}");
+    // A line may be long, but not without end.
+    let endless = format!("{}\n{}", lines[0], "x".repeat(cobot::episode::MAX_LINE_BYTES + 1));
+    let e = parse(endless.as_bytes(), "endless.jsonl").unwrap_err();
+    assert!(e.message.starts_with("the line is longer than 8 MB"), "{e}");
+}

@@ -155,3 +155,39 @@ fn a_level_with_fewer_steps_than_its_optimum_is_warned_about_and_not_simulated()
     let o = cobot(&["solve", level.to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&o.stdout).contains("warning: max_steps = 3 is below"));
 }
+
+#[test]
+fn only_regular_files_of_sane_size_are_read() {
+    let dir = scratch("not-regular");
+    let fifo = dir.join("fifo.toml");
+    let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: mkfifo with a valid NUL-terminated path.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    for (args, expect) in [
+        (vec!["solve", fifo.to_str().unwrap()], "fifo.toml: is not a regular file (a FIFO, a socket or a device)"),
+        (vec!["solve", "/dev/zero"], "/dev/zero: is not a regular file"),
+        (vec!["replay", fifo.to_str().unwrap(), "--check"], "fifo.toml: is not a regular file"),
+        (vec!["replay", "/dev/zero", "--check"], "/dev/zero: is not a regular file"),
+    ] {
+        let o = cobot(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(expect), "{args:?}: {}", stderr(&o));
+    }
+    let big = dir.join("big.toml");
+    std::fs::write(&big, format!("name = \"x\"\n#{}\nmap = \"R.aG.H\"\n", "x".repeat(1 << 20))).unwrap();
+    let o = cobot(&["solve", big.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("big.toml: is larger than 1 MB, the limit for a level file"), "{}", stderr(&o));
+}
+
+#[test]
+fn an_episode_given_as_a_level_says_to_use_replay() {
+    let o = cobot(&["solve", "tests/fixtures/hostile/bom.jsonl"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("(this looks like an episode file: use `cobot replay tests/fixtures/hostile/bom.jsonl`)"),
+        "{}",
+        stderr(&o)
+    );
+}

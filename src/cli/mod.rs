@@ -163,7 +163,12 @@ pub fn wall_clock(f: &mut dyn FnMut()) -> u64 {
 /// show, and otherwise from the copy embedded in the binary.
 pub fn load_level(arg: &Path) -> Result<Level, CliError> {
     if arg.exists() {
-        return Ok(Level::load(arg)?);
+        return Level::load(arg).map_err(|e| match arg.extension() {
+            Some(x) if x == "jsonl" => {
+                CliError::Input(format!("{e} (this looks like an episode file: use `cobot replay {}`)", arg.display()))
+            }
+            _ => e.into(),
+        });
     }
     let local = PathBuf::from("levels").join(arg).with_extension("toml");
     if local.exists() {

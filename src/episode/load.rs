@@ -141,18 +141,33 @@ impl Episode {
     }
 }
 
-/// Reads and re-simulates an episode file.
+/// Reads and re-simulates an episode file, line by line: only a regular
+/// file is read, its lines hold at most [`MAX_LINE_BYTES`], and it has at
+/// most [`max_lines`] lines, so a hostile file can neither block nor fill
+/// the memory.
 pub fn load(path: &Path) -> Result<Episode, EpisodeError> {
     let file = path.display().to_string();
     let err = |message: String| EpisodeError { file: file.clone(), line: None, message };
     if path.is_dir() {
         return Err(err("is a directory, not an episode file".into()));
     }
-    let bytes = std::fs::read(path).map_err(|e| match e.kind() {
+    let f = crate::files::open_regular(path).map_err(|e| match e.kind() {
         std::io::ErrorKind::NotFound => err("no such episode file".into()),
+        std::io::ErrorKind::InvalidInput => err(format!("{e}, not an episode file")),
         _ => err(format!("cannot read: {e}")),
     })?;
-    parse(&bytes, &file)
+    parse_from(std::io::BufReader::new(f), &file)
+}
+
+/// The longest line read: the header embeds a level file of at most
+/// [`crate::level::MAX_LEVEL_BYTES`], which JSON escaping can make longer.
+pub const MAX_LINE_BYTES: usize = 8 << 20;
+
+/// The most lines an episode of `level` may have: the header and the
+/// footer, and sixteen attempts' worth of steps ([`Level::max_steps`] each)
+/// and events.
+pub fn max_lines(level: &Level) -> usize {
+    2 + 16 * (level.max_steps as usize + 64)
 }
 
 /// One line of the file, without its newline.
@@ -163,19 +178,34 @@ struct Line<'a> {
     terminated: bool,
 }
 
-fn split_lines(bytes: &[u8]) -> Vec<Line<'_>> {
-    let mut out = Vec::new();
-    let mut start = 0;
-    for (i, &b) in bytes.iter().enumerate() {
-        if b == b'\n' {
-            out.push(Line { number: out.len() + 1, bytes: &bytes[start..i], terminated: true });
-            start = i + 1;
+/// Reads the lines of a file one at a time, each at most [`MAX_LINE_BYTES`].
+struct Lines<R> {
+    reader: R,
+    buf: Vec<u8>,
+    number: usize,
+}
+
+impl<R: std::io::BufRead> Lines<R> {
+    /// The next line, or `None` at the end; an error names the line.
+    fn next(&mut self) -> Result<Option<Line<'_>>, (usize, String)> {
+        use std::io::{BufRead, Read};
+        self.buf.clear();
+        self.number += 1;
+        let n = (&mut self.reader)
+            .take(MAX_LINE_BYTES as u64 + 1)
+            .read_until(b'\n', &mut self.buf)
+            .map_err(|e| (self.number, format!("cannot read: {e}")))?;
+        if n == 0 {
+            return Ok(None);
         }
+        let terminated = self.buf.last() == Some(&b'\n');
+        if terminated {
+            self.buf.pop();
+        } else if self.buf.len() > MAX_LINE_BYTES {
+            return Err((self.number, format!("the line is longer than {}, the limit", crate::files::size(MAX_LINE_BYTES as u64))));
+        }
+        Ok(Some(Line { number: self.number, bytes: &self.buf, terminated }))
     }
-    if start < bytes.len() {
-        out.push(Line { number: out.len() + 1, bytes: &bytes[start..], terminated: false });
-    }
-    out
 }
 
 /// What went wrong with one line's JSON.
@@ -186,7 +216,9 @@ enum LineError {
 }
 
 fn parse_json(line: &Line) -> Result<serde_json::Value, LineError> {
-    let text = match std::str::from_utf8(line.bytes) {
+    // A byte order mark is accepted at the start, as in level files.
+    let bytes = if line.number == 1 { line.bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(line.bytes) } else { line.bytes };
+    let text = match std::str::from_utf8(bytes) {
         Ok(t) => t,
         // A write cut inside a multi-byte character.
         Err(e) if e.error_len().is_none() && !line.terminated => return Err(LineError::Torn),
@@ -195,7 +227,7 @@ fn parse_json(line: &Line) -> Result<serde_json::Value, LineError> {
     if text.trim().is_empty() {
         return Err(LineError::Bad("is empty".into()));
     }
-    serde_json::from_str(text).map_err(|e| {
+    super::strict::from_str(text).map_err(|e| {
         if e.classify() == serde_json::error::Category::Eof { LineError::Torn } else { LineError::Bad(format!("is not JSON ({e})")) }
     })
 }
@@ -207,89 +239,111 @@ fn kind_of(v: &serde_json::Value) -> Option<&str> {
 
 /// Parses and re-simulates episode bytes; `file` names them in errors.
 pub fn parse(bytes: &[u8], file: &str) -> Result<Episode, EpisodeError> {
+    parse_from(bytes, file)
+}
+
+/// Parses and re-simulates an episode read line by line from `reader`.
+fn parse_from(reader: impl std::io::BufRead, file: &str) -> Result<Episode, EpisodeError> {
     let at = |line: usize, message: String| EpisodeError { file: file.to_string(), line: Some(line), message };
-    if bytes.is_empty() {
-        return Err(EpisodeError { file: file.into(), line: None, message: "is empty, not an episode file".into() });
-    }
-    let lines = split_lines(bytes);
-    let n_lines = lines.len();
-    let mut torn = false;
-    let mut values = Vec::with_capacity(n_lines);
-    for line in &lines {
-        let is_last = line.number == n_lines;
-        match parse_json(line) {
-            Ok(v) => values.push((line.number, v)),
+    let mut lines = Lines { reader, buf: Vec::new(), number: 0 };
+    let mut replay: Option<Replayer> = None;
+    let mut torn = None;
+    while let Some(line) = lines.next().map_err(|(n, m)| at(n, m))? {
+        let number = line.number;
+        let value = match parse_json(&line) {
+            Ok(v) => v,
             // A last line without its newline was never finished: whatever
             // it holds (a prefix, or the zeros a power cut can leave), it is torn.
-            Err(_) if is_last && !line.terminated && line.number > 1 => torn = true,
-            Err(LineError::Torn) if line.number == 1 => {
-                return Err(at(1, "the header line is cut off: nothing to replay".into()));
+            Err(_) if !line.terminated && number > 1 => {
+                torn = Some(number);
+                break;
             }
+            Err(LineError::Torn) if number == 1 => return Err(at(1, "the header line is cut off: nothing to replay".into())),
             Err(LineError::Torn) => {
-                return Err(at(line.number, "this line is cut off (torn), but more lines follow: the file was damaged".into()));
+                return Err(at(number, "this line is cut off (torn), but more lines follow: the file was damaged".into()));
             }
-            Err(LineError::Bad(why)) if line.number == 1 => {
-                return Err(at(1, format!("not an episode file: the first line {why}")));
+            Err(LineError::Bad(why)) if number == 1 => return Err(at(1, format!("not an episode file: the first line {why}"))),
+            Err(LineError::Bad(why)) => return Err(at(number, format!("the line {why}"))),
+        };
+        match &mut replay {
+            None => replay = Some(Replayer::new(value).map_err(|m| at(1, m))?),
+            Some(r) if number > max_lines(&r.level) => {
+                return Err(at(number, format!("more than {} lines, the most an episode of this level may have", max_lines(&r.level))));
             }
-            Err(LineError::Bad(why)) => return Err(at(line.number, format!("the line {why}"))),
+            Some(r) => r.line(number, value).map_err(|m| at(number, m))?,
         }
     }
+    let Some(r) = replay else {
+        return Err(EpisodeError { file: file.into(), line: None, message: "is empty, not an episode file".into() });
+    };
+    let completeness = match (&r.footer, torn) {
+        (_, Some(n)) => Completeness::Incomplete(format!("the last line (line {n}) is cut off")),
+        (None, None) => Completeness::Incomplete("no footer: the episode was not finished".into()),
+        (Some(_), None) => Completeness::Complete,
+    };
+    let Replayer { header, level, attempts, footer, footer_line, .. } = r;
+    Ok(Episode { file: printable(file).into_owned(), header, level, attempts, footer, footer_line, completeness })
+}
 
-    let mut values = values.into_iter();
-    let (_, first) = values.next().expect("line 1 parsed or returned an error");
-    let mut header = parse_header(first).map_err(|m| at(1, m))?;
-    // The header's free text reaches terminals and tables: escaped here, once.
-    for text in [&mut header.cobot, &mut header.start_time] {
-        *text = printable(text).into_owned();
-    }
-    if let Some(p) = &mut header.level_path {
-        *p = printable(p).into_owned();
-    }
-    let level = embedded_level(&header).map_err(|m| at(1, m))?;
-    let start = if header.human.present() { JointState::start(&level) } else { JointState::start_solo(&level, Agent::Robot) };
-    let mut attempts = vec![Attempt::new(start)];
-    let mut model = header.model;
-    let mut footer: Option<Footer> = None;
-    let mut footer_line = None;
+/// The episode so far, re-simulated as its lines come.
+struct Replayer {
+    header: Header,
+    level: Level,
+    start: JointState,
+    attempts: Vec<Attempt>,
+    model: ModelKind,
+    footer: Option<Footer>,
+    footer_line: Option<usize>,
+}
 
-    for (number, value) in values {
-        if footer.is_some() {
-            return Err(at(number, "more lines after the footer".into()));
+impl Replayer {
+    /// From the header line.
+    fn new(first: serde_json::Value) -> Result<Replayer, String> {
+        let mut header = parse_header(first)?;
+        // The header's free text reaches terminals and tables: escaped here, once.
+        for text in [&mut header.cobot, &mut header.start_time] {
+            *text = printable(text).into_owned();
+        }
+        if let Some(p) = &mut header.level_path {
+            *p = printable(p).into_owned();
+        }
+        let level = embedded_level(&header)?;
+        let start = if header.human.present() { JointState::start(&level) } else { JointState::start_solo(&level, Agent::Robot) };
+        let model = header.model;
+        Ok(Replayer { header, level, start, attempts: vec![Attempt::new(start)], model, footer: None, footer_line: None })
+    }
+
+    /// One line after the header: checked against the rules and kept.
+    fn line(&mut self, number: usize, value: serde_json::Value) -> Result<(), String> {
+        if self.footer.is_some() {
+            return Err("more lines after the footer".into());
         }
         let kind = kind_of(&value).map(str::to_string);
         let record: Record = serde_json::from_value(value).map_err(|e| match &kind {
-            Some(k) => at(number, format!("not a valid \"{k}\" line: {e}")),
-            None => at(number, format!("not an episode line: {e}")),
+            Some(k) => format!("not a valid \"{k}\" line: {e}"),
+            None => format!("not an episode line: {e}"),
         })?;
+        let (level, start, attempts, model) = (&self.level, self.start, &mut self.attempts, &mut self.model);
         let attempt = attempts.last_mut().expect("an episode has an attempt");
         match record {
-            Record::Header(_) => return Err(at(number, "a second header".into())),
+            Record::Header(_) => return Err("a second header".into()),
             Record::Step(s) => {
                 let t = attempt.t();
                 if s.t != t {
-                    return Err(at(number, format!("step t={} where step t={t} was expected", s.t)));
+                    return Err(format!("step t={} where step t={t} was expected", s.t));
                 }
-                if let Some(o) = attempt.rules_outcome(&level) {
-                    return Err(at(number, format!("step t={t} after the episode ended ({})", o)));
+                if let Some(o) = attempt.rules_outcome(level) {
+                    return Err(format!("step t={t} after the episode ended ({o})"));
                 }
-                if s.model != model {
-                    return Err(at(
-                        number,
-                        format!("step t={t} was played by model {} but the model in use is {}", s.model.name(), model.name()),
-                    ));
+                if s.model != *model {
+                    return Err(format!("step t={t} was played by model {} but the model in use is {}", s.model.name(), model.name()));
                 }
-                let next = step(&level, attempt.last_state(), s.action());
+                let next = step(level, attempt.last_state(), s.action());
                 if next != s.state {
-                    return Err(at(
-                        number,
-                        format!("step t={t}: the recorded state is not the rules' ({})", state_diff(&level, &s.state, &next)),
-                    ));
+                    return Err(format!("step t={t}: the recorded state is not the rules' ({})", state_diff(level, &s.state, &next)));
                 }
                 if s.hash != next.hash64() {
-                    return Err(at(
-                        number,
-                        format!("step t={t}: state hash {:016x} recorded, {:016x} re-simulated", s.hash, next.hash64()),
-                    ));
+                    return Err(format!("step t={t}: state hash {:016x} recorded, {:016x} re-simulated", s.hash, next.hash64()));
                 }
                 attempt.states.push(next);
                 attempt.steps.push(s);
@@ -297,13 +351,13 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Episode, EpisodeError> {
             Record::Event(e) => {
                 let t = attempt.t();
                 if e.t() != t {
-                    return Err(at(number, format!("event at t={} where t={t} was expected", e.t())));
+                    return Err(format!("event at t={} where t={t} was expected", e.t()));
                 }
                 if let EventRecord::ModelChange { from, to, .. } = e {
-                    if from != model {
-                        return Err(at(number, format!("model change from {} but the model in use is {}", from.name(), model.name())));
+                    if from != *model {
+                        return Err(format!("model change from {} but the model in use is {}", from.name(), model.name()));
                     }
-                    model = to;
+                    *model = to;
                 }
                 let restart = matches!(e, EventRecord::Restart { .. });
                 attempt.events.push(e);
@@ -314,23 +368,18 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<Episode, EpisodeError> {
             Record::Footer(f) => {
                 let t = attempt.t();
                 if f.t != t {
-                    return Err(at(number, format!("footer says T={} but the episode has {t} steps", f.t)));
+                    return Err(format!("footer says T={} but the episode has {t} steps", f.t));
                 }
-                let replayed = attempt.rules_outcome(&level).unwrap_or(Outcome::Quit);
+                let replayed = attempt.rules_outcome(level).unwrap_or(Outcome::Quit);
                 if f.outcome != replayed {
-                    return Err(at(number, format!("footer says {} but the steps end in {}", f.outcome, replayed)));
+                    return Err(format!("footer says {} but the steps end in {}", f.outcome, replayed));
                 }
-                footer = Some(f);
-                footer_line = Some(number);
+                self.footer = Some(f);
+                self.footer_line = Some(number);
             }
         }
+        Ok(())
     }
-    let completeness = match (&footer, torn) {
-        (_, true) => Completeness::Incomplete(format!("the last line (line {n_lines}) is cut off")),
-        (None, false) => Completeness::Incomplete("no footer: the episode was not finished".into()),
-        (Some(_), false) => Completeness::Complete,
-    };
-    Ok(Episode { file: printable(file).into_owned(), header, level, attempts, footer, footer_line, completeness })
 }
 
 fn parse_header(v: serde_json::Value) -> Result<Header, String> {

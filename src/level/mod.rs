@@ -14,6 +14,8 @@ mod validate;
 
 pub use crate::grid::{Item, MAX_CELLS, MAX_ITEMS, MAX_SIDE};
 pub const DEFAULT_MAX_STEPS: u32 = 200;
+/// The largest level file read (a 16×15 map with long names fits many times).
+pub const MAX_LEVEL_BYTES: u64 = 1 << 20;
 
 /// Built-in names of item letters (RULES.md).
 pub const BUILTIN_NAMES: [(char, &str); 8] = [
@@ -100,17 +102,18 @@ pub(crate) struct MapChar {
 
 impl Level {
     /// Reads and validates a level file.
+    /// Only a regular file of at most [`MAX_LEVEL_BYTES`] is read.
     pub fn load(path: &Path) -> Result<Level, LevelError> {
         let file = path.display().to_string();
+        let err = |message: String| LevelError { file: file.clone(), line: None, col: None, message };
         if path.is_dir() {
-            return Err(LevelError { file, line: None, col: None, message: "is a directory, not a level file".into() });
+            return Err(err("is a directory, not a level file".into()));
         }
-        let text = std::fs::read_to_string(path).map_err(|e| LevelError {
-            file: file.clone(),
-            line: None,
-            col: None,
-            message: format!("cannot read: {e}"),
+        let bytes = crate::files::read_capped(path, MAX_LEVEL_BYTES, "a level file").map_err(|e| match e.kind() {
+            std::io::ErrorKind::InvalidInput | std::io::ErrorKind::InvalidData => err(e.to_string()),
+            _ => err(format!("cannot read: {e}")),
         })?;
+        let text = String::from_utf8(bytes).map_err(|e| err(format!("is not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))?;
         Level::parse(&text, &file)
     }
 
@@ -308,10 +311,10 @@ fn map_chars(src: &str, map: &toml::Spanned<String>) -> Vec<Vec<MapChar>> {
         }
         rows.push((line, row));
     }
-    // Blank lines before and after the map are ignored.
-    while rows.first().is_some_and(|(_, r)| r.is_empty()) {
-        rows.remove(0);
-    }
+    // Blank lines before and after the map are ignored (drained at once:
+    // removing them one by one is quadratic).
+    let leading = rows.iter().take_while(|(_, r)| r.is_empty()).count();
+    rows.drain(..leading);
     while rows.last().is_some_and(|(_, r)| r.is_empty()) {
         rows.pop();
     }

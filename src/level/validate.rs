@@ -55,6 +55,13 @@ impl Map<'_> {
         Ok(Grid::new(width as u8, height as u8, cells.walls, cells.goals, cells.items, robot_start, human_start))
     }
 
+    fn unknown(&self, mc: &MapChar) -> LevelError {
+        let c = mc.ch;
+        // An invisible or look-alike character is named by its code point too.
+        let code = if c.is_ascii_graphic() { String::new() } else { format!(" (U+{:04X})", c as u32) };
+        self.err_cell(mc, format!("unknown map character '{c}'{code} (expected . # G R H or a-z)"))
+    }
+
     /// Width and height: contiguous rows of one width, within the limits.
     fn shape(&self, rows: &[Vec<MapChar>]) -> Result<(usize, usize), LevelError> {
         if rows.is_empty() {
@@ -63,6 +70,11 @@ impl Map<'_> {
         if let Some(blank) = rows.iter().position(|r| r.is_empty()) {
             let line = rows[..blank].last().map_or(self.line, |r| r[0].line + 1);
             return Err(self.err(line, 1, "blank line inside the map (rows must be contiguous)".into()));
+        }
+        // Before the widths: a stray no-break or zero-width space is named at
+        // its own column, not as a row that is one cell too wide.
+        if let Some(mc) = rows.iter().flatten().find(|mc| !is_map_char(mc.ch)) {
+            return Err(self.unknown(mc));
         }
         let width = rows[0].len();
         for row in &rows[1..] {
@@ -110,7 +122,7 @@ impl Map<'_> {
                         let name = legend.get(&c).cloned().or_else(|| builtin_name(c).map(String::from)).unwrap_or_else(|| c.to_string());
                         cells.items.push(Item { letter: c, name, pos: p });
                     }
-                    c => return Err(self.err_cell(mc, format!("unknown map character '{c}' (expected . # G R H or a-z)"))),
+                    _ => return Err(self.unknown(mc)),
                 }
             }
         }
@@ -214,4 +226,9 @@ fn joint_reach(level: &Level) -> ([Vec<bool>; 2], Vec<bool>) {
     }
     let touched = level.items.iter().map(|it| agent_at.iter().any(|a| a[level.index(it.pos)])).collect();
     (agent_at, touched)
+}
+
+/// The characters of RULES.md's map table.
+fn is_map_char(c: char) -> bool {
+    matches!(c, '.' | '#' | 'G' | 'R' | 'H') || c.is_ascii_lowercase()
 }
