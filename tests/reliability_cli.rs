@@ -191,3 +191,29 @@ fn an_episode_given_as_a_level_says_to_use_replay() {
         stderr(&o)
     );
 }
+
+#[test]
+fn absurd_parameters_are_refused_with_status_2() {
+    for args in [
+        &["sim", "01-first-salad", "--beta", "nan"][..],
+        &["sim", "01-first-salad", "--beta", "inf"],
+        &["sim", "01-first-salad", "--beta=-inf"],
+        &["sim", "01-first-salad", "--beta=-1"],
+        &["sim", "01-first-salad", "--model", "bayes", "--model-beta", "nan"],
+        &["sim", "01-first-salad", "--model", "mcts", "--rollouts", "0"],
+        &["bench", "--beta", "nan"],
+        &["bench", "--threads", "0"],
+        &["bench", "--threads", "10000"],
+        &["bench", "--per-n", "0"],
+        &["bench", "--per-n", "4294967296"],
+        &["play", "--bench-render", "--bench-keys", "0"],
+    ] {
+        let o = cobot(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).starts_with("error: invalid value"), "{args:?}: {}", stderr(&o));
+    }
+    let (_, file) = recorded("record-exists", "01-first-salad");
+    let o = cobot(&["sim", "01-first-salad", "--record", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("already exists; episodes are never overwritten"), "{}", stderr(&o));
+}

@@ -21,6 +21,22 @@ pub fn parse_size(s: &str) -> Result<(u8, u8), String> {
     Ok((w, h))
 }
 
+/// Parses a rationality β: a finite number >= 0 (0 is a uniformly random
+/// human). NaN or an infinity would make every choice fail.
+pub fn parse_beta(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(b) if b.is_finite() && b >= 0.0 => Ok(b),
+        Ok(_) => Err(format!("β must be a finite number >= 0, not {s}")),
+        Err(_) => Err(format!("'{s}' is not a number")),
+    }
+}
+
+/// A count from 1 to `max`: zero and absurd values are refused up front
+/// (`--threads 10000` would spend a minute starting threads).
+pub fn count(max: u64) -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::<usize>::new().range(1..=max)
+}
+
 /// Parses `A..B` (or a single `N`).
 pub fn parse_range(s: &str) -> Result<(usize, usize), String> {
     let num = |x: &str| x.trim().parse::<usize>().map_err(|_| format!("'{x}' is not a number (expected A..B, e.g. 2..8)"));
@@ -91,9 +107,14 @@ impl RecordArgs {
     }
 }
 
-/// A recording's failed write, as the commands report it.
+/// A recording's failed write, as the commands report it: an existing
+/// file given with `--record FILE` is bad input (status 2), like any other.
 pub fn record_error(e: std::io::Error) -> CliError {
-    CliError::Other(format!("cannot record the episode: {e}"))
+    let message = format!("cannot record the episode: {e}");
+    match e.kind() {
+        std::io::ErrorKind::AlreadyExists | std::io::ErrorKind::InvalidInput => CliError::Input(message),
+        _ => CliError::Other(message),
+    }
 }
 
 /// Writes the footer of a `sim` recording and says where the episode went

@@ -33,8 +33,8 @@ use super::{CliError, CliResult, wall_clock};
 /// Example: cobot bench --matrix --format md
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Random levels per item count.
-    #[arg(long, default_value_t = 50)]
+    /// Random levels per item count (1 to 100000).
+    #[arg(long, default_value_t = 50, value_parser = super::args::count(100_000))]
     pub per_n: usize,
     /// Seed of the problem set (and of each episode's random choices).
     #[arg(long, default_value_t = 2026)]
@@ -57,12 +57,12 @@ pub struct Args {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
-    /// Worker threads (default: one per core).
-    #[arg(long)]
+    /// Worker threads, 1 to 256 (default: one per core).
+    #[arg(long, value_parser = super::args::count(256))]
     pub threads: Option<usize>,
     /// Rationality β of the `boltzmann` human (and of the models that
     /// model one).
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 2.0, value_parser = super::args::parse_beta)]
     pub beta: f64,
     /// After the tables, draw mean C per AI model for each human as text
     /// bars.

@@ -15,7 +15,7 @@ pub struct BeyondArgs {
     pub budget_ms: f64,
     /// `mcts`: exactly N simulations per decision instead of a time budget
     /// (deterministic for a seed).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=10_000_000))]
     pub rollouts: Option<u32>,
     /// `mcts`: how new tree nodes are valued.
     #[arg(long, value_enum, default_value_t = Leaf::Solver)]
@@ -32,7 +32,7 @@ pub struct BeyondArgs {
     #[arg(long, value_enum, default_value_t = Prior::Uniform)]
     pub prior: Prior,
     /// `bayes`/`mcts`: rationality β of their human model (default: `--beta`).
-    #[arg(long)]
+    #[arg(long, value_parser = super::args::parse_beta)]
     pub model_beta: Option<f64>,
 }
 

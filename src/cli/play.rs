@@ -59,7 +59,7 @@ pub struct Args {
     #[arg(long)]
     pub bench_render: bool,
     /// Key presses per model for --bench-render.
-    #[arg(long, value_name = "N", default_value_t = 300, requires = "bench_render")]
+    #[arg(long, value_name = "N", default_value_t = 300, requires = "bench_render", value_parser = super::args::count(1_000_000))]
     pub bench_keys: usize,
 }
 

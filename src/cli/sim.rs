@@ -41,7 +41,7 @@ pub struct Args {
     pub seed: u64,
     /// Rationality β of the `boltzmann` human (and of the models that
     /// model one).
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 2.0, value_parser = super::args::parse_beta)]
     pub beta: f64,
     /// Print one JSON object instead of the table.
     #[arg(long)]

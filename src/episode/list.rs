@@ -116,7 +116,34 @@ pub fn list(dir: &Path) -> std::io::Result<Vec<(PathBuf, Result<Summary, Episode
                 (None, Some(_)) => std::cmp::Ordering::Greater,
                 (None, None) => std::cmp::Ordering::Equal,
             })
-            .then_with(|| if ka.0 == 0 { pb.cmp(pa) } else { pa.cmp(pb) })
+            .then_with(|| if ka.0 == 0 { name_key(pb).cmp(&name_key(pa)) } else { pa.cmp(pb) })
     });
     Ok(out)
+}
+
+/// A file name for ordering: the name and the number of its `-N` suffix
+/// (`x-2.jsonl` before `x-10.jsonl`, which a string order would swap).
+fn name_key(p: &Path) -> (String, u64) {
+    let stem = p.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    match stem.rsplit_once('-') {
+        Some((base, n)) if n.len() < 6 && !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()) => {
+            (base.to_string(), n.parse().unwrap_or(0))
+        }
+        _ => (stem, 1),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbered_names_order_by_their_number() {
+        let mut names = ["a-20261212-054106-10.jsonl", "a-20261212-054106-2.jsonl", "a-20261212-054106.jsonl", "a-20261212-054106-3.jsonl"]
+            .map(|n| name_key(Path::new(n)));
+        names.sort();
+        let n: Vec<u64> = names.iter().map(|k| k.1).collect();
+        assert_eq!(n, [1, 2, 3, 10]);
+        assert!(names.iter().all(|k| k.0 == "a-20261212-054106"));
+    }
 }

@@ -1,5 +1,5 @@
 //! Episode start times. One rule: files and file names carry UTC (RFC 3339,
-//! to the second), whatever the machine's time zone; local time is only for
+//! to the millisecond in files, the second in names), whatever the machine's time zone; local time is only for
 //! display. Parsing and formatting are the `time` crate's.
 
 use time::format_description::well_known::Rfc3339;
@@ -37,10 +37,11 @@ impl Timestamp {
 }
 
 /// The start time an episode records for `now`: RFC 3339 in UTC, to the
-/// second (the library reads no clock; the caller passes it).
+/// millisecond, so that episodes of one second still list in the order they
+/// were played (the library reads no clock; the caller passes it).
 pub fn start_time(now: OffsetDateTime) -> String {
     let now = now.to_offset(UtcOffset::UTC);
-    let now = now.replace_nanosecond(0).unwrap_or(now);
+    let now = now.replace_millisecond(now.millisecond()).unwrap_or(now);
     now.format(&Rfc3339).expect("a UTC date-time formats as RFC 3339")
 }
 
@@ -61,9 +62,11 @@ mod tests {
     }
 
     #[test]
-    fn start_times_are_utc_to_the_second() {
+    fn start_times_are_utc_to_the_millisecond() {
         let t = Timestamp::parse("2026-12-12T06:41:06.75+01:00").unwrap();
-        assert_eq!(start_time(t.0), "2026-12-12T05:41:06Z");
+        assert_eq!(start_time(t.0), "2026-12-12T05:41:06.75Z");
+        let t = Timestamp::parse("2026-12-12T05:41:06.123456789Z").unwrap();
+        assert_eq!(start_time(t.0), "2026-12-12T05:41:06.123Z");
         assert_eq!(t.display_at(UtcOffset::UTC), "2026-12-12 05:41");
         assert_eq!(t.display_at(UtcOffset::from_hms(2, 0, 0).unwrap()), "2026-12-12 07:41");
     }
