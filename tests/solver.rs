@@ -2,6 +2,7 @@
 //! joint states built from `cobot::step` alone, and its plans replay.
 
 use cobot::generate::{GenParams, Style, generate, generate_style};
+use cobot::grid::Collisions;
 use cobot::world::{Action, Agent, JointAction, JointState, Pos, step};
 use cobot::{Level, Plan, Solver, solo_optimum};
 use pathfinding::prelude::bfs;
@@ -55,6 +56,29 @@ fn check_joint_optimum(level: &Level) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+/// Both collision rules of RULES.md.
+fn rules() -> impl Strategy<Value = Collisions> {
+    prop::sample::select(vec![Collisions::Block, Collisions::None])
+}
+
+/// The level under `rule` (every level valid under block is valid under none).
+fn under(level: Level, rule: Collisions) -> Level {
+    level.with_collisions(rule, "<test>").expect("valid under both rules")
+}
+
+/// From the state that random play reaches (items held, some delivered),
+/// as the replanning models use it: the plan is as short as the BFS's, and
+/// the bound never overestimates there.
+fn check_plan_from_mid_episode(level: &Level, actions: &[(usize, usize)]) -> Result<(), TestCaseError> {
+    let mid = actions.iter().fold(JointState::start(level), |s, &(r, h)| step(level, &s, JointAction::new(Action::ALL[r], Action::ALL[h])));
+    let (t_bfs, _) = bfs_optimum(level, &mid);
+    let solver = Solver::new(level);
+    let plan = solver.plan_from(&mid);
+    prop_assert_eq!(plan.cost(), t_bfs, "from {:?} in\n{}", mid, level.map_string());
+    prop_assert!(solver.heuristic(&mid) <= t_bfs);
+    replay(level, &mid, &plan)
+}
+
 /// A small random level: at most 20 cells, 1 to 4 items (fewer on bigger
 /// grids, to keep the plain BFS quick), some walls.
 fn small_level(width: u8, height: u8, items: usize, walls: usize, seed: u64) -> Option<Level> {
@@ -70,12 +94,12 @@ proptest! {
 
     #[test]
     fn the_joint_optimum_equals_breadth_first_search(
-        width in 3u8..=5, height in 3u8..=4, items in 0usize..4, walls in 0usize..4, seed in any::<u64>(),
+        width in 3u8..=5, height in 3u8..=4, items in 0usize..4, walls in 0usize..4, seed in any::<u64>(), rule in rules(),
     ) {
         let Some(level) = small_level(width, height, items, walls, seed) else {
             return Err(TestCaseError::reject("no valid level"));
         };
-        check_joint_optimum(&level)?;
+        check_joint_optimum(&under(level, rule))?;
     }
 
     #[test]
@@ -106,19 +130,13 @@ proptest! {
     /// some delivered), as the replanning models use it.
     #[test]
     fn plans_from_any_reached_state_are_optimal(
-        width in 3u8..=4, height in 3u8..=4, items in 0usize..4, seed in any::<u64>(),
+        width in 3u8..=4, height in 3u8..=4, items in 0usize..4, seed in any::<u64>(), rule in rules(),
         actions in prop::collection::vec((0usize..6, 0usize..6), 0..30),
     ) {
         let Some(level) = small_level(width, height, items, 0, seed) else {
             return Err(TestCaseError::reject("no valid level"));
         };
-        let mid = actions.iter().fold(JointState::start(&level), |s, &(r, h)| {
-            step(&level, &s, JointAction::new(Action::ALL[r], Action::ALL[h]))
-        });
-        let (t_bfs, _) = bfs_optimum(&level, &mid);
-        let plan = Solver::new(&level).plan_from(&mid);
-        prop_assert_eq!(plan.cost(), t_bfs);
-        replay(&level, &mid, &plan)?;
+        check_plan_from_mid_episode(&under(level, rule), &actions)?;
     }
 }
 
@@ -212,9 +230,12 @@ proptest! {
     /// The exact solver is exact where the cooks get in each other's way.
     #[test]
     fn the_joint_optimum_equals_breadth_first_search_in_congested_kitchens(
-        style in prop::sample::select(Style::CONGESTED.to_vec()), items in 0usize..2, seed in any::<u64>(),
+        style in prop::sample::select(Style::CONGESTED.to_vec()), items in 0usize..2, seed in any::<u64>(), rule in rules(),
+        actions in prop::collection::vec((0usize..6, 0usize..6), 0..40),
     ) {
-        check_joint_optimum(&small_congested(style, items, seed))?;
+        let level = under(small_congested(style, items, seed), rule);
+        check_joint_optimum(&level)?;
+        check_plan_from_mid_episode(&level, &actions)?;
     }
 
     /// Each style draws what it says, and the same seed gives the same level.
