@@ -313,6 +313,41 @@ pub fn mixed_style(index: usize) -> Style {
     Style::CONGESTED[index % Style::CONGESTED.len()]
 }
 
+/// What a benchmark set is drawn from: one style, or the congested styles
+/// in turn (`mixed`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum SetStyle {
+    #[default]
+    Open,
+    Corridor,
+    Doorway,
+    Pantry,
+    /// Corridor, doorway and pantry in turn.
+    Mixed,
+}
+
+impl SetStyle {
+    /// The style of level `index` of the set.
+    pub fn style_of(self, index: usize) -> Style {
+        match self {
+            SetStyle::Open => Style::Open,
+            SetStyle::Corridor => Style::Corridor,
+            SetStyle::Doorway => Style::Doorway,
+            SetStyle::Pantry => Style::Pantry,
+            SetStyle::Mixed => mixed_style(index),
+        }
+    }
+}
+
+/// Level `index` of `n` items of a seeded set, and its seed
+/// ([`problem_seed`]`(set_seed, n, index)`): for `open` the thesis's set
+/// (`size`, default 5x5, no walls), otherwise [`generate_style`].
+pub fn set_level(set: SetStyle, size: Option<(u8, u8)>, n: usize, index: usize, set_seed: u64) -> Result<(u64, Level), LevelError> {
+    let seed = problem_seed(set_seed, n, index);
+    Ok((seed, generate_style(set.style_of(index), n, size, seed)?))
+}
+
 /// The seed of level `index` of the problem set for `items` items, derived
 /// from the set's seed (SplitMix64, so nearby seeds give unrelated levels).
 pub fn problem_seed(set_seed: u64, items: usize, index: usize) -> u64 {

@@ -3,6 +3,7 @@
 
 use cobot::generate::{GenParams, Style, generate, generate_style};
 use cobot::grid::Collisions;
+use cobot::solver::{Budget, Par};
 use cobot::world::{Action, Agent, JointAction, JointState, Pos, step};
 use cobot::{Level, Plan, Solver, solo_optimum};
 use pathfinding::prelude::bfs;
@@ -278,4 +279,96 @@ fn sizes_beyond_the_cell_limit_are_refused_as_such() {
     let e = generate(GenParams { width: 16, height: 16, items: 3, ..GenParams::default() }).expect_err("256 cells");
     assert!(e.message.contains("256 cells") && e.message.contains("255"), "{}", e.message);
     assert!(generate_style(Style::Pantry, 3, Some((6, 3)), 1).is_err());
+}
+
+/// A serpentine 16x15 kitchen with 12 items: T* is in the hundreds and the
+/// exact search runs for minutes without a budget.
+const SERPENTINE: &str = "\
+..b........h..jH
+###############.
+.......c.a......
+.###############
+...l...e........
+###############.
+..............d.
+.###############
+........g.......
+###############.
+................
+.###############
+.R.i............
+###############.
+....G..k....f...
+";
+
+fn serpentine() -> Level {
+    Level::from_map("serpentine", "", 2000, SERPENTINE, Default::default()).expect("valid")
+}
+
+#[test]
+fn a_search_past_its_state_cap_gives_a_proved_lower_bound() {
+    let level = serpentine();
+    let solver = Solver::new(&level);
+    let start = JointState::start(&level);
+    let out = solver.plan_within(&start, &Budget::states(20_000)).expect_err("20,000 states are not enough");
+    assert!(out.lower >= solver.heuristic(&start), "lower {} below h {}", out.lower, solver.heuristic(&start));
+    // The weighted search finds a plan that the lower bound does not exceed.
+    let plan = solver.plan_bounded(&start, 3.0, &Budget::states(2_000_000)).expect("a weighted plan");
+    let mut s = start;
+    for a in &plan.steps {
+        s = step(&level, &s, *a);
+    }
+    assert!(s.is_done(&level), "the weighted plan delivers everything");
+    assert!(out.lower <= plan.cost(), "lower {} > upper {}", out.lower, plan.cost());
+}
+
+#[test]
+fn a_search_stops_at_its_time_limit_on_the_given_clock() {
+    // A fake clock that advances 1 ms per reading: a 30 ms limit stops the
+    // search after at most 30 readings, whatever the machine's speed.
+    let level = serpentine();
+    let solver = Solver::new(&level);
+    let ticks = std::cell::Cell::new(0u64);
+    let clock = || {
+        ticks.set(ticks.get() + 1000);
+        ticks.get()
+    };
+    let budget = Budget::unlimited().with_time(30_000, &clock);
+    let out = solver.plan_within(&JointState::start(&level), &budget).expect_err("out of time");
+    assert!(ticks.get() <= 32_000, "read the clock {} times", ticks.get() / 1000);
+    assert!(out.expanded > 0);
+    let upper = Budget::states(2_000_000);
+    let solve = solver.par_within(&budget, &upper);
+    let Par::Bounds { lower, upper: Some(u) } = solve.par else { panic!("bounds expected, got {:?}", solve.par) };
+    assert!(lower <= u && solve.plan.as_ref().map(|p| p.cost()) == Some(u));
+    assert_eq!(solve.par.to_string(), format!("≥ {lower} ≤ {u}"));
+}
+
+#[test]
+fn small_levels_get_an_exact_par_within_a_budget() {
+    let level = cobot::shipped::load(cobot::shipped::find("06-narrow-corridor").expect("shipped")).expect("valid");
+    let solve = Solver::new(&level).par_within(&Budget::states(1_000_000), &Budget::states(1_000_000));
+    assert_eq!(solve.par, Par::Exact(59));
+    assert_eq!(solve.par.to_string(), "59");
+    assert_eq!(solve.plan.map(|p| p.cost()), Some(59));
+}
+
+#[test]
+fn solve_past_its_time_limit_says_so_within_a_second_more() {
+    let dir = std::env::temp_dir().join(format!("cobot-solver-budget-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let file = dir.join("serpentine.toml");
+    std::fs::write(&file, format!("name = \"Serpentine\"\nmax_steps = 2000\nmap = \"\"\"\n{SERPENTINE}\"\"\"\n")).expect("written");
+    let started = std::time::Instant::now();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_cobot"))
+        .args(["solve", file.to_str().expect("utf-8"), "--solve-timeout", "2"])
+        .output()
+        .expect("runs");
+    let elapsed = started.elapsed().as_secs_f64();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(2), "{stdout}");
+    assert!(elapsed < 3.0, "took {elapsed:.2} s for a 2 s limit");
+    assert!(stdout.contains("T* not found within the budget (2 s, 1024 MB): T* >= "), "{stdout}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--solve-timeout"));
+    std::fs::remove_dir_all(&dir).ok();
 }

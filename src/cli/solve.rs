@@ -5,16 +5,21 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use cobot::level::Level;
-use cobot::solver::{Plan, Solver};
+use cobot::solver::{Budget, Par, Solve, Solver};
 use cobot::world::{JointAction, JointState, step_events};
 
-use super::{CliResult, load_level};
+use super::{CliError, CliResult, load_level};
 
 /// Print T* (the joint optimum), both solo optima and one optimal joint plan.
 ///
 /// The plan is a timestep table like the thesis's figure 5.6: one row per
 /// step with the robot's action, the human's action and what was picked up
 /// or delivered.
+///
+/// The exact solve has a budget (`--solve-timeout`, `--solve-memory`). Past
+/// it, `solve` prints the bounds it has (T* is at least the least f the
+/// search left open, at most the cost of a plan found by a weighted A*),
+/// prints that plan, and exits with status 2.
 ///
 /// Example: cobot solve levels/02-thesis-example.toml --json
 #[derive(clap::Args, Debug)]
@@ -26,6 +31,49 @@ pub struct Args {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub budget: BudgetArgs,
+}
+
+/// The budget of an exact solve, wherever the binary runs one.
+#[derive(clap::Args, Clone, Copy, Debug)]
+pub struct BudgetArgs {
+    /// Time limit of the exact solve of T*, in seconds (past it, par is
+    /// given as bounds); a further half second at most finds the upper bound.
+    #[arg(long, value_name = "SECONDS", default_value_t = Budget::DEFAULT_TIMEOUT_S, value_parser = parse_seconds)]
+    pub solve_timeout: f64,
+    /// Memory cap of the exact solve, in MB (about 64 bytes per state kept).
+    #[arg(long, value_name = "MB", default_value_t = (Budget::DEFAULT_MEMORY >> 20) as u64, value_parser = clap::value_parser!(u64).range(1..))]
+    pub solve_memory: u64,
+}
+
+/// The upper-bound search's time, at most.
+const UPPER_SECONDS: f64 = 0.5;
+
+/// Parses a positive number of seconds.
+pub fn parse_seconds(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("'{s}' is not a positive number of seconds")),
+    }
+}
+
+impl BudgetArgs {
+    /// Par of the solver's level, the best plan found and the states
+    /// expanded, within this budget on the wall clock.
+    pub fn solve(&self, solver: &Solver) -> Solve {
+        let started = Instant::now();
+        let clock = move || started.elapsed().as_micros() as u64;
+        let memory = Budget::memory((self.solve_memory as usize).saturating_mul(1 << 20));
+        let exact = memory.with_time((self.solve_timeout * 1e6) as u64, &clock);
+        let upper = memory.with_time((self.solve_timeout.min(UPPER_SECONDS) * 1e6) as u64, &clock);
+        solver.par_within(&exact, &upper)
+    }
+
+    /// What the budget was, for messages: "10 s, 1024 MB".
+    pub fn describe(&self) -> String {
+        format!("{} s, {} MB", self.solve_timeout, self.solve_memory)
+    }
 }
 
 #[derive(Serialize)]
@@ -38,7 +86,9 @@ struct SoloOptima {
 struct SolveJson<'a> {
     level: &'a str,
     collisions: cobot::world::Collisions,
-    joint_optimum: u32,
+    /// T*, or null past the budget (then `par` holds the bounds).
+    joint_optimum: Option<u32>,
+    par: Par,
     solo_optimum: SoloOptima,
     plan: &'a [JointAction],
     solve_ms: f64,
@@ -64,29 +114,46 @@ pub fn run(args: Args) -> CliResult {
     let level = args.collisions.apply(load_level(&args.level)?)?;
     let started = Instant::now();
     let solver = Solver::new(&level);
-    let plan: Plan = solver.joint_optimum();
+    let Solve { par, plan, .. } = args.budget.solve(&solver);
     let solve_ms = started.elapsed().as_secs_f64() * 1e3;
     let start = JointState::start(&level);
     let robot = solver.solo_cost(start.robot.as_ref().expect("robot present"), start.floor);
     let human = solver.solo_cost(start.human.as_ref().expect("human present"), start.floor);
+    let steps = plan.as_ref().map_or(&[][..], |p| &p.steps[..]);
     if args.json {
         let out = SolveJson {
             level: &level.name,
             collisions: level.collisions,
-            joint_optimum: plan.cost(),
+            joint_optimum: par.exact(),
+            par,
             solo_optimum: SoloOptima { robot, human },
-            plan: &plan.steps,
+            plan: steps,
             solve_ms: (solve_ms * 1000.0).round() / 1000.0,
         };
         println!("{}", serde_json::to_string(&out).expect("serializes"));
-        return Ok(());
+    } else {
+        println!("{} ({}x{}, {} items, collisions {})", level.name, level.width, level.height, level.n_items(), level.collisions);
+        match par {
+            Par::Exact(t) => println!("joint optimum T* = {t}   solo optima: robot {robot}, human {human}   ({solve_ms:.2} ms)"),
+            Par::Bounds { lower, upper } => {
+                let upper = upper.map_or_else(|| "no plan found".to_string(), |u| format!("T* <= {u} (the plan below)"));
+                println!(
+                    "T* not found within the budget ({}): T* >= {lower}, {upper}   solo optima: robot {robot}, human {human}",
+                    args.budget.describe()
+                );
+            }
+        }
+        if let Some(why) = level.too_few_steps(par.lower()) {
+            println!("warning: {why}");
+        }
+        println!();
+        print!("{}", step_table(&level, &start, steps));
     }
-    println!("{} ({}x{}, {} items, collisions {})", level.name, level.width, level.height, level.n_items(), level.collisions);
-    println!("joint optimum T* = {}   solo optima: robot {robot}, human {human}   ({solve_ms:.2} ms)", plan.cost());
-    if let Some(why) = level.too_few_steps(plan.cost()) {
-        println!("warning: {why}");
+    match par {
+        Par::Exact(_) => Ok(()),
+        Par::Bounds { .. } => Err(CliError::Input(format!(
+            "the exact solve ran out of its budget ({}); raise --solve-timeout or --solve-memory",
+            args.budget.describe()
+        ))),
     }
-    println!();
-    print!("{}", step_table(&level, &start, &plan.steps));
-    Ok(())
 }

@@ -82,6 +82,16 @@ impl Solver {
         }
     }
 
+    /// A bound as cheap as a few lookups (no loop over splits), below
+    /// [`Solver::bound`]: the serialised deliveries, what each cook holds,
+    /// and each floor item fetched by the cook it costs less.
+    pub(super) fn quick_bound(&self, v: &View) -> u32 {
+        let (Some(r), Some(h)) = (v.robot, v.human) else { return self.bound(v) };
+        let held = self.cost(r, 0).max(self.cost(h, 0));
+        let fetch = self.items_of(v.floor).map(|k| self.cost(r, 1 << k).min(self.cost(h, 1 << k))).max().unwrap_or(0);
+        self.serialised(r, h, v.floor).max(held).max(fetch)
+    }
+
     /// The best split of the floor items (the robot's share) and its cost.
     pub(super) fn relaxed(&self, r: Cook, h: Cook, floor: u16) -> (u32, u16) {
         let mut best = (INF, 0);

@@ -97,11 +97,21 @@ impl Par {
 impl fmt::Display for Par {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Par::Exact(t) => write!(f, "{t}"),
-            Par::Bounds { lower, upper: Some(u) } => write!(f, "≥ {lower} ≤ {u}"),
-            Par::Bounds { lower, upper: None } => write!(f, "≥ {lower}"),
+            Par::Exact(t) => f.pad(&t.to_string()),
+            Par::Bounds { lower, upper: Some(u) } => f.pad(&format!("≥ {lower} ≤ {u}")),
+            Par::Bounds { lower, upper: None } => f.pad(&format!("≥ {lower}")),
         }
     }
+}
+
+/// What a budgeted solve found.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Solve {
+    pub par: Par,
+    /// An optimal plan when par is exact, else the upper bound's plan.
+    pub plan: Option<Plan>,
+    /// States the exact search expanded.
+    pub expanded: usize,
 }
 
 /// Distance tables, the solo cost table and the bounds of one level.
@@ -291,19 +301,37 @@ impl Solver {
         search::astar(self, start, weight, budget).ok().map(|(plan, _)| plan)
     }
 
-    /// Par from the level's start within `budget` and the best plan found:
-    /// T* with an optimal plan, or, past the budget, the proved lower bound
-    /// and a weighted A* plan (at most 3 T*) found within a second budget of
-    /// the same size, as the upper bound.
-    pub fn par_within(&self, budget: &Budget, upper_budget: &Budget) -> (Par, Option<Plan>) {
+    /// Par from the level's start within `budget`, the best plan found and
+    /// the states the exact search expanded: T* with an optimal plan, or,
+    /// past the budget, the proved lower bound and, as the upper bound, a
+    /// weighted A* plan (at most 3 T*) found within `upper_budget`.
+    pub fn par_within(&self, budget: &Budget, upper_budget: &Budget) -> Solve {
         let start = JointState::start(&self.level);
         match self.plan_within(&start, budget) {
-            Ok((plan, _)) => (Par::Exact(plan.cost()), Some(plan)),
+            Ok((plan, expanded)) => Solve { par: Par::Exact(plan.cost()), plan: Some(plan), expanded },
             Err(out) => {
                 let plan = self.plan_bounded(&start, UPPER_WEIGHT, upper_budget);
-                (Par::Bounds { lower: out.lower, upper: plan.as_ref().map(Plan::cost) }, plan)
+                Solve { par: Par::Bounds { lower: out.lower, upper: plan.as_ref().map(Plan::cost) }, plan, expanded: out.expanded }
             }
         }
+    }
+
+    /// The exact optimum through `pathfinding::astar` with the same
+    /// successors and bound: kept only to measure the hand-written search
+    /// against it (`cobot solver-bench --compare-pathfinding`).
+    pub fn optimum_by_pathfinding(&self, start: &JointState) -> u32 {
+        let mut succ = Vec::with_capacity(36);
+        pathfinding::prelude::astar(
+            &Packer::pack(&self.level, start),
+            |&key| {
+                self.packer.successors(key, &mut succ);
+                succ.iter().map(|&(next, _)| (next, 1u32)).collect::<Vec<_>>()
+            },
+            |&key| self.bound(&View::of(key)),
+            |&key| Packer::finished(key),
+        )
+        .expect("valid levels have a plan")
+        .1
     }
 
     /// The joint optimum from the level's start.

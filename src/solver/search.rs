@@ -75,16 +75,24 @@ struct Node {
     key: u64,
     parent: u32,
     g: u16,
+    /// The bound known for the state: the quick one (and the parent's
+    /// bound less one) until the full bound is evaluated.
+    h: u16,
     /// Robot action index * 6 + human action index (in `PLAN_ORDER`).
     action: u8,
+    /// `h` is the full bound.
+    evaluated: bool,
 }
 
 /// How often (in expansions) the clock is read.
-const CLOCK_EVERY: usize = 256;
+const CLOCK_EVERY: usize = 16;
+/// Bounds are kept below this (an unreachable state's INF as well: any
+/// value bounds an infinite cost from below).
+const H_MAX: u32 = 0x3fff;
 
-/// Max-heap key: smallest f, then largest g (deeper first), then the newest node.
+/// Max-heap key: smallest f, then largest g (deeper first), then the oldest node.
 fn heap_key(f: u32, g: u32, idx: u32) -> u64 {
-    ((0xf_ffff - f.min(0xf_ffff) as u64) << 44) | ((g.min(0xfff) as u64) << 32) | idx as u64
+    ((0xf_ffff - f.min(0xf_ffff) as u64) << 44) | ((g.min(0xfff) as u64) << 32) | (u32::MAX - idx) as u64
 }
 
 fn heap_f(top: u64) -> u32 {
@@ -92,68 +100,83 @@ fn heap_f(top: u64) -> u32 {
 }
 
 /// A* from `start` with the solver's bound. With [`Weight::EXACT`] the plan
-/// is optimal (the bound is admissible and closed states are reopened when
-/// reached cheaper); with weight w it costs at most w times the optimum.
+/// is optimal: the bound is admissible and closed states are reopened when
+/// reached cheaper. With weight w it costs at most w times the optimum.
+///
+/// The full bound (a loop over item splits) is evaluated lazily: a new
+/// state is queued with the quick bound, raised to its parent's bound less
+/// one (pathmax: still admissible), and gets the full bound only when it
+/// comes out of the queue. Most generated states never do.
 pub(super) fn astar(solver: &Solver, start: &JointState, weight: Weight, budget: &Budget) -> Result<(Plan, usize), OutOfBudget> {
     let level = solver.level();
     let packer = solver.packer();
     let started = budget.time.map(|(_, clock)| clock());
     let start_key = Packer::pack(level, start);
-    let h = |key: u64| solver.bound(&View::of(key));
-    let f = |g: u32, key: u64| g * weight.den + h(key) * weight.num;
-    let mut nodes = vec![Node { key: start_key, parent: u32::MAX, g: 0, action: 0 }];
+    let full = |key: u64| solver.bound(&View::of(key)).min(H_MAX);
+    let quick = |key: u64| solver.quick_bound(&View::of(key)).min(H_MAX);
+    let f = |n: &Node| n.g as u32 * weight.den + n.h as u32 * weight.num;
+    let start_node = Node { key: start_key, parent: u32::MAX, g: 0, h: full(start_key) as u16, action: 0, evaluated: true };
+    let mut nodes = vec![start_node];
     let mut index: rustc_hash::FxHashMap<u64, u32> = Default::default();
     index.insert(start_key, 0);
-    let mut heap = BinaryHeap::from([heap_key(f(0, start_key), 0, 0)]);
+    let mut heap = BinaryHeap::from([heap_key(f(&start_node), 0, 0)]);
     let mut succ = Vec::with_capacity(36);
     let mut expanded = 0;
     let out_of_budget = |heap: &BinaryHeap<u64>, expanded| {
         let least_open = heap.peek().map_or(0, |&top| heap_f(top).div_ceil(weight.den));
-        OutOfBudget { lower: if weight == Weight::EXACT { least_open.max(h(start_key)) } else { h(start_key) }, expanded }
+        OutOfBudget { lower: if weight == Weight::EXACT { least_open.max(start_node.h as u32) } else { start_node.h as u32 }, expanded }
     };
     let goal = loop {
         // Level validation guarantees a plan from every reachable state.
         let top = heap.pop().expect("no plan: the state is not reachable in a valid level");
-        let idx = (top & 0xffff_ffff) as u32;
+        let idx = u32::MAX - (top & 0xffff_ffff) as u32;
         let node = nodes[idx as usize];
-        if u64::from(node.g.min(0xfff)) != (top >> 32) & 0xfff {
-            continue; // reached cheaper since this entry was pushed
+        if heap_key(f(&node), node.g as u32, idx) != top {
+            continue; // reached cheaper, or its bound raised, since this entry was pushed
+        }
+        if !node.evaluated {
+            let n = &mut nodes[idx as usize];
+            n.evaluated = true;
+            let h = full(node.key).max(node.h as u32) as u16;
+            if h > node.h {
+                n.h = h;
+                heap.push(heap_key(f(n), n.g as u32, idx));
+                continue;
+            }
         }
         if Packer::finished(node.key) {
             break idx;
         }
-        if nodes.len() >= budget.states {
-            heap.push(top);
-            return Err(out_of_budget(&heap, expanded));
-        }
-        if let (Some((limit, clock)), Some(t0)) = (budget.time, started)
-            && expanded % CLOCK_EVERY == 0
-            && clock().saturating_sub(t0) >= limit
-        {
+        let over_time = || budget.time.zip(started).is_some_and(|((limit, clock), t0)| clock().saturating_sub(t0) >= limit);
+        if nodes.len() >= budget.states || (expanded % CLOCK_EVERY == 0 && over_time()) {
             heap.push(top);
             return Err(out_of_budget(&heap, expanded));
         }
         expanded += 1;
-        let ng = node.g as u32 + 1;
+        let ng = node.g + 1;
         packer.successors(node.key, &mut succ);
         for &(key, action) in &succ {
+            let inherited = (node.h as u32).saturating_sub(1);
             let child = match index.get(&key) {
                 Some(&c) => {
                     let cn = &mut nodes[c as usize];
-                    if cn.g as u32 <= ng {
+                    if cn.g <= ng {
                         continue;
                     }
-                    *cn = Node { key, parent: idx, g: ng as u16, action };
+                    // A state's bounds hold whatever the path to it.
+                    *cn = Node { parent: idx, g: ng, h: cn.h.max(inherited as u16), action, ..*cn };
                     c
                 }
                 None => {
                     let c = nodes.len() as u32;
-                    nodes.push(Node { key, parent: idx, g: ng as u16, action });
+                    let h = quick(key).max(inherited) as u16;
+                    nodes.push(Node { key, parent: idx, g: ng, h, action, evaluated: false });
                     index.insert(key, c);
                     c
                 }
             };
-            heap.push(heap_key(f(ng, key), ng, child));
+            let cn = &nodes[child as usize];
+            heap.push(heap_key(f(cn), ng as u32, child));
         }
     };
     let mut steps = Vec::new();
