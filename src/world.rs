@@ -166,13 +166,6 @@ impl JointState {
         }
     }
 
-    pub fn agent_mut(&mut self, agent: Agent) -> Option<&mut AgentState> {
-        match agent {
-            Agent::Robot => self.robot.as_mut(),
-            Agent::Human => self.human.as_mut(),
-        }
-    }
-
     /// Every item is delivered.
     pub fn is_done(&self, grid: &Grid) -> bool {
         self.delivered == grid.all_items()

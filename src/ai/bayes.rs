@@ -390,7 +390,6 @@ pub fn predicted_human_actions(solver: &Solver, state: &JointState, goal: SubGoa
 /// The Bayesian goal-inference partner.
 pub struct Bayes {
     solver: Arc<Solver>,
-    params: BeliefParams,
     tracker: BeliefTracker,
 }
 
@@ -428,7 +427,7 @@ impl BeliefTracker {
 
 impl Bayes {
     pub fn new(solver: Arc<Solver>, params: BeliefParams) -> Bayes {
-        Bayes { solver, params, tracker: BeliefTracker::new(params) }
+        Bayes { solver, tracker: BeliefTracker::new(params) }
     }
 
     /// The robot's action for the coming step, with the posterior and the
@@ -436,10 +435,6 @@ impl Bayes {
     pub fn decide_with(&mut self, ctx: &Context) -> Decision {
         let belief = self.tracker.update(ctx).clone();
         decide_by_expectation(&self.solver, ctx.state(), &belief, blocked_human_move(ctx))
-    }
-
-    pub fn params(&self) -> BeliefParams {
-        self.params
     }
 }
 

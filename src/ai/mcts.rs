@@ -1,5 +1,7 @@
 //! `mcts`: Monte Carlo tree search over the robot's actions (the future work
-//! of thesis 7.1), written here: no MCTS crate on crates.io is maintained.
+//! of thesis 7.1), written here: its simulations sample the Bayesian human
+//! model of this kitchen and value leaves with the solver, which a generic
+//! MCTS crate would leave to us anyway.
 //!
 //! Each simulation draws the human's sub-goal from the `bayes` posterior
 //! ([`super::bayes::Belief`]), then walks down a tree of joint states: the
@@ -165,10 +167,6 @@ impl Mcts {
         Mcts { solver, params, clock, seed, tracker, tree: Tree::default() }
     }
 
-    pub fn params(&self) -> &MctsParams {
-        &self.params
-    }
-
     /// The robot's action for the coming step, with visit counts and mean
     /// costs per action and the belief simulations drew from.
     pub fn decide_with(&mut self, ctx: &Context) -> Decision {
@@ -203,7 +201,10 @@ impl Mcts {
             _ => Some(v),
         });
         let action = best.map_or(Action::Wait, |v| v.action);
-        Decision { action, explanation: explain(&self.solver, &state, &belief, persist, values) }
+        // An action the search never tried has no value: listed with one
+        // (files store NaN as 0), it would read as the best.
+        let visited = values.into_iter().filter(|v| v.visits > 0).collect();
+        Decision { action, explanation: explain(&self.solver, &state, &belief, persist, visited) }
     }
 }
 
@@ -437,6 +438,18 @@ mod tests {
 
     fn params(n: u32, leaf: Leaf) -> MctsParams {
         MctsParams { rollouts: Some(n), leaf, ..Default::default() }
+    }
+
+    #[test]
+    fn actions_the_search_never_tried_are_not_listed_with_a_value() {
+        // Two simulations cannot try all five actions that change something.
+        let s = solver("c...l\n.....\n.RH..\n.....\nm...G\n");
+        let states = [JointState::start(s.level())];
+        let ctx = Context { solver: &s, states: &states, actions: &[] };
+        let d = Mcts::new(s.clone(), params(2, Leaf::Solver), None, 7).decide_with(&ctx);
+        let values = &d.explanation.action_values;
+        assert!(!values.is_empty() && values.len() < 5, "{values:?}");
+        assert!(values.iter().all(|v| v.visits > 0 && v.value.is_finite()), "{values:?}");
     }
 
     #[test]

@@ -145,10 +145,6 @@ impl RecordingSession {
         self.model
     }
 
-    pub fn is_paused(&self) -> bool {
-        self.paused
-    }
-
     fn write(&mut self, record: &Record) -> io::Result<()> {
         if let Some((kind, message)) = &self.stopped {
             return Err(io::Error::new(*kind, message.clone()));

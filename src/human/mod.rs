@@ -91,8 +91,6 @@ impl HumanKind {
     /// A new simulated human for a level; `None` for [`HumanKind::None`],
     /// who is not on the grid. `seed` feeds every random choice it makes.
     pub fn build(self, solver: Arc<Solver>, params: &HumanParams, seed: u64) -> Option<Box<dyn SimHuman>> {
-        // Every human reads the level through the context it is given.
-        let _ = solver;
         Some(match self {
             HumanKind::None => return None,
             HumanKind::Static => Box::new(planning::StaticHuman::new()),
@@ -101,7 +99,7 @@ impl HumanKind {
             HumanKind::Joint => Box::new(planning::JointHuman::new()),
             HumanKind::Boltzmann => Box::new(boltzmann::Boltzmann::new(params.beta, seed)),
             HumanKind::Random => Box::new(random::Random::new(seed)),
-            HumanKind::Fickle => Box::new(fickle::Fickle::new(solver.clone(), params.switch, seed)),
+            HumanKind::Fickle => Box::new(fickle::Fickle::new(solver, params.switch, seed)),
         })
     }
 }

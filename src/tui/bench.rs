@@ -22,17 +22,16 @@ use super::theme::Theme;
 pub struct Stats {
     pub median_us: f64,
     pub p99_us: f64,
-    pub max_us: f64,
 }
 
 impl Stats {
     pub fn of(samples: &mut [f64]) -> Stats {
         if samples.is_empty() {
-            return Stats { median_us: 0.0, p99_us: 0.0, max_us: 0.0 };
+            return Stats { median_us: 0.0, p99_us: 0.0 };
         }
         samples.sort_by(f64::total_cmp);
         let at = |q: f64| samples[((samples.len() - 1) as f64 * q).round() as usize];
-        Stats { median_us: at(0.5), p99_us: at(0.99), max_us: samples[samples.len() - 1] }
+        Stats { median_us: at(0.5), p99_us: at(0.99) }
     }
 }
 

@@ -167,7 +167,6 @@ pub struct Game {
     recorded: Option<String>,
     record_error: Option<String>,
     finished: bool,
-    restarts: u32,
 }
 
 impl Game {
@@ -236,7 +235,6 @@ impl Game {
             recorded: None,
             record_error: None,
             finished: false,
-            restarts: 0,
         }
     }
 
@@ -283,9 +281,6 @@ impl Game {
     /// The first error writing the episode, if any.
     pub fn record_error(&self) -> Option<&str> {
         self.record_error.as_deref()
-    }
-    pub fn restarts(&self) -> u32 {
-        self.restarts
     }
 
     fn note_error(&mut self, r: Result<(), String>) {
@@ -434,7 +429,6 @@ impl Game {
         }
         let r = self.play.restart();
         self.note_error(r);
-        self.restarts += 1;
         self.steps.clear();
         self.queued.clear();
         self.last_key = None;

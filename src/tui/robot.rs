@@ -136,7 +136,8 @@ fn worker(solver: Arc<Solver>, factory: ModelFactory, jobs: Receiver<Job>, answe
                 let micros = started.elapsed().as_micros() as u64;
                 if let Err(e) = &result {
                     tracing::error!(model = kind.name(), t = actions.len(), "the model failed: {e}");
-                    // A model that panicked may be half-updated: build it again before using it.
+                    // A model that panicked may be half-updated: it decides no more (each later
+                    // request gets this error) until a `Use` job builds one anew.
                     *built = Err(e.clone());
                 }
                 if answers.send(Answer { id, kind: *kind, result, micros }).is_err() {

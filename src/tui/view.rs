@@ -43,7 +43,7 @@ pub struct Scene<'a> {
     /// belief or predictions.
     pub blind: Option<&'a str>,
     pub thought: Thought<'a>,
-    /// Past steps: (state before, joint action, events), oldest first.
+    /// Past steps: (joint action, events), oldest first.
     pub history: Vec<(JointAction, Events)>,
     /// One line under the level's name: turn-based, realtime, replay…
     pub mode: String,
