@@ -217,3 +217,26 @@ fn absurd_parameters_are_refused_with_status_2() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("already exists; episodes are never overwritten"), "{}", stderr(&o));
 }
+
+#[test]
+fn play_says_what_is_wrong_before_it_takes_the_terminal() {
+    let dir = scratch("play");
+    let file = dir.join("a-file");
+    std::fs::write(&file, "").unwrap();
+    let log = dir.join("cobot.log");
+    let (f, l) = (file.to_str().unwrap(), log.to_str().unwrap());
+    let o = cobot(&["play", "01-first-salad", "--episodes", f, "--log", l]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("a-file: it is a file, not a directory; give --episodes DIR elsewhere or play with --no-record"),
+        "{}",
+        stderr(&o)
+    );
+    let bad_log = file.join("cobot.log");
+    let o = cobot(&["play", "01-first-salad", "--no-record", "--log", bad_log.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).starts_with("cobot: cannot write the log file "), "{}", stderr(&o));
+    let o = cobot(&["play", "01-first-salad", "--no-record", "--log", l]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(stderr(&o).trim(), "cobot: play needs a terminal; try `cobot sim LEVEL` to play a simulated human headless");
+}

@@ -613,3 +613,18 @@ fn a_played_episode_records_each_steps_time_and_realtime_ticks_without_a_key_as_
     assert!(ms.windows(2).all(|w| w[0] <= w[1]), "times only grow: {ms:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn no_key_is_played_blind_while_the_terminal_is_too_small() {
+    let mut app = app_on(&["02-thesis-example"], Theme::default(), None);
+    app.start(0);
+    settle(&mut app);
+    for _ in 0..5 {
+        app.handle_key_sized(&key_of(Action::Right), (50, 12));
+    }
+    assert_eq!(app.game_mut().unwrap().session().t(), 0, "no step while \"Terminal too small\" is shown");
+    app.handle_key_sized(&key_of(Action::Right), (80, 24));
+    assert_eq!(app.game_mut().unwrap().session().t(), 1);
+    app.handle_key_sized(&key(KeyCode::Char('q')), (50, 12));
+    assert!(app.should_quit(), "q still quits");
+}

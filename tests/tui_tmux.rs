@@ -106,22 +106,29 @@ fn episode_files(dir: &Path) -> Vec<PathBuf> {
     v
 }
 
-#[test]
-fn play_a_level_to_the_end_in_tmux() {
+/// A shell at its prompt in a 100x30 tmux session of its own; `None` (with
+/// a notice) when tmux is missing outside CI.
+fn shell(name: &str) -> Option<Tmux> {
     if !tmux_available() {
-        assert!(!under_ci(), "tmux is not installed, and CI=true: CI must run the end-to-end game test");
-        println!("NOTICE: tmux is not installed; skipping the end-to-end game test (CI installs it)");
-        return;
+        assert!(!under_ci(), "tmux is not installed, and CI=true: CI must run the end-to-end game tests");
+        println!("NOTICE: tmux is not installed; skipping the end-to-end game test {name} (CI installs it)");
+        return None;
     }
-    let dir = temp_dir("e2e");
-    let episodes = dir.join("episodes");
-    let plan = human_plan();
-    let tmux = Tmux { socket: format!("cobot-test-{}", std::process::id()) };
+    let tmux = Tmux { socket: format!("cobot-test-{name}-{}", std::process::id()) };
     let out =
         tmux.cmd(&["new-session", "-d", "-s", "game", "-x", "100", "-y", "30", &format!("env PS1='{PROMPT} ' TERM=xterm-256color sh")]);
     assert!(out.status.success(), "tmux new-session: {}", String::from_utf8_lossy(&out.stderr));
+    tmux.wait_for("the shell prompt", Duration::from_secs(30), |s| s.contains(PROMPT));
+    Some(tmux)
+}
+
+#[test]
+fn play_a_level_to_the_end_in_tmux() {
+    let Some(tmux) = shell("e2e") else { return };
+    let dir = temp_dir("e2e");
+    let episodes = dir.join("episodes");
+    let plan = human_plan();
     let t = Duration::from_secs(30);
-    tmux.wait_for("the shell prompt", t, |s| s.contains(PROMPT));
 
     let line = format!(
         "{BIN} play {LEVEL} --model joint --episodes '{}' --log '{}'; echo COBOT-EXIT=$?",
@@ -169,6 +176,47 @@ fn play_a_level_to_the_end_in_tmux() {
     let last = back.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("");
     assert!(last.starts_with(PROMPT), "the prompt is back on the last line, got {last:?}:\n{back}");
     assert_eq!(episode_files(&episodes).len(), 2, "the retried episode was recorded too");
+    drop(tmux);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// SIGTERM (and SIGHUP, handled alike) mid-game: the terminal is given back
+/// (cooked mode with echo, the main screen, the cursor shown) and the
+/// episode gets its footer, as on q.
+#[test]
+fn sigterm_restores_the_terminal_and_records_a_quit() {
+    let Some(tmux) = shell("sigterm") else { return };
+    let dir = temp_dir("sigterm");
+    let episodes = dir.join("episodes");
+    let pid_file = dir.join("pid");
+    let t = Duration::from_secs(30);
+    let line = format!(
+        "sh -c 'echo $$ > {}; exec {BIN} play {LEVEL} --model joint --episodes {} --log {}'; echo COBOT-EXIT=$?; echo MODES: $(stty -a | tr ' ;' '\\n\\n' | grep -xE -- '-?(icanon|echo)')",
+        pid_file.display(),
+        episodes.display(),
+        dir.join("cobot.log").display()
+    );
+    tmux.send(&["-l", &line]);
+    tmux.send(&["Enter"]);
+    tmux.wait_for("the play screen", t, |s| s.contains("step T 0 "));
+    tmux.send(&["Right"]);
+    tmux.wait_for("one step", t, |s| s.contains("step T 1 "));
+
+    let pid: i32 = std::fs::read_to_string(&pid_file).unwrap().trim().parse().unwrap();
+    // SAFETY: a plain kill(2) of the game we started.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
+    let back = tmux.wait_for("the shell after SIGTERM", t, |s| s.lines().any(|l| l.starts_with("MODES:")));
+    let modes = back.lines().find(|l| l.starts_with("MODES:")).unwrap();
+    assert_eq!(modes.split_whitespace().collect::<Vec<_>>(), ["MODES:", "icanon", "echo"], "cooked mode with echo:\n{back}");
+    assert!(!back.contains("kitchen"), "the game's screen is gone:\n{back}");
+    let flags = tmux.cmd(&["display-message", "-p", "-t", "game", "#{alternate_on} #{cursor_flag}"]);
+    assert_eq!(String::from_utf8_lossy(&flags.stdout).trim(), "0 1", "the main screen, the cursor shown");
+
+    let files = episode_files(&episodes);
+    assert_eq!(files.len(), 1, "{files:?}");
+    let text = std::fs::read_to_string(&files[0]).unwrap();
+    let footer = text.lines().last().unwrap();
+    assert!(footer.contains("\"kind\":\"footer\"") && footer.contains("\"outcome\":\"quit\""), "{footer}");
     drop(tmux);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,5 +1,6 @@
 //! `cobot play` (and `cobot` alone): the terminal game.
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -108,7 +109,28 @@ pub fn start_logging(log: Option<&Path>) -> CliResult {
             None => return Ok(()),
         },
     };
-    cobot::tui::init_logging(&path).map_err(CliError::Input)
+    cobot::tui::init_logging(&path)
+        .map_err(|e| CliError::Input(format!("cannot write the log file {}: {e}; give --log FILE elsewhere", path.display())))
+}
+
+/// Checks before the terminal is taken (where a message would be cut) that
+/// episodes can be recorded in `dir`: it is a directory, or can be made one,
+/// and a file can be created in it.
+fn check_episodes_dir(dir: &Path) -> CliResult {
+    let fail = |why: String| {
+        CliError::Input(format!(
+            "cannot record episodes in {}: {why}; give --episodes DIR elsewhere or play with --no-record",
+            dir.display()
+        ))
+    };
+    if dir.exists() && !dir.is_dir() {
+        return Err(fail("it is a file, not a directory".into()));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| fail(e.to_string()))?;
+    let probe = dir.join(format!(".cobot-write-check-{}", std::process::id()));
+    std::fs::OpenOptions::new().write(true).create_new(true).open(&probe).map_err(|e| fail(e.to_string()))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -126,7 +148,13 @@ pub fn run(args: Args) -> CliResult {
             None => return Err(CliError::Input("no data directory on this platform: give --episodes DIR or --no-record".into())),
         }
     };
+    if let Some(dir) = &episodes {
+        check_episodes_dir(dir)?;
+    }
     start_logging(args.log.as_deref())?;
+    if !(std::io::stdin().is_terminal() && std::io::stdout().is_terminal()) {
+        return Err(CliError::Input("play needs a terminal; try `cobot sim LEVEL` to play a simulated human headless".into()));
+    }
     if let Some(dir) = &episodes {
         best_scores(&mut levels, dir);
     }

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use ratatui::buffer::Buffer;
-use ratatui::crossterm::event::KeyEvent;
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::widgets::Widget;
 
@@ -265,6 +265,20 @@ impl App {
         }
         let t = self.on_top(|s, shared| s.key(ev, shared));
         self.apply(t);
+    }
+
+    /// One key press on a terminal of `size`. While the screens do not fit
+    /// ("Terminal too small") nothing is played blind: only q, Esc and
+    /// Ctrl-C act, and they quit.
+    pub fn handle_key_sized(&mut self, ev: &KeyEvent, size: (u16, u16)) {
+        let need = self.needed_size();
+        if size.0 >= need.0 && size.1 >= need.1 {
+            return self.handle_key(ev);
+        }
+        let quit = matches!(ev.code, KeyCode::Char('q') | KeyCode::Esc) && ev.kind == KeyEventKind::Press;
+        if quit || keys::is_interrupt(ev) {
+            self.apply(Transition::Quit);
+        }
     }
 
     /// The robot answered: the top screen takes its decision.

@@ -56,6 +56,25 @@ enum Wake {
     Key(KeyEvent),
     Redraw,
     Robot,
+    /// SIGTERM or SIGHUP: leave as on q (the episode is recorded as quit)
+    /// and give the terminal back.
+    Stop,
+}
+
+/// Turns SIGTERM and SIGHUP into a [`Wake::Stop`]: without this the
+/// process dies at once, leaving the terminal raw, in the alternate screen
+/// with the cursor hidden, and the episode without its footer.
+#[cfg(unix)]
+fn forward_signals(tx: std::sync::mpsc::Sender<Wake>) -> std::io::Result<()> {
+    use signal_hook::consts::{SIGHUP, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGTERM, SIGHUP])?;
+    std::thread::Builder::new().name("cobot-signals".into()).spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            tracing::info!(signal = sig, "stopped by a signal");
+            let _ = tx.send(Wake::Stop);
+        }
+    })?;
+    Ok(())
 }
 
 /// Panics of the robot's thread are caught and shown in the panel: they
@@ -85,6 +104,8 @@ pub fn run(mut app: App, start: Option<usize>) -> color_eyre::Result<()> {
             let _ = tx.send(Wake::Robot);
         }
     }));
+    #[cfg(unix)]
+    forward_signals(tx.clone())?;
     if let Some(i) = start {
         app.start(i);
     }
@@ -139,7 +160,8 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App, rx: &std::
         // Take everything that is waiting before the next frame.
         for wake in std::iter::once(first).chain(rx.try_iter()) {
             match wake {
-                Wake::Key(k) => app.handle_key(&k),
+                Wake::Key(k) => app.handle_key_sized(&k, terminal.size().map_or((0, 0), |s| (s.width, s.height))),
+                Wake::Stop => return Ok(()),
                 Wake::Robot => {
                     app.on_robot();
                 }

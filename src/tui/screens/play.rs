@@ -116,7 +116,7 @@ pub fn start_with(app: &mut Shared, i: usize, options: PlayOptions) -> Box<dyn S
         }
         Err(e) => {
             tracing::error!("cannot start the game: {e}");
-            app.message = Some(format!("cannot record the episode: {e}"));
+            app.message = Some(format!("cannot record the episode: {e} (or play with --no-record)"));
             Box::new(Picker)
         }
     }
