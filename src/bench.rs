@@ -18,12 +18,15 @@ use crate::stats::{ci95, mean, percentile};
 pub type Pairing = (ModelKind, HumanKind);
 
 /// The columns of the thesis's tables 6.1 and 6.2, and ours beside them.
-pub const THESIS_COLUMNS: [(ModelKind, HumanKind, &str); 5] = [
+/// The thesis's four columns come first (the index of [`thesis_figures`]);
+/// our skipping variant of Simple Multi-Agent is last.
+pub const THESIS_COLUMNS: [(ModelKind, HumanKind, &str); 6] = [
     (ModelKind::Static, HumanKind::None, "Single Agent"),
     (ModelKind::Static, HumanKind::Static, "Simple Multi-Agent"),
     (ModelKind::Replan, HumanKind::Greedy, "Replanning"),
     (ModelKind::Goal, HumanKind::Goal, "Goal-Predicting"),
     (ModelKind::Joint, HumanKind::Goal, "Best Shared-Reward"),
+    (ModelKind::StaticSkip, HumanKind::StaticSkip, "Simple Multi-Agent (skip)"),
 ];
 
 /// Table 6.1 of the thesis: C for n = 2..8 (Single, Simple Multi,

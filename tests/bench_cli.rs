@@ -28,10 +28,11 @@ fn the_csv_has_exactly_the_issue_columns_and_a_row_per_n_and_pairing() {
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some(HEADER));
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    // n = 2, 3 and all, times the five columns of the thesis's tables.
-    assert_eq!(rows.len(), 3 * 5, "{csv}");
+    // n = 2, 3 and all, times the thesis's five columns and our skipping variant.
+    assert_eq!(rows.len(), 3 * 6, "{csv}");
     assert!(rows.iter().all(|r| r.len() == 12));
-    assert_eq!(rows.iter().filter(|r| r[0] == "all").count(), 5);
+    assert_eq!(rows.iter().filter(|r| r[0] == "all").count(), 6);
+    assert!(rows.iter().any(|r| r[1] == "static-skip" && r[2] == "static-skip"));
     assert!(rows.iter().any(|r| r[1] == "static" && r[2] == "none"));
     assert!(rows.iter().any(|r| r[1] == "joint" && r[2] == "goal"));
     for r in &rows {
@@ -83,7 +84,7 @@ fn table_md_and_json_formats() {
     assert!(md.lines().any(|l| l.starts_with("| n=2")), "{md}");
     let json: Value = serde_json::from_str(ok(&[&args[..], &["--format", "json"]].concat()).trim()).unwrap();
     let rows = json["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 3 * 5);
+    assert_eq!(rows.len(), 3 * 6);
     assert!(rows.iter().any(|r| r["n"] == "all"));
     assert!(rows.iter().any(|r| r["n"] == 2));
     assert!(json["thesis"].as_array().unwrap().iter().any(|t| t["c"] == 0.87));

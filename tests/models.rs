@@ -198,3 +198,64 @@ fn boltzmann_prefers_optimal_actions_and_flattens_at_beta_zero() {
     let flat = Boltzmann::new(0.0, 0).probabilities(&ctx);
     assert!(flat.iter().all(|&x| (x - 1.0 / 6.0).abs() < 1e-12));
 }
+
+// ---- the thesis's models as written ------------------------------------------
+
+fn level_of(map: &str) -> Level {
+    Level::from_map("t", "", 60, map, Default::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn simple_multi_agent_plays_its_t0_plan_literally_even_when_the_item_is_gone() {
+    // The human takes the garlic first, which the robot's own plan picks up
+    // second (`cobot gen --items 4 --size 5x4 --seed 3`). Without collisions
+    // nobody blocks anybody.
+    let level = level_of("H....\ng....\nbRc..\n.G..l").with_collisions(cobot::world::Collisions::None, "t").unwrap();
+    let solver = Arc::new(Solver::new(&level));
+    let start = JointState::start(&level);
+    let plan = cobot::agent::solo::SoloState::of(&start, Agent::Robot).unwrap().greedy_plan(&solver);
+    for (ai, literal) in [(ModelKind::Static, true), (ModelKind::StaticSkip, false)] {
+        let sim = play(&solver, ai, HumanKind::Static, 0);
+        assert_eq!(sim.session().outcome(), Some(Outcome::Success), "{}", ai.name());
+        let robot: Vec<Action> = sim.session().actions().iter().map(|a| a.robot).collect();
+        let n = robot.len().min(plan.len());
+        assert_eq!(robot[..n] == plan[..n], literal, "{}: robot {robot:?}, its T=0 plan {plan:?}", ai.name());
+    }
+}
+
+#[test]
+fn simple_multi_agent_does_not_retry_a_blocked_move() {
+    // Under block, a move into the partner fails and the literal plan goes on
+    // from the wrong cell: the robot's actions are still its T=0 plan.
+    let level = level_of("R.H..\n.....\nb...G");
+    let solver = Arc::new(Solver::new(&level));
+    let start = JointState::start(&level);
+    let plan = cobot::agent::solo::SoloState::of(&start, Agent::Robot).unwrap().greedy_plan(&solver);
+    let sim = play(&solver, ModelKind::Static, HumanKind::Static, 0);
+    let robot: Vec<Action> = sim.session().actions().iter().map(|a| a.robot).collect();
+    let n = robot.len().min(plan.len());
+    assert_eq!(robot[..n], plan[..n]);
+    assert!(robot[n..].iter().all(|&a| a == Action::Wait), "then it waits");
+}
+
+#[test]
+fn replan_predicts_by_least_commitment_unless_told_to_use_the_first_plan() {
+    use cobot::ai::replan::{ReplanPrediction, Replanning};
+    // The human (bottom right) can reach the carrot (top left) going Up or
+    // Left first: both start optimal plans.
+    let level = level_of("c...R\n.....\n....H\nG....");
+    let solver = Solver::new(&level);
+    let start = JointState::start(&level);
+    let ctx = Context { solver: &solver, states: &[start], actions: &[] };
+    let lc = Replanning::new(Agent::Robot, ReplanPrediction::LeastCommitment).predict(&ctx, false);
+    let actions: Vec<Action> = lc.iter().map(|(a, _)| *a).collect();
+    assert!(actions.contains(&Action::Up) && actions.contains(&Action::Left), "{lc:?}");
+    assert!((lc.iter().map(|(_, p)| p).sum::<f64>() - 1.0).abs() < 1e-9);
+    assert!(lc.iter().all(|(_, p)| *p > 0.0 && *p < 1.0));
+    let first = Replanning::new(Agent::Robot, ReplanPrediction::FirstPlan).predict(&ctx, false);
+    assert_eq!(first, vec![(greedy(&solver, &start, Agent::Human), 1.0)]);
+    // The recorded prediction is the most likely action.
+    let d = Replanning::new(Agent::Robot, ReplanPrediction::LeastCommitment).decide(&ctx);
+    let mode = lc.iter().fold((Action::Wait, 0.0), |b, &(a, p)| if p > b.1 { (a, p) } else { b }).0;
+    assert_eq!(d.explanation.predicted_action, Some(mode));
+}

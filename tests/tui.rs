@@ -162,12 +162,12 @@ fn picker_moves_and_chooses_the_model() {
     press(&mut app, key(KeyCode::Down));
     assert_eq!(app.selected(), 0, "the list wraps");
     press(&mut app, key(KeyCode::Char('2')));
-    assert_eq!(app.model(), ModelKind::ALL[1]);
+    assert_eq!(app.model(), ModelKind::PARTNERS[1]);
     press(&mut app, key(KeyCode::Tab));
-    assert_eq!(app.model(), ModelKind::ALL[2]);
+    assert_eq!(app.model(), ModelKind::PARTNERS[2]);
     press(&mut app, key(KeyCode::Enter));
     let g = app.game().expect("Enter starts the level");
-    assert_eq!(g.model(), ModelKind::ALL[2]);
+    assert_eq!(g.model(), ModelKind::PARTNERS[2]);
     assert_eq!(g.solver().level().name, "First salad");
 }
 
@@ -210,7 +210,7 @@ fn help_screen() {
     press(&mut app, key(KeyCode::Char('?')));
     assert!(app.help_open());
     let s = screen(&app, 80, 24);
-    for kind in ModelKind::ALL {
+    for kind in ModelKind::PARTNERS {
         assert!(s.contains(kind.thesis_name()), "the help lists {}", kind.name());
     }
     insta::assert_snapshot!(s);
@@ -334,19 +334,19 @@ fn model_hotkeys_switch_from_the_next_step_and_are_recorded() {
     settle(&mut app);
     press(&mut app, key(KeyCode::Char('.')));
     press(&mut app, key(KeyCode::Char('3')));
-    assert_eq!(app.game().unwrap().model(), ModelKind::ALL[2]);
+    assert_eq!(app.game().unwrap().model(), ModelKind::PARTNERS[2]);
     let s = screen(&app, 80, 24);
-    assert!(s.contains(&format!("AI 3 {}", ModelKind::ALL[2].name())), "the panel shows the new model:\n{s}");
+    assert!(s.contains(&format!("AI 3 {}", ModelKind::PARTNERS[2].name())), "the panel shows the new model:\n{s}");
     press(&mut app, key(KeyCode::Char('.')));
     let g = app.game().unwrap();
     assert_eq!(g.steps()[0].model, ModelKind::Joint);
-    assert_eq!(g.steps()[1].model, ModelKind::ALL[2]);
+    assert_eq!(g.steps()[1].model, ModelKind::PARTNERS[2]);
     let file = g.recorded().unwrap().to_string();
     press(&mut app, key(KeyCode::Char('q')));
     assert!(app.should_quit());
     let ep = cobot::episode::load(std::path::Path::new(&file)).unwrap();
     assert_eq!(ep.outcome(), Some(cobot::session::Outcome::Quit));
-    assert_eq!(ep.models(), vec![ModelKind::Joint, ModelKind::ALL[2]]);
+    assert_eq!(ep.models(), vec![ModelKind::Joint, ModelKind::PARTNERS[2]]);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -557,7 +557,7 @@ fn the_render_benchmark_reports_every_model() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
     assert!(text.contains("render med ms") && text.contains("key->frame med"), "{text}");
-    for kind in ModelKind::ALL {
+    for kind in ModelKind::PARTNERS {
         let row = text.lines().find(|l| l.starts_with(kind.name())).unwrap_or_else(|| panic!("a row for {}: {text}", kind.name()));
         assert!(row.split_whitespace().nth(1) == Some("15"), "15 keys measured for {}: {row}", kind.name());
     }
@@ -571,7 +571,7 @@ fn a_blinded_game_hides_the_model_and_its_keys() {
     press(&mut app, key(KeyCode::Char('.')));
     let s = screen(&app, 80, 24);
     assert!(s.contains("Partner A"), "{s}");
-    for kind in ModelKind::ALL {
+    for kind in ModelKind::PARTNERS {
         assert!(!s.contains(kind.thesis_name()), "the model's name is hidden:\n{s}");
     }
     assert!(!s.contains("belief") && !s.contains("you next") && !s.contains("model"), "no belief, prediction or model key:\n{s}");

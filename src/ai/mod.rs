@@ -80,6 +80,8 @@ pub struct ModelParams {
     pub rollouts: Option<u32>,
     /// `mcts`: how a new node of the tree is valued.
     pub leaf: mcts::Leaf,
+    /// `replan`: how it predicts the human's next action.
+    pub replan_prediction: replan::ReplanPrediction,
     /// `mcts`: the clock for `budget_ms`, set by the binary (the core has
     /// none); not saved.
     #[serde(skip)]
@@ -97,6 +99,7 @@ impl Default for ModelParams {
             budget_ms: m.budget_ms,
             rollouts: m.rollouts,
             leaf: m.leaf,
+            replan_prediction: replan::ReplanPrediction::default(),
             clock: None,
         }
     }
@@ -136,10 +139,26 @@ pub enum ModelKind {
     Bayes,
     /// Monte Carlo tree search (thesis 7.1): UCT with a Bayesian human model.
     Mcts,
+    /// Our variant of Simple Multi-Agent: plans alone at T=0 and skips the
+    /// items its partner took.
+    #[serde(rename = "static-skip")]
+    StaticSkip,
 }
 
 impl ModelKind {
-    pub const ALL: &'static [ModelKind] =
+    /// Every model: `--model`, the benchmark's matrix, episode files.
+    pub const ALL: &'static [ModelKind] = &[
+        ModelKind::Static,
+        ModelKind::Replan,
+        ModelKind::Goal,
+        ModelKind::Joint,
+        ModelKind::Bayes,
+        ModelKind::Mcts,
+        ModelKind::StaticSkip,
+    ];
+    /// The partners the game offers a person (its hotkeys 1-6, in this
+    /// order): every model but our research variant `static-skip`.
+    pub const PARTNERS: &'static [ModelKind] =
         &[ModelKind::Static, ModelKind::Replan, ModelKind::Goal, ModelKind::Joint, ModelKind::Bayes, ModelKind::Mcts];
 
     pub fn name(self) -> &'static str {
@@ -150,6 +169,7 @@ impl ModelKind {
             ModelKind::Joint => "joint",
             ModelKind::Bayes => "bayes",
             ModelKind::Mcts => "mcts",
+            ModelKind::StaticSkip => "static-skip",
         }
     }
 
@@ -162,6 +182,7 @@ impl ModelKind {
             ModelKind::Joint => "Best Shared-Reward Agent",
             ModelKind::Bayes => "Bayesian goal inference (beyond the thesis)",
             ModelKind::Mcts => "Monte Carlo tree search (thesis 7.1)",
+            ModelKind::StaticSkip => "Simple Multi-Agent, skipping (ours)",
         }
     }
 
@@ -170,11 +191,12 @@ impl ModelKind {
     pub fn build(self, solver: Arc<Solver>, params: &ModelParams, seed: u64) -> Box<dyn AiModel> {
         match self {
             ModelKind::Static => Box::new(static_plan::StaticPlan::new(Agent::Robot)),
-            ModelKind::Replan => Box::new(replan::Replanning::new(Agent::Robot)),
+            ModelKind::Replan => Box::new(replan::Replanning::new(Agent::Robot, params.replan_prediction)),
             ModelKind::Goal => Box::new(goal::GoalPredicting::new(Agent::Robot, true)),
             ModelKind::Joint => Box::new(joint::JointFollower::new(Agent::Robot)),
             ModelKind::Bayes => Box::new(bayes::Bayes::new(solver, params.belief())),
             ModelKind::Mcts => Box::new(mcts::Mcts::new(solver, params.mcts(), params.clock.clone(), seed)),
+            ModelKind::StaticSkip => Box::new(static_plan::SkippingPlan::new(Agent::Robot)),
         }
     }
 }

@@ -1,10 +1,13 @@
 //! `replan`: the Replanning Agent (thesis 5.4.3).
 //!
-//! Each step it predicts the partner's next action as the first action of
-//! the partner's solo-optimal plan from the current state (greedy descent on
-//! the exact solo cost table), plays that prediction against each of its own
-//! actions, and takes the action that leaves its own solo cost-to-go
-//! lowest. Among equally good actions it takes the one on the most
+//! Each step it predicts the partner's next action by least commitment
+//! (5.4.3.B): a distribution over the first actions of all the partner's
+//! solo-optimal plans from the current state, each weighted by the number of
+//! optimal paths it starts ([`PathCounter`]). It plays each of its own
+//! actions against that distribution and takes the one that leaves its own
+//! expected solo cost-to-go lowest. With `--replan-prediction first-plan`
+//! the prediction is, as before, the first action of the first solo-optimal
+//! plan (greedy descent on the exact solo cost table), with probability 1. Among equally good actions it takes the one on the most
 //! solo-optimal paths over the next steps ([`PathCounter`]: the
 //! least-commitment fix of 5.4.3.B), then one that does not stop the
 //! partner's predicted move, then the first in [`Action::ALL`] order.
@@ -19,22 +22,57 @@
 //! ([`Detour`]).
 
 use crate::agent::Context;
-use crate::agent::solo::{Detour, PathCounter, SoloState, appraise, collided_last_step, greedy, heading, last_action};
+use serde::{Deserialize, Serialize};
+
+use crate::agent::solo::{Detour, PathCounter, SoloState, appraise, clear_goal, collided_last_step, greedy, heading, last_action};
 use crate::ai::{AiModel, Decision, Explanation, ModelKind};
 use crate::world::{Action, Agent};
+
+/// How `replan` predicts its partner's next action.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReplanPrediction {
+    /// The first actions of all the partner's solo-optimal plans, weighted
+    /// by the optimal paths each starts (thesis 5.4.3.B).
+    #[default]
+    LeastCommitment,
+    /// The first action of the first solo-optimal plan found (5.4.3.A).
+    FirstPlan,
+}
 
 /// Actions in the order an agent with nothing to do prefers them.
 pub const IDLE_ORDER: [Action; 6] = [Action::Wait, Action::Up, Action::Down, Action::Left, Action::Right, Action::Interact];
 
 pub struct Replanning {
     me: Agent,
+    prediction: ReplanPrediction,
     counter: PathCounter,
     detour: Option<Detour>,
 }
 
 impl Replanning {
-    pub fn new(me: Agent) -> Replanning {
-        Replanning { me, counter: PathCounter::default(), detour: None }
+    pub fn new(me: Agent, prediction: ReplanPrediction) -> Replanning {
+        Replanning { me, prediction, counter: PathCounter::default(), detour: None }
+    }
+
+    /// The partner's next action as a distribution (probabilities summing
+    /// to 1, in [`Action::ALL`] order).
+    pub fn predict(&mut self, ctx: &Context, stuck: bool) -> Vec<(Action, f64)> {
+        let (solver, state, other) = (ctx.solver, ctx.state(), self.me.other());
+        if let Some(repeat) = last_action(ctx, other).filter(|_| stuck) {
+            return vec![(repeat, 1.0)];
+        }
+        let partner = SoloState::of(state, other).filter(|p| p.cost(solver) > 0);
+        match (self.prediction, partner) {
+            (ReplanPrediction::LeastCommitment, Some(p)) => {
+                let weighted: Vec<(Action, f64)> =
+                    p.optimal_actions(solver).map(|a| (a, self.counter.count(solver, p.step(solver, a)))).collect();
+                let total: f64 = weighted.iter().map(|(_, w)| w).sum();
+                weighted.into_iter().map(|(a, w)| (a, w / total)).collect()
+            }
+            (ReplanPrediction::LeastCommitment, None) => vec![(clear_goal(solver, state, other), 1.0)],
+            (ReplanPrediction::FirstPlan, _) => vec![(greedy(solver, state, other), 1.0)],
+        }
     }
 
     pub fn decide(&mut self, ctx: &Context) -> Decision {
@@ -50,25 +88,31 @@ impl Replanning {
             return Decision { action, explanation };
         }
         let stuck = collided_last_step(ctx);
-        let predicted = partner.map(|_| {
-            let repeat = last_action(ctx, self.me.other()).filter(|_| stuck);
-            repeat.unwrap_or_else(|| greedy(solver, state, self.me.other()))
-        });
-        let other = predicted.unwrap_or(Action::Wait);
+        let distribution = if partner.is_some() { self.predict(ctx, stuck) } else { vec![(Action::Wait, 1.0)] };
+        // The most likely action, the first of equals: what the step records.
+        let (other, _) = distribution.iter().fold((Action::Wait, 0.0), |best, &(a, p)| if p > best.1 { (a, p) } else { best });
+        let predicted = partner.map(|_| other);
         let done = SoloState::of(state, self.me).is_some_and(|m| m.cost(solver) == 0);
         // With nothing left to do, standing still is the first choice.
         let order = if done { IDLE_ORDER } else { Action::ALL };
         let mut best: Option<([f64; 5], Action, bool)> = None;
         for a in order {
-            let ap = appraise(ctx, self.me, a, other);
-            let mine = SoloState::of(&ap.next, self.me).expect("present agents stay");
-            let cost = mine.cost(solver) as f64;
-            let paths = self.counter.count(solver, mine);
-            let (stops, unchanged, back) = (ap.stops as u8 as f64, ap.unchanged as u8 as f64, ap.back as u8 as f64);
+            // Each figure is its expectation over the predicted actions.
+            let (mut cost, mut paths, mut stops, mut back, mut unchanged) = (0.0, 0.0, 0.0, 0.0, true);
+            for &(h, p) in &distribution {
+                let ap = appraise(ctx, self.me, a, h);
+                let mine = SoloState::of(&ap.next, self.me).expect("present agents stay");
+                cost += p * mine.cost(solver) as f64;
+                paths += p * self.counter.count(solver, mine);
+                stops += p * ap.stops as u8 as f64;
+                back += p * ap.back as u8 as f64;
+                unchanged &= ap.unchanged;
+            }
+            let unchanged_f = unchanged as u8 as f64;
             // Lower is better; paths negated so that more paths rank first.
-            let key = if stuck { [stops, unchanged, cost, back, -paths] } else { [cost, -paths, back, stops, 0.0] };
+            let key = if stuck { [stops, unchanged_f, cost, back, -paths] } else { [cost, -paths, back, stops, 0.0] };
             if best.as_ref().is_none_or(|(k, _, _)| key < *k) {
-                best = Some((key, a, ap.unchanged));
+                best = Some((key, a, unchanged));
             }
         }
         let mut action = best.map_or(Action::Wait, |(_, a, _)| a);

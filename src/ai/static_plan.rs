@@ -1,17 +1,19 @@
-//! `static`: the Single Agent and Simple Multi-Agent models (thesis 5.4.1,
-//! 5.4.2). At its first decision the agent plans alone, a solo-optimal plan
-//! (the same cost as [`Solver::solo_plan_from`]), and follows it without
-//! looking at its partner.
+//! `static`: the Single Agent and Simple Multi-Agent models as the thesis
+//! writes them (5.4.1, 5.4.2): at its first decision the agent makes a
+//! solo-optimal plan ([`SoloState::greedy_plan`], the cost of
+//! [`Solver::solo_plan_from`]) and plays that sequence of actions, one per
+//! step, without looking at its partner; when it is played out, it waits.
+//! Alone it plays exactly a solo-optimal plan. With a partner a move may be
+//! blocked (under `collisions = "block"`) or an item may be gone: the plan
+//! goes on regardless, as "two agents acting alone" do.
 //!
-//! The plan is kept as its legs: pick up item k, deliver it at goal g, in
-//! the plan's order. The agent walks each leg along a shortest path, so
-//! alone it plays exactly a solo-optimal plan. A blocked move is retried
-//! (the same state gives the same move). When the item of the next pick-up
-//! is no longer on the floor (the partner took it), that pick-up and its
-//! delivery are skipped, and with them the moves to the item: the agent
-//! heads straight for the next leg. When the plan is done it steps off the
-//! goal cell if it stands on one (its partner may need the cell to
-//! deliver) and waits.
+//! `static-skip` is our variant, kept under its own name ([`SkippingPlan`]):
+//! the plan is kept as its legs (pick up item k, deliver it at goal g), each
+//! walked along a shortest path; a blocked move is retried (the same state
+//! gives the same move); when the item of the next pick-up is no longer on
+//! the floor (the partner took it), that pick-up and its delivery are
+//! skipped, and with them the moves to the item. When its plan is done it
+//! steps off the goal cell if it stands on one and waits.
 
 use crate::agent::solo::{SoloState, clear_goal};
 use crate::agent::{Context, SubGoal};
@@ -25,16 +27,65 @@ enum Leg {
     Deliver(Pos),
 }
 
-/// A plan made once, alone, and followed.
+/// A plan made once, alone, and played action by action.
 pub struct StaticPlan {
+    me: Agent,
+    /// The timestep of the first decision and the plan made then.
+    plan: Option<(usize, Vec<Action>)>,
+}
+
+impl StaticPlan {
+    pub fn new(me: Agent) -> StaticPlan {
+        StaticPlan { me, plan: None }
+    }
+
+    pub fn decide(&mut self, ctx: &Context) -> Decision {
+        let Some(me) = SoloState::of(ctx.state(), self.me) else {
+            return Decision { action: Action::Wait, explanation: Explanation::default() };
+        };
+        let (t0, plan) = self.plan.get_or_insert_with(|| (ctx.t(), me.greedy_plan(ctx.solver)));
+        let rest = &plan[(ctx.t() - *t0).min(plan.len())..];
+        let action = rest.first().copied().unwrap_or(Action::Wait);
+        Decision { action, explanation: Explanation { target: target_of(ctx, me, rest), ..Explanation::default() } }
+    }
+}
+
+/// The sub-goal of the first Interact of `rest` played from `me`: what the
+/// plan is on.
+fn target_of(ctx: &Context, me: SoloState, rest: &[Action]) -> Option<SubGoal> {
+    let mut s = me;
+    for &a in rest {
+        if a == Action::Interact {
+            return Some(match s.agent.holding {
+                Some(_) => SubGoal::Deliver,
+                None => SubGoal::Item(ctx.solver.level().item_at(s.agent.pos)?),
+            });
+        }
+        s = s.step(ctx.solver, a);
+    }
+    None
+}
+
+impl AiModel for StaticPlan {
+    fn kind(&self) -> ModelKind {
+        ModelKind::Static
+    }
+    fn decide(&mut self, ctx: &Context) -> Decision {
+        StaticPlan::decide(self, ctx)
+    }
+}
+
+/// `static-skip`: a plan made once, alone, followed leg by leg, skipping
+/// the items the partner took.
+pub struct SkippingPlan {
     me: Agent,
     legs: Option<Vec<Leg>>,
     cursor: usize,
 }
 
-impl StaticPlan {
-    pub fn new(me: Agent) -> StaticPlan {
-        StaticPlan { me, legs: None, cursor: 0 }
+impl SkippingPlan {
+    pub fn new(me: Agent) -> SkippingPlan {
+        SkippingPlan { me, legs: None, cursor: 0 }
     }
 
     /// The legs of a solo-optimal plan from `s`.
@@ -61,7 +112,7 @@ impl StaticPlan {
         let Some(me) = SoloState::of(state, self.me) else {
             return Decision { action: Action::Wait, explanation: Explanation::default() };
         };
-        let legs = self.legs.get_or_insert_with(|| StaticPlan::plan(solver, me));
+        let legs = self.legs.get_or_insert_with(|| SkippingPlan::plan(solver, me));
         // Pass the legs that are done or whose item is gone.
         while let Some(&leg) = legs.get(self.cursor) {
             match leg {
@@ -97,11 +148,11 @@ impl StaticPlan {
     }
 }
 
-impl AiModel for StaticPlan {
+impl AiModel for SkippingPlan {
     fn kind(&self) -> ModelKind {
-        ModelKind::Static
+        ModelKind::StaticSkip
     }
     fn decide(&mut self, ctx: &Context) -> Decision {
-        StaticPlan::decide(self, ctx)
+        SkippingPlan::decide(self, ctx)
     }
 }

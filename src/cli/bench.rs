@@ -54,6 +54,12 @@ pub struct Args {
     /// Every AI model with every simulated human, per n and overall.
     #[arg(long)]
     pub matrix: bool,
+    /// Only these AI models in the matrix (comma-separated; implies --matrix).
+    #[arg(long, value_enum, value_delimiter = ',', value_name = "MODELS")]
+    pub models: Vec<cobot::ai::ModelKind>,
+    /// Only these simulated humans in the matrix (comma-separated; implies --matrix).
+    #[arg(long, value_enum, value_delimiter = ',', value_name = "HUMANS")]
+    pub humans: Vec<cobot::human::HumanKind>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -242,7 +248,14 @@ pub fn run(args: Args) -> CliResult {
     if problems.is_empty() {
         return Err(CliError::Input("no levels to benchmark (--per-n 0?)".into()));
     }
-    let pairings = if args.matrix { matrix_pairings() } else { thesis_pairings() };
+    let matrix = args.matrix || !args.models.is_empty() || !args.humans.is_empty();
+    let pairings = if matrix {
+        let wanted =
+            |(a, h): &Pairing| (args.models.is_empty() || args.models.contains(a)) && (args.humans.is_empty() || args.humans.contains(h));
+        matrix_pairings().into_iter().filter(wanted).collect()
+    } else {
+        thesis_pairings()
+    };
     let mut model_params = ModelParams { beta: args.beta, ..ModelParams::default() };
     let mut human_params = HumanParams { beta: args.beta, ..HumanParams::default() };
     args.beyond.apply(&mut model_params, &mut human_params)?;
@@ -281,7 +294,7 @@ pub fn run(args: Args) -> CliResult {
             eprintln!("{summary}");
         }
         Format::Json => {
-            let thesis = if args.matrix {
+            let thesis = if matrix {
                 Vec::new()
             } else {
                 let mut v = Vec::new();
@@ -300,7 +313,7 @@ pub fn run(args: Args) -> CliResult {
         Format::Table | Format::Md => {
             let md = args.format == Format::Md;
             println!("{summary}\n");
-            if args.matrix {
+            if matrix {
                 print!("{}", matrix_table(&rows, md));
             } else {
                 print!("{}", thesis_tables(&rows, md));

@@ -6,6 +6,7 @@ use std::time::Instant;
 use cobot::ai::ModelParams;
 use cobot::ai::bayes::Prior;
 use cobot::ai::mcts::{Clock, Leaf};
+use cobot::ai::replan::ReplanPrediction;
 use cobot::human::HumanParams;
 
 #[derive(clap::Args, Debug, Clone)]
@@ -34,6 +35,10 @@ pub struct BeyondArgs {
     /// `bayes`/`mcts`: rationality β of their human model (default: `--beta`).
     #[arg(long, value_parser = super::args::parse_beta)]
     pub model_beta: Option<f64>,
+    /// `replan`: predict the human's next action by least commitment (all
+    /// its optimal plans, thesis 5.4.3.B) or from its first optimal plan.
+    #[arg(long, value_enum, default_value_t = ReplanPrediction::LeastCommitment)]
+    pub replan_prediction: ReplanPrediction,
 }
 
 impl BeyondArgs {
@@ -59,6 +64,7 @@ impl BeyondArgs {
         model.rollouts = self.rollouts;
         model.leaf = self.leaf;
         model.prior = self.prior;
+        model.replan_prediction = self.replan_prediction;
         let origin = Instant::now();
         model.clock = Some(Clock::new(move || origin.elapsed().as_micros() as u64));
         Ok(())

@@ -181,7 +181,7 @@ fn ms(us: f64) -> String {
 fn run_bench(entry: &LevelEntry, model: Option<ModelKind>, keys: usize) -> CliResult {
     let models: Vec<ModelKind> = match model {
         Some(m) => vec![m],
-        None => ModelKind::ALL.to_vec(),
+        None => ModelKind::PARTNERS.to_vec(),
     };
     let size = (100, 30);
     println!(

@@ -56,6 +56,9 @@ pub enum HumanKind {
     Random,
     /// Heads for one item and switches with probability `switch` per step.
     Fickle,
+    /// Plans alone at T=0 and skips the items the robot took (`static-skip`).
+    #[serde(rename = "static-skip")]
+    StaticSkip,
 }
 
 impl HumanKind {
@@ -68,6 +71,7 @@ impl HumanKind {
         HumanKind::Boltzmann,
         HumanKind::Random,
         HumanKind::Fickle,
+        HumanKind::StaticSkip,
     ];
 
     pub fn name(self) -> &'static str {
@@ -80,6 +84,7 @@ impl HumanKind {
             HumanKind::Boltzmann => "boltzmann",
             HumanKind::Random => "random",
             HumanKind::Fickle => "fickle",
+            HumanKind::StaticSkip => "static-skip",
         }
     }
 
@@ -100,6 +105,7 @@ impl HumanKind {
             HumanKind::Boltzmann => Box::new(boltzmann::Boltzmann::new(params.beta, seed)),
             HumanKind::Random => Box::new(random::Random::new(seed)),
             HumanKind::Fickle => Box::new(fickle::Fickle::new(solver, params.switch, seed)),
+            HumanKind::StaticSkip => Box::new(planning::SkippingHuman::new()),
         })
     }
 }

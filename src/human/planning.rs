@@ -1,22 +1,42 @@
 //! The humans played by the planning models from the human's side:
-//! `static` (plans alone at T=0 and follows it), `goal` (the collaborating
+//! `static` (plans alone at T=0 and plays it), `static-skip` (the same,
+//! skipping the items the robot took), `goal` (the collaborating
 //! user of thesis 5.4.4: the same sub-goal strategy, never giving way) and
 //! `joint` (follows the joint-optimal plan: the ideal partner).
 
 use crate::agent::Context;
 use crate::ai::goal::GoalPredicting;
 use crate::ai::joint::JointFollower;
-use crate::ai::static_plan::StaticPlan;
+use crate::ai::static_plan::{SkippingPlan, StaticPlan};
 use crate::human::{HumanKind, SimHuman};
 use crate::world::{Action, Agent};
 
 pub struct StaticHuman(StaticPlan);
+pub struct SkippingHuman(SkippingPlan);
 pub struct GoalHuman(GoalPredicting);
 pub struct JointHuman(JointFollower);
 
 impl StaticHuman {
     pub fn new() -> StaticHuman {
         StaticHuman(StaticPlan::new(Agent::Human))
+    }
+}
+impl SkippingHuman {
+    pub fn new() -> SkippingHuman {
+        SkippingHuman(SkippingPlan::new(Agent::Human))
+    }
+}
+impl Default for SkippingHuman {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+impl SimHuman for SkippingHuman {
+    fn kind(&self) -> HumanKind {
+        HumanKind::StaticSkip
+    }
+    fn act(&mut self, ctx: &Context) -> Action {
+        self.0.decide(ctx).action
     }
 }
 impl GoalHuman {

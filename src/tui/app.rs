@@ -87,11 +87,11 @@ impl Shared {
         (self.selected as isize + delta).rem_euclid(n) as usize
     }
 
-    /// The model `delta` places from the chosen one in `ModelKind::ALL`, wrapping around.
+    /// The model `delta` places from the chosen one in `ModelKind::PARTNERS`, wrapping around.
     pub fn next_model(&self, delta: isize) -> ModelKind {
-        let n = ModelKind::ALL.len() as isize;
-        let i = ModelKind::ALL.iter().position(|k| *k == self.model).unwrap_or(0) as isize;
-        ModelKind::ALL[((i + delta).rem_euclid(n)) as usize]
+        let n = ModelKind::PARTNERS.len() as isize;
+        let i = ModelKind::PARTNERS.iter().position(|k| *k == self.model).unwrap_or(0) as isize;
+        ModelKind::PARTNERS[((i + delta).rem_euclid(n)) as usize]
     }
 
     /// A new game on level `i` with the chosen model, recorded if the

@@ -61,7 +61,7 @@ impl Scene<'_> {
 
 /// A model as the picker and the help list it: its hotkey, name and thesis name.
 pub fn model_line(kind: ModelKind, theme: &Theme) -> Line<'static> {
-    let place = ModelKind::ALL.iter().position(|k| *k == kind).map_or(0, |i| i + 1);
+    let place = ModelKind::PARTNERS.iter().position(|k| *k == kind).map_or(0, |i| i + 1);
     Line::from(vec![Span::styled(format!("{place} {}", kind.name()), theme.robot()), Span::raw(format!(": {}", kind.thesis_name()))])
 }
 
@@ -344,7 +344,7 @@ impl Widget for Panel<'_, '_> {
         for l in wrap_words(&level.description, inner.width as usize, 3) {
             lines.push(Line::styled(l, theme.dim()));
         }
-        let place = crate::ai::ModelKind::ALL.iter().position(|k| *k == scene.model).map_or(String::new(), |i| format!("{} ", i + 1));
+        let place = crate::ai::ModelKind::PARTNERS.iter().position(|k| *k == scene.model).map_or(String::new(), |i| format!("{} ", i + 1));
         let model = format!("{place}{}", scene.model.name());
         let thesis = scene.model.thesis_name();
         if let Some(label) = scene.blind {
@@ -517,7 +517,7 @@ mod tests {
             state: &state,
             t: 0,
             par: 4,
-            model: ModelKind::ALL[0],
+            model: ModelKind::PARTNERS[0],
             thought: Thought::Explained { explanation: &e, decision_us: None },
             blind: None,
             history: Vec::new(),

@@ -52,7 +52,7 @@ pub fn rows<I: 'static>(
         match is_model(&b.input) {
             Some(0) => {
                 out.push(Line::from(vec![Span::styled(format!(" {:<14}", "1-9"), theme.key()), Span::raw("choose the AI model:")]));
-                for kind in ModelKind::ALL {
+                for kind in ModelKind::PARTNERS {
                     let mut l = model_line(*kind, theme);
                     l.spans.insert(0, Span::raw(" ".repeat(17)));
                     out.push(l);

@@ -73,7 +73,7 @@ impl Screen for Picker {
             PickerInput::Play if !app.levels.is_empty() => return Transition::Replace(play::start(app, app.selected)),
             PickerInput::Play => {}
             PickerInput::Model(i) => {
-                if let Some(k) = ModelKind::ALL.get(i) {
+                if let Some(k) = ModelKind::PARTNERS.get(i) {
                     app.model = *k;
                 }
             }

@@ -27,7 +27,7 @@ use super::picker::Picker;
 pub enum PlayInput {
     /// The human's action for the coming timestep.
     Act(Action),
-    /// Choose the AI model at this place of `ModelKind::ALL` (0-based).
+    /// Choose the AI model at this place of `ModelKind::PARTNERS` (0-based).
     Model(usize),
     NextModel,
     PrevModel,
@@ -172,7 +172,7 @@ impl Screen for Play {
         match input {
             PlayInput::Act(a) => self.g().human_key(a),
             PlayInput::Model(i) => {
-                if let Some(k) = ModelKind::ALL.get(i) {
+                if let Some(k) = ModelKind::PARTNERS.get(i) {
                     self.choose_model(app, *k);
                 }
             }
