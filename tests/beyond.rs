@@ -189,7 +189,9 @@ const DEADLOCK_LEVEL: &str = "Narrow corridor";
 fn bayes_and_mcts_finish_every_shipped_level_with_every_simulated_human() {
     // Every episode ends without a panic, with a belief that sums to 1 and a
     // prediction. Each delivers everything, except with the `random` human
-    // (who may hold an item forever) and on the deadlock level.
+    // (who may hold an item forever), the `static` human (a literal T=0
+    // plan: once a move is blocked it may end holding an item off the goal)
+    // and on the deadlock level.
     let params = ModelParams { rollouts: Some(30), ..ModelParams::default() };
     let mut failures = Vec::new();
     for level in shipped_levels() {
@@ -202,7 +204,7 @@ fn bayes_and_mcts_finish_every_shipped_level_with_every_simulated_human() {
                     assert!((total - 1.0).abs() < 1e-9, "{} {ai:?} {human:?}: belief sums to {total}", level.name);
                     assert!(d.predicted_goal.is_some() && d.predicted_action.is_some());
                 }
-                let excused = human == HumanKind::Random || (level.name == DEADLOCK_LEVEL && human.present());
+                let excused = matches!(human, HumanKind::Random | HumanKind::Static) || (level.name == DEADLOCK_LEVEL && human.present());
                 if !excused && !sim.session().state().is_done(&level) {
                     failures.push(format!("{} {} {}", level.name, ai.name(), human.name()));
                 }
