@@ -283,26 +283,24 @@ fn sizes_beyond_the_cell_limit_are_refused_as_such() {
 
 /// A serpentine 16x15 kitchen with 12 items: T* is in the hundreds and the
 /// exact search runs for minutes without a budget.
-const SERPENTINE: &str = "\
-..b........h..jH
-###############.
-.......c.a......
-.###############
-...l...e........
-###############.
-..............d.
-.###############
-........g.......
-###############.
-................
-.###############
-.R.i............
-###############.
-....G..k....f...
-";
+const SERPENTINE: &str = "tests/fixtures/serpentine.toml";
+
+fn fixture(path: &str) -> Level {
+    Level::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path)).expect("valid")
+}
 
 fn serpentine() -> Level {
-    Level::from_map("serpentine", "", 2000, SERPENTINE, Default::default()).expect("valid")
+    fixture(SERPENTINE)
+}
+
+#[test]
+fn the_long_counter_of_issue_9_keeps_its_optimum() {
+    // T* = 113 from the solver before the dead-end bound (4-9 s then).
+    let level = fixture("tests/fixtures/long-counter.toml");
+    let plan = Solver::new(&level).joint_optimum();
+    assert_eq!(plan.cost(), 113);
+    let s = plan.steps.iter().fold(JointState::start(&level), |s, a| step(&level, &s, *a));
+    assert!(s.is_done(&level));
 }
 
 #[test]
@@ -355,13 +353,10 @@ fn small_levels_get_an_exact_par_within_a_budget() {
 
 #[test]
 fn solve_past_its_time_limit_says_so_within_a_second_more() {
-    let dir = std::env::temp_dir().join(format!("cobot-solver-budget-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let file = dir.join("serpentine.toml");
-    std::fs::write(&file, format!("name = \"Serpentine\"\nmax_steps = 2000\nmap = \"\"\"\n{SERPENTINE}\"\"\"\n")).expect("written");
     let started = std::time::Instant::now();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_cobot"))
-        .args(["solve", file.to_str().expect("utf-8"), "--solve-timeout", "2"])
+        .args(["solve", SERPENTINE, "--solve-timeout", "2"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("runs");
     let elapsed = started.elapsed().as_secs_f64();
@@ -370,5 +365,4 @@ fn solve_past_its_time_limit_says_so_within_a_second_more() {
     assert!(elapsed < 3.0, "took {elapsed:.2} s for a 2 s limit");
     assert!(stdout.contains("T* not found within the budget (2 s, 1024 MB): T* >= "), "{stdout}");
     assert!(String::from_utf8_lossy(&out.stderr).contains("--solve-timeout"));
-    std::fs::remove_dir_all(&dir).ok();
 }

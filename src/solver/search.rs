@@ -1,10 +1,14 @@
 //! A* over packed joint states, exact or weighted, within a budget.
 //!
-//! Hand-written rather than `pathfinding::astar` because it is the measured
-//! hot path: with the same successors and heuristic, `pathfinding::astar`
-//! (which keeps full states in its tables and clones a successor `Vec` per
-//! expansion) took the time given in the README's solver section, measured
-//! by `cobot solver-bench --compare-pathfinding`.
+//! Hand-written rather than `pathfinding::astar`, measured with the same
+//! successors and the same bound (`cobot solver-bench --compare-pathfinding
+//! --style mixed --items 2..5 --per-n 40`, one run, search time without the
+//! tables): `pathfinding::astar` took a median 1.0 to 1.2 times as long on
+//! the congested set, 2.1 times on 12-big-kitchen and 0.8 times on
+//! 13-banquet. So speed alone would not justify it; what `pathfinding` does
+//! not offer is the budget: a cap on the states kept, a time limit read on
+//! the caller's clock, the least open f as a proved lower bound when either
+//! runs out, weighted f, and the lazy bound evaluation below.
 
 use std::collections::BinaryHeap;
 
