@@ -10,6 +10,7 @@ use crate::ai::{ModelKind, ModelParams};
 use crate::generate::{GenParams, generate, problem_seed};
 use crate::human::{HumanKind, HumanParams};
 use crate::level::{Level, LevelError};
+use crate::metrics::Collisions;
 use crate::sim::{Sim, Timer, untimed};
 use crate::solver::Solver;
 use crate::stats::{ci95, mean, percentile};
@@ -120,6 +121,8 @@ pub struct EpisodeFigures {
     pub c_bsr: f64,
     /// The model's decision times.
     pub decide_ns: Vec<u64>,
+    /// How often the two got in each other's way.
+    pub collisions: Collisions,
 }
 
 /// Every episode of one level.
@@ -145,9 +148,11 @@ pub fn run_level(
         let mut sim = Sim::build(solver.clone(), ai, human, model_params, human_params, problem.seed);
         sim.run(time);
         let summary = sim.summary(joint_optimum);
-        (summary.steps, summary.success, sim.decide_ns().to_vec())
+        let session = sim.session();
+        let collisions = Collisions::of(session.level(), session.states(), session.actions());
+        (summary.steps, summary.success, sim.decide_ns().to_vec(), collisions)
     };
-    let played: Vec<(usize, bool, Vec<u64>)> = pairings.iter().map(|&(a, h)| play(a, h, &mut *time)).collect();
+    let played: Vec<(usize, bool, Vec<u64>, Collisions)> = pairings.iter().map(|&(a, h)| play(a, h, &mut *time)).collect();
     let ideal = |human: HumanKind| -> usize {
         if !human.present() {
             return joint_optimum as usize;
@@ -160,7 +165,7 @@ pub fn run_level(
     let episodes = pairings
         .iter()
         .zip(&played)
-        .map(|(&(ai, human), (steps, success, decide_ns))| EpisodeFigures {
+        .map(|(&(ai, human), (steps, success, decide_ns, collisions))| EpisodeFigures {
             ai,
             human,
             steps: *steps,
@@ -168,6 +173,7 @@ pub fn run_level(
             c: crate::session::score(joint_optimum, *steps),
             c_bsr: if *steps == 0 { 1.0 } else { ideal(human) as f64 / *steps as f64 },
             decide_ns: decide_ns.clone(),
+            collisions: *collisions,
         })
         .collect();
     LevelFigures { n: problem.n, joint_optimum, episodes }
@@ -190,6 +196,11 @@ pub struct Row {
     pub decision_p50_us: f64,
     pub decision_p99_us: f64,
     pub episode_ai_ms: f64,
+    /// The mean share of steps in which a cook's move failed because of
+    /// the partner ([`crate::metrics`]).
+    pub collision_rate: f64,
+    /// The mean number of standoffs (runs of 3+ collision steps) per episode.
+    pub standoffs: f64,
 }
 
 fn serialize_n<S: serde::Serializer>(n: &Option<usize>, s: S) -> Result<S::Ok, S::Error> {
@@ -201,8 +212,7 @@ fn serialize_n<S: serde::Serializer>(n: &Option<usize>, s: S) -> Result<S::Ok, S
 
 impl Row {
     /// The CSV header, exactly as the issue specifies.
-    pub const CSV_HEADER: &'static str =
-        "n,ai,human,levels,mean_c,ci95_c,mean_c_bsr,success_rate,mean_steps,decision_p50_us,decision_p99_us,episode_ai_ms";
+    pub const CSV_HEADER: &'static str = "n,ai,human,levels,mean_c,ci95_c,mean_c_bsr,success_rate,mean_steps,decision_p50_us,decision_p99_us,episode_ai_ms,collision_rate,standoffs";
 
     /// The `n` column: the item count or `all`.
     pub fn n_label(&self) -> String {
@@ -211,7 +221,7 @@ impl Row {
 
     pub fn to_csv(&self) -> String {
         format!(
-            "{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.2},{:.1},{:.1},{:.3}",
+            "{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.2},{:.1},{:.1},{:.3},{:.4},{:.3}",
             self.n_label(),
             self.ai.name(),
             self.human.name(),
@@ -223,7 +233,9 @@ impl Row {
             self.mean_steps,
             self.decision_p50_us,
             self.decision_p99_us,
-            self.episode_ai_ms
+            self.episode_ai_ms,
+            self.collision_rate,
+            self.standoffs
         )
     }
 
@@ -246,6 +258,8 @@ impl Row {
             decision_p50_us: percentile(&times, 50.0) as f64 / 1e3,
             decision_p99_us: percentile(&times, 99.0) as f64 / 1e3,
             episode_ai_ms: episodes.iter().map(|e| e.decide_ns.iter().sum::<u64>() as f64).sum::<f64>() / k / 1e6,
+            collision_rate: mean(&episodes.iter().map(|e| e.collisions.rate()).collect::<Vec<_>>()),
+            standoffs: mean(&episodes.iter().map(|e| e.collisions.standoffs as f64).collect::<Vec<_>>()),
         }
     }
 }

@@ -14,6 +14,7 @@ pub mod generate;
 pub mod grid;
 pub mod human;
 pub mod level;
+pub mod metrics;
 pub mod printable;
 pub mod session;
 pub mod shipped;

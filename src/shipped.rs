@@ -39,6 +39,9 @@ pub const LEVELS: &[ShippedLevel] = shipped![
     "11-pantry.toml",
     "12-big-kitchen.toml",
     "13-banquet.toml",
+    "14-doorway.toml",
+    "15-two-ends.toml",
+    "16-two-doors.toml",
 ];
 
 /// The shipped level named by its file name (`01-first-salad.toml`) or stem

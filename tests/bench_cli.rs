@@ -15,7 +15,7 @@ fn ok(args: &[&str]) -> String {
     String::from_utf8(o.stdout).expect("UTF-8 output")
 }
 
-const HEADER: &str = "n,ai,human,levels,mean_c,ci95_c,mean_c_bsr,success_rate,mean_steps,decision_p50_us,decision_p99_us,episode_ai_ms";
+const HEADER: &str = "n,ai,human,levels,mean_c,ci95_c,mean_c_bsr,success_rate,mean_steps,decision_p50_us,decision_p99_us,episode_ai_ms,collision_rate,standoffs";
 
 /// The CSV rows without the three timing columns.
 fn figures(csv: &str) -> Vec<String> {
@@ -30,7 +30,12 @@ fn the_csv_has_exactly_the_issue_columns_and_a_row_per_n_and_pairing() {
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     // n = 2, 3 and all, times the thesis's five columns and our skipping variant.
     assert_eq!(rows.len(), 3 * 6, "{csv}");
-    assert!(rows.iter().all(|r| r.len() == 12));
+    assert!(rows.iter().all(|r| r.len() == 14));
+    for r in &rows {
+        let rate: f64 = r[12].parse().unwrap();
+        let standoffs: f64 = r[13].parse().unwrap();
+        assert!((0.0..=1.0).contains(&rate) && standoffs >= 0.0, "{r:?}");
+    }
     assert_eq!(rows.iter().filter(|r| r[0] == "all").count(), 6);
     assert!(rows.iter().any(|r| r[1] == "static-skip" && r[2] == "static-skip"));
     assert!(rows.iter().any(|r| r[1] == "static" && r[2] == "none"));

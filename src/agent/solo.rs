@@ -211,12 +211,7 @@ pub fn blocks(solver: &Solver, state: &JointState, me: Agent, mine: Action, othe
 /// Whether `agent` tried a real move in step `t` (into free floor) and was
 /// stopped by the other agent.
 pub fn was_blocked(ctx: &Context, agent: Agent, t: usize) -> bool {
-    if t >= ctx.actions.len() {
-        return false;
-    }
-    let (Some(before), Some(after)) = (ctx.states[t].agent(agent), ctx.states[t + 1].agent(agent)) else { return false };
-    let target = move_target(ctx.solver.level(), before.pos, ctx.actions[t].of(agent));
-    target != before.pos && after.pos == before.pos
+    t < ctx.actions.len() && crate::metrics::move_failed(ctx.solver.level(), &ctx.states[t], ctx.actions[t], &ctx.states[t + 1], agent)
 }
 
 /// Whether `agent` was stopped by the other in the step just played.

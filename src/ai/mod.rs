@@ -13,6 +13,7 @@ use crate::solver::Solver;
 use crate::world::{Action, Agent};
 
 pub mod bayes;
+pub mod conflict;
 pub mod goal;
 pub mod human_model;
 pub mod joint;
@@ -48,6 +49,10 @@ pub struct Explanation {
     /// Visit counts / values of the robot's actions, for search models.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub action_values: Vec<ActionValue>,
+    /// Why the robot gives way, when a rule of [`conflict`] changed the
+    /// model's action.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub giving_way: Option<String>,
 }
 
 /// A model's choice for one step.
@@ -82,6 +87,10 @@ pub struct ModelParams {
     pub leaf: mcts::Leaf,
     /// `replan`: how it predicts the human's next action.
     pub replan_prediction: replan::ReplanPrediction,
+    /// The adaptive models resolve conflicts with their partner by the rules
+    /// of [`conflict`] (the default); off, they play as the thesis
+    /// specifies them (`cobot bench`'s thesis tables).
+    pub resolve_conflicts: bool,
     /// `mcts`: the clock for `budget_ms`, set by the binary (the core has
     /// none); not saved.
     #[serde(skip)]
@@ -100,6 +109,7 @@ impl Default for ModelParams {
             rollouts: m.rollouts,
             leaf: m.leaf,
             replan_prediction: replan::ReplanPrediction::default(),
+            resolve_conflicts: true,
             clock: None,
         }
     }
@@ -189,14 +199,16 @@ impl ModelKind {
     /// A new model for a level. `seed` feeds every random choice it makes
     /// (the thesis's models make none: they are deterministic).
     pub fn build(self, solver: Arc<Solver>, params: &ModelParams, seed: u64) -> Box<dyn AiModel> {
-        match self {
-            ModelKind::Static => Box::new(static_plan::StaticPlan::new(Agent::Robot)),
+        let model: Box<dyn AiModel> = match self {
+            ModelKind::Static => return Box::new(static_plan::StaticPlan::new(Agent::Robot)),
             ModelKind::Replan => Box::new(replan::Replanning::new(Agent::Robot, params.replan_prediction)),
             ModelKind::Goal => Box::new(goal::GoalPredicting::new(Agent::Robot, true)),
             ModelKind::Joint => Box::new(joint::JointFollower::new(Agent::Robot)),
             ModelKind::Bayes => Box::new(bayes::Bayes::new(solver, params.belief())),
             ModelKind::Mcts => Box::new(mcts::Mcts::new(solver, params.mcts(), params.clock.clone(), seed)),
-            ModelKind::StaticSkip => Box::new(static_plan::SkippingPlan::new(Agent::Robot)),
-        }
+            ModelKind::StaticSkip => return Box::new(static_plan::SkippingPlan::new(Agent::Robot)),
+        };
+        // Every adaptive model resolves conflicts by the same rules.
+        if params.resolve_conflicts { Box::new(conflict::Resolving::new(model)) } else { model }
     }
 }

@@ -14,7 +14,7 @@ use cobot::bench::{
     LevelFigures, Pairing, Problem, Row, THESIS_COLUMNS, aggregate, matrix_pairings, problem_set, problems_from_levels, run_level,
     thesis_figures, thesis_pairings,
 };
-use cobot::human::HumanParams;
+use cobot::human::{HumanConflict, HumanParams};
 use cobot::level::load_dir;
 
 use super::args::{parse_range, parse_size};
@@ -74,6 +74,10 @@ pub struct Args {
     /// bars.
     #[arg(long)]
     pub plot: bool,
+    /// What the planning simulated humans do when the robot is in their
+    /// way (default: `yield` with `--matrix`, else `push`, as in the thesis).
+    #[arg(long, value_enum)]
+    pub human_conflict: Option<HumanConflict>,
     #[command(flatten)]
     pub beyond: super::beyond::BeyondArgs,
 }
@@ -194,9 +198,24 @@ fn thesis_tables(rows: &[Row], md: bool) -> String {
 
 /// Every pairing as one row, overall first, then per n.
 fn matrix_table(rows: &[Row], md: bool) -> String {
-    let header: Vec<String> = ["n", "ai", "human", "levels", "C", "±95%", "C_bsr", "success", "steps", "p50 µs", "p99 µs", "AI ms/episode"]
-        .map(String::from)
-        .to_vec();
+    let header: Vec<String> = [
+        "n",
+        "ai",
+        "human",
+        "levels",
+        "C",
+        "±95%",
+        "C_bsr",
+        "success",
+        "steps",
+        "p50 µs",
+        "p99 µs",
+        "AI ms/episode",
+        "collide",
+        "standoffs",
+    ]
+    .map(String::from)
+    .to_vec();
     let ordered = rows.iter().filter(|r| r.n.is_none()).chain(rows.iter().filter(|r| r.n.is_some()));
     let cells: Vec<Vec<String>> = ordered
         .map(|r| {
@@ -213,6 +232,8 @@ fn matrix_table(rows: &[Row], md: bool) -> String {
                 format!("{:.1}", r.decision_p50_us),
                 format!("{:.1}", r.decision_p99_us),
                 format!("{:.3}", r.episode_ai_ms),
+                format!("{:.1}%", 100.0 * r.collision_rate),
+                format!("{:.2}", r.standoffs),
             ]
         })
         .collect();
@@ -256,8 +277,10 @@ pub fn run(args: Args) -> CliResult {
     } else {
         thesis_pairings()
     };
-    let mut model_params = ModelParams { beta: args.beta, ..ModelParams::default() };
-    let mut human_params = HumanParams { beta: args.beta, ..HumanParams::default() };
+    // The thesis tables play the thesis's models as it specifies them.
+    let mut model_params = ModelParams { beta: args.beta, resolve_conflicts: matrix, ..ModelParams::default() };
+    let conflict = args.human_conflict.unwrap_or(if matrix { HumanConflict::Yield } else { HumanConflict::Push });
+    let mut human_params = HumanParams { beta: args.beta, conflict, ..HumanParams::default() };
     args.beyond.apply(&mut model_params, &mut human_params)?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(t) = args.threads {
@@ -284,7 +307,7 @@ pub fn run(args: Args) -> CliResult {
     bar.finish_and_clear();
     let wall_s = started.elapsed().as_secs_f64();
     let rows = aggregate(&figures, &pairings);
-    let summary = format!("cobot bench: {what}; {} pairings; {threads} threads; {wall_s:.1} s", pairings.len());
+    let summary = format!("cobot bench: {what}; {} pairings; {} humans; {threads} threads; {wall_s:.1} s", pairings.len(), conflict.name());
     match args.format {
         Format::Csv => {
             println!("{}", Row::CSV_HEADER);

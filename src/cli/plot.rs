@@ -68,6 +68,8 @@ mod tests {
             decision_p50_us: 1.0,
             decision_p99_us: 2.0,
             episode_ai_ms: 0.1,
+            collision_rate: 0.0,
+            standoffs: 0.0,
         }
     }
 

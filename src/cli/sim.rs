@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use cobot::agent::SubGoal;
 use cobot::ai::{Decision, ModelKind, ModelParams};
-use cobot::human::{HumanKind, HumanParams};
+use cobot::human::{HumanConflict, HumanKind, HumanParams};
 use cobot::level::Level;
 use cobot::session::Session;
 use cobot::sim::{Played, Sim, Stepper, Summary};
@@ -43,6 +43,11 @@ pub struct Args {
     /// model one).
     #[arg(long, default_value_t = 2.0, value_parser = super::args::parse_beta)]
     pub beta: f64,
+    /// What a planning simulated human does when the robot is in its way:
+    /// `yield` gives way after two blocked moves, `push` never does (the
+    /// thesis's humans).
+    #[arg(long, value_enum, default_value_t = HumanConflict::Yield)]
+    pub human_conflict: HumanConflict,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -106,7 +111,7 @@ pub fn run(args: Args) -> CliResult {
         return Err(CliError::Input(format!("{}: {why}", args.level.display())));
     }
     let mut model_params = ModelParams { beta: args.beta, ..ModelParams::default() };
-    let mut human_params = HumanParams { beta: args.beta, ..HumanParams::default() };
+    let mut human_params = HumanParams { beta: args.beta, conflict: args.human_conflict, ..HumanParams::default() };
     args.beyond.apply(&mut model_params, &mut human_params)?;
     let recording = args.record.start_sim(&args.level, &solver, args.model, &model_params, args.human, &human_params, args.seed)?;
     let (ai, human, seed) = (args.model, args.human, args.seed);

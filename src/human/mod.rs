@@ -12,6 +12,7 @@ pub mod fickle;
 pub mod greedy;
 pub mod planning;
 pub mod random;
+pub mod yielding;
 
 /// A simulated human. Like the robot, it does not see the other agent's
 /// action of the current step.
@@ -28,11 +29,35 @@ pub struct HumanParams {
     pub beta: f64,
     /// Probability per step that `fickle` turns to another item.
     pub switch: f64,
+    /// What a planning human does when the robot is in its way. Files
+    /// written before the field existed load as `push`, which is what they
+    /// played.
+    pub conflict: HumanConflict,
 }
 
 impl Default for HumanParams {
     fn default() -> Self {
-        HumanParams { beta: 2.0, switch: fickle::DEFAULT_SWITCH }
+        HumanParams { beta: 2.0, switch: fickle::DEFAULT_SWITCH, conflict: HumanConflict::Push }
+    }
+}
+
+/// How a planning simulated human behaves in a conflict with the robot.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum HumanConflict {
+    /// Never gives way (the thesis's humans, and the thesis tables).
+    #[default]
+    Push,
+    /// Gives way after being blocked twice in a row ([`yielding`]).
+    Yield,
+}
+
+impl HumanConflict {
+    pub fn name(self) -> &'static str {
+        match self {
+            HumanConflict::Push => "push",
+            HumanConflict::Yield => "yield",
+        }
     }
 }
 
@@ -88,6 +113,12 @@ impl HumanKind {
         }
     }
 
+    /// Whether this human plans its way (every one on the grid but `random`):
+    /// the ones `--human-conflict` applies to.
+    pub fn plans(self) -> bool {
+        !matches!(self, HumanKind::None | HumanKind::Random)
+    }
+
     /// Whether this human is on the grid.
     pub fn present(self) -> bool {
         self != HumanKind::None
@@ -96,7 +127,7 @@ impl HumanKind {
     /// A new simulated human for a level; `None` for [`HumanKind::None`],
     /// who is not on the grid. `seed` feeds every random choice it makes.
     pub fn build(self, solver: Arc<Solver>, params: &HumanParams, seed: u64) -> Option<Box<dyn SimHuman>> {
-        Some(match self {
+        let human: Box<dyn SimHuman> = match self {
             HumanKind::None => return None,
             HumanKind::Static => Box::new(planning::StaticHuman::new()),
             HumanKind::Greedy => Box::new(greedy::Greedy),
@@ -106,6 +137,10 @@ impl HumanKind {
             HumanKind::Random => Box::new(random::Random::new(seed)),
             HumanKind::Fickle => Box::new(fickle::Fickle::new(solver, params.switch, seed)),
             HumanKind::StaticSkip => Box::new(planning::SkippingHuman::new()),
+        };
+        Some(match params.conflict {
+            HumanConflict::Yield if self.plans() => Box::new(yielding::Yielding::new(human)),
+            _ => human,
         })
     }
 }

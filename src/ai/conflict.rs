@@ -1,0 +1,464 @@
+//! Conflict resolution: the one place where every adaptive robot (`replan`,
+//! `goal`, `joint`, `bayes`, `mcts`) checks the action its model chose
+//! against the partner, and gives way when the two are in each other's way.
+//!
+//! [`Resolving`] wraps a model and looks at its decision through these
+//! rules, in this order (the first that applies decides):
+//!
+//! 1. **Giving way** (kept until it is over): walk to the chosen cell off the
+//!    partner's predicted path and wait there. It ends once the partner is
+//!    no longer on any shortest path from the robot to its target (it has
+//!    passed), once the robot has waited there and the partner stood still
+//!    for [`PATIENCE`] steps (the partner waits for the robot: go), or after
+//!    [`MAX_GIVE_WAY`] steps.
+//! 2. **Goal taken**: holding an item, with the partner standing on the
+//!    nearest goal cell for a second step, the robot delivers to the nearest
+//!    free goal instead, walking around the partner.
+//! 3. **Done**: with nothing left on the floor and nothing in hand, the
+//!    robot leaves the goal cells, the one-cell passages and the partner's
+//!    predicted path, to the nearest cell that is none of these, and waits.
+//! 4. **Standoff**: the robot never pushes into its partner more than
+//!    [`MAX_PUSHES`] steps in a row. After that many failed moves (or after
+//!    one, head-on in a one-cell passage) a move that would push again is
+//!    replaced: by a step around the partner when a way around exists, else
+//!    by giving way (rule 1) to the nearest cell off the partner's predicted
+//!    path (backing out of the passage), else by `Wait`.
+//! 5. **Passage**: the robot does not step into a one-cell passage (or dead
+//!    end) that the partner is inside, or will reach within [`IMMINENT`]
+//!    steps and before the robot can be out again (on the way to its
+//!    sub-goal, or from its item to the nearest goal). It waits, or gives
+//!    way when it stands on the partner's way. Inside a passage that the
+//!    partner is in or about to enter, with its target outside, it heads
+//!    out, and holds its ground (waits) when the partner is in the way: only
+//!    the partner can back out. A partner who has pushed [`HOLD_AGAINST`]
+//!    times in a row is left to the model.
+//! 6. **No dithering**: a move that does not bring the robot closer to its
+//!    target and would undo the move before last (Left, Right, Left) is a
+//!    `Wait`: idle moves are `Wait` or monotone.
+//!
+//! `joint` follows its exact joint plan, which already schedules both cooks
+//! around each other, as long as the partner plays along: the rules apply
+//! to it from the first collision (when it has left the plan), not before.
+//!
+//! The partner's *predicted path* is every cell on some shortest path from
+//! the partner to the cell of its predicted sub-goal (the model's
+//! explanation, else the partner's greedy solo sub-goal). A *one-cell
+//! passage* cell is floor with walls or the grid's edge on both sides
+//! across one axis. Whenever a rule changes the action, the explanation's
+//! `giving_way` says which rule and why. Under `collisions = "none"` two
+//! cooks cannot be in each other's way and nothing changes.
+
+use std::collections::VecDeque;
+
+use crate::agent::solo::{SoloState, collided_last_step, step_around, subgoal_cell, was_blocked};
+use crate::agent::{Context, SubGoal};
+use crate::ai::{AiModel, Decision, ModelKind};
+use crate::grid::Collisions;
+use crate::solver::Solver;
+use crate::world::{Action, Agent, JointState, Pos, move_target};
+
+/// The most consecutive failed moves into the partner before the robot
+/// stops pushing.
+pub const MAX_PUSHES: usize = 2;
+/// The longest the robot keeps giving way, in steps.
+pub const MAX_GIVE_WAY: usize = 10;
+/// Steps the robot waits at its give-way cell for a partner who stands
+/// still before it goes on (the partner is waiting for it).
+pub const PATIENCE: usize = 2;
+/// Failed moves of the partner into the robot in a row after which the
+/// robot, holding its ground in a passage, stops waiting for it to back out.
+pub const HOLD_AGAINST: usize = 4;
+/// A partner this many steps or fewer from a passage is about to enter it:
+/// the robot waits for it.
+pub const IMMINENT: u32 = 3;
+
+/// Why the robot gives way.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reason {
+    /// Head-on with the partner, or pushing into it with no way around.
+    Standoff,
+    /// The partner stands on the nearest goal: another goal is used.
+    GoalTaken,
+    /// Nothing left to do: out of the partner's way.
+    Done,
+    /// The partner needs a one-cell passage the robot was about to enter.
+    Passage,
+}
+
+/// A move the robot has committed to: walk to `cell` and wait there.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct GiveWay {
+    cell: Pos,
+    reason: Reason,
+    started: usize,
+}
+
+/// Whether `p` is floor in a one-cell passage: walls or the edge on both
+/// sides across one axis (a dead end counts).
+pub fn is_passage(solver: &Solver, p: Pos) -> bool {
+    let level = solver.level();
+    if level.is_wall(p) {
+        return false;
+    }
+    let shut = |a: Action| move_target(level, p, a) == p;
+    (shut(Action::Left) && shut(Action::Right)) || (shut(Action::Up) && shut(Action::Down))
+}
+
+/// Whether `c` lies on some shortest path from `from` to `to`.
+pub fn on_path(solver: &Solver, from: Pos, to: Pos, c: Pos) -> bool {
+    match (solver.dist(from, c), solver.dist(c, to), solver.dist(from, to)) {
+        (Some(a), Some(b), Some(d)) => a + b == d,
+        _ => false,
+    }
+}
+
+/// Breadth-first from `from` around the cell `avoid`: the nearest cell that
+/// satisfies `good` (ties: first found in [`Action::MOVES`] order) and the
+/// first move toward it (`Wait` when `from` itself is good).
+pub fn nearest(solver: &Solver, from: Pos, avoid: Pos, good: impl Fn(Pos) -> bool) -> Option<(Pos, Action)> {
+    let level = solver.level();
+    if good(from) {
+        return Some((from, Action::Wait));
+    }
+    let mut first = vec![None; level.cells()];
+    let mut seen = vec![false; level.cells()];
+    seen[level.index(from)] = true;
+    let mut queue = VecDeque::from([from]);
+    while let Some(p) = queue.pop_front() {
+        for a in Action::MOVES {
+            let q = move_target(level, p, a);
+            if q == avoid || seen[level.index(q)] {
+                continue;
+            }
+            seen[level.index(q)] = true;
+            let f = if p == from { a } else { first[level.index(p)].expect("set when queued") };
+            first[level.index(q)] = Some(f);
+            if good(q) {
+                return Some((q, f));
+            }
+            queue.push_back(q);
+        }
+    }
+    None
+}
+
+/// The nearest cell for `me` at `from` to wait in off the partner's path
+/// (from `partner` to `partner_to`), reached around the partner: not on
+/// that path, and not a goal when that can be helped; and the first move
+/// there. (An alcove off the path will do: the partner passes it by.)
+pub fn refuge(solver: &Solver, from: Pos, partner: Pos, partner_to: Pos) -> Option<(Pos, Action)> {
+    let level = solver.level();
+    let clear = |c: Pos| c != partner && !on_path(solver, partner, partner_to, c);
+    nearest(solver, from, partner, |c| clear(c) && !level.is_goal(c)).or_else(|| nearest(solver, from, partner, clear))
+}
+
+/// Where `agent` is going as its partner can guess it: the cell of its
+/// greedy solo sub-goal; with nothing left to do, out of the passage it is
+/// in (the nearest cell outside, not a goal), else where it stands.
+pub fn guessed_cell(solver: &Solver, state: &JointState, agent: Agent) -> Option<Pos> {
+    let a = state.agent(agent)?;
+    if let Some(g) = SoloState::of(state, agent).and_then(|s| s.next_subgoal(solver)) {
+        return Some(subgoal_cell(solver, a.pos, g));
+    }
+    let level = solver.level();
+    Some(nearest(solver, a.pos, a.pos, |c| !is_passage(solver, c) && !level.is_goal(c)).map_or(a.pos, |(c, _)| c))
+}
+
+/// The cell a sub-goal is worked on from `pos`, else `pos`.
+fn cell_of(solver: &Solver, pos: Pos, goal: Option<SubGoal>) -> Pos {
+    goal.map_or(pos, |g| subgoal_cell(solver, pos, g))
+}
+
+/// Consecutive steps, up to the last one, in which `agent`'s move failed
+/// because of its partner.
+pub fn blocked_run(ctx: &Context, agent: Agent) -> usize {
+    (0..ctx.t()).rev().take_while(|&t| was_blocked(ctx, agent, t)).count()
+}
+
+/// The cells of the one-cell passage that contains `p` (empty if none).
+fn passage_of(solver: &Solver, p: Pos) -> Vec<Pos> {
+    if !is_passage(solver, p) {
+        return Vec::new();
+    }
+    let level = solver.level();
+    let mut cells = vec![p];
+    let mut i = 0;
+    while i < cells.len() {
+        for a in Action::MOVES {
+            let q = move_target(level, cells[i], a);
+            if is_passage(solver, q) && !cells.contains(&q) {
+                cells.push(q);
+            }
+        }
+        i += 1;
+    }
+    cells
+}
+
+/// The robot's conflict rules around a model (see the module docs).
+pub struct Resolving {
+    model: Box<dyn AiModel>,
+    me: Agent,
+    give_way: Option<GiveWay>,
+}
+
+impl Resolving {
+    pub fn new(model: Box<dyn AiModel>) -> Resolving {
+        Resolving { model, me: Agent::Robot, give_way: None }
+    }
+}
+
+impl AiModel for Resolving {
+    fn kind(&self) -> ModelKind {
+        self.model.kind()
+    }
+    fn decide(&mut self, ctx: &Context) -> Decision {
+        let decision = self.model.decide(ctx);
+        self.resolve(ctx, decision)
+    }
+}
+
+/// What the rules look at in one decision.
+struct Scene<'a> {
+    ctx: &'a Context<'a>,
+    solver: &'a Solver,
+    state: &'a JointState,
+    me: Pos,
+    partner: Pos,
+    /// The cell the partner heads for.
+    partner_to: Pos,
+    /// The cell the robot heads for.
+    my_to: Pos,
+    /// The item the partner heads for, after which it delivers.
+    partner_item: Option<Pos>,
+}
+
+impl Scene<'_> {
+    /// When the partner is predicted to be at `c`: on its way to its
+    /// sub-goal, or after picking its item up, on the way to the nearest
+    /// goal; `None` when `c` is on neither way.
+    fn route_time(&self, c: Pos) -> Option<u32> {
+        let d = |a: Pos, b: Pos| self.solver.dist(a, b);
+        if self.partner_to == self.partner && self.partner_item.is_none() {
+            // Nothing to do: it needs no cell.
+            return None;
+        }
+        if on_path(self.solver, self.partner, self.partner_to, c) {
+            return d(self.partner, c);
+        }
+        let item = self.partner_item?;
+        let goal = subgoal_cell(self.solver, item, SubGoal::Deliver);
+        on_path(self.solver, item, goal, c).then(|| Some(d(self.partner, item)? + 1 + d(item, c)?)).flatten()
+    }
+
+    /// Whether the partner stood where it is for the last [`PATIENCE`] steps
+    /// by choice (not pushing into the robot): it waits for the robot.
+    fn partner_still(&self, other: Agent) -> bool {
+        let t = self.ctx.t();
+        t >= PATIENCE
+            && (t - PATIENCE..t).all(|i| self.ctx.states[i].agent(other).map(|a| a.pos) == Some(self.partner))
+            && blocked_run(self.ctx, other) == 0
+    }
+}
+
+impl Resolving {
+    /// The decision to play: the model's, or what a rule puts in its place.
+    pub fn resolve(&mut self, ctx: &Context, mut decision: Decision) -> Decision {
+        let state = ctx.state();
+        let (Some(me), Some(partner)) = (state.agent(self.me).copied(), state.agent(self.me.other()).copied()) else {
+            return decision;
+        };
+        if ctx.solver.level().collisions == Collisions::None {
+            return decision;
+        }
+        let solver = ctx.solver;
+        let partner_goal =
+            decision.explanation.predicted_goal.or_else(|| SoloState::of(state, self.me.other()).and_then(|s| s.next_subgoal(solver)));
+        let my_goal = decision.explanation.target.or_else(|| SoloState::of(state, self.me).and_then(|s| s.next_subgoal(solver)));
+        let scene = Scene {
+            ctx,
+            solver,
+            state,
+            me: me.pos,
+            partner: partner.pos,
+            partner_to: cell_of(solver, partner.pos, partner_goal),
+            my_to: cell_of(solver, me.pos, my_goal),
+            partner_item: match partner_goal {
+                Some(SubGoal::Item(k)) => Some(solver.level().items[k as usize].pos),
+                _ => None,
+            },
+        };
+        if let Some((action, why)) = self.rules(&scene, decision.action)
+            && action != decision.action
+        {
+            decision.action = action;
+            decision.explanation.giving_way = Some(why);
+        }
+        decision
+    }
+
+    fn rules(&mut self, s: &Scene, proposed: Action) -> Option<(Action, String)> {
+        // An exact joint plan already schedules both cooks around each other:
+        // while the partner plays along (no collision), it is followed.
+        let planned = self.model.kind() == ModelKind::Joint && !collided_last_step(s.ctx);
+        if planned {
+            self.give_way = None;
+            return None;
+        }
+        self.keep_giving_way(s)
+            .or_else(|| self.goal_taken(s))
+            .or_else(|| self.done(s))
+            .or_else(|| self.standoff(s, proposed))
+            .or_else(|| self.passage(s, proposed))
+            .or_else(|| dither(s, proposed))
+    }
+
+    /// Rule 1: the give-way in progress, or `None` once it is over.
+    fn keep_giving_way(&mut self, s: &Scene) -> Option<(Action, String)> {
+        let g = self.give_way?;
+        let t = s.ctx.t();
+        let partner_still = s.partner_still(self.me.other());
+        let waited = s.me == g.cell && t >= g.started + PATIENCE;
+        let passed = g.reason != Reason::Done && !on_path(s.solver, s.me, s.my_to, s.partner) && t > g.started;
+        let over = t >= g.started + MAX_GIVE_WAY || passed || (waited && partner_still && g.reason != Reason::Done);
+        let in_the_way = g.reason == Reason::Done && on_path(s.solver, s.partner, s.partner_to, g.cell);
+        if over || in_the_way || s.me == s.partner {
+            self.give_way = None;
+            return None;
+        }
+        let action = if s.me == g.cell { Action::Wait } else { step_around(s.solver, s.me, g.cell, s.partner).unwrap_or(Action::Wait) };
+        Some((action, self.describe(s, g)))
+    }
+
+    fn start(&mut self, s: &Scene, reason: Reason) -> Option<(Action, String)> {
+        let (cell, action) = refuge(s.solver, s.me, s.partner, s.partner_to)?;
+        let g = GiveWay { cell, reason, started: s.ctx.t() };
+        self.give_way = Some(g);
+        Some((action, self.describe(s, g)))
+    }
+
+    fn describe(&self, s: &Scene, g: GiveWay) -> String {
+        let (c, p) = (g.cell, s.partner);
+        match g.reason {
+            Reason::Standoff => format!("standoff with the partner at ({},{}): waiting at ({},{}) off its path", p.x, p.y, c.x, c.y),
+            Reason::Done => format!("nothing left to do: out of the way at ({},{})", c.x, c.y),
+            Reason::Passage => format!("the partner needs the passage: waiting at ({},{})", c.x, c.y),
+            Reason::GoalTaken => format!("the partner stands on the goal ({},{}): delivering at ({},{})", p.x, p.y, c.x, c.y),
+        }
+    }
+
+    /// Rule 2: deliver to a free goal when the partner stands on the nearest.
+    fn goal_taken(&mut self, s: &Scene) -> Option<(Action, String)> {
+        let level = s.solver.level();
+        let me = s.state.agent(self.me)?;
+        let t = s.ctx.t();
+        let stays = t > 0 && s.ctx.states[t - 1].agent(self.me.other()).map(|a| a.pos) == Some(s.partner);
+        if me.holding.is_none() || !level.is_goal(s.partner) || s.my_to != s.partner || !stays {
+            return None;
+        }
+        let free = level.goals.iter().copied().filter(|&g| g != s.partner).min_by_key(|&g| (s.solver.dist(s.me, g), g))?;
+        let action = if s.me == free { Action::Interact } else { step_around(s.solver, s.me, free, s.partner)? };
+        Some((action, self.describe(s, GiveWay { cell: free, reason: Reason::GoalTaken, started: t })))
+    }
+
+    /// Rule 3: nothing left to do: leave the goal, the passages and the
+    /// partner's path.
+    fn done(&mut self, s: &Scene) -> Option<(Action, String)> {
+        let me = s.state.agent(self.me)?;
+        if s.state.floor != 0 || me.holding.is_some() {
+            return None;
+        }
+        let level = s.solver.level();
+        let in_the_way = level.is_goal(s.me) || is_passage(s.solver, s.me) || on_path(s.solver, s.partner, s.partner_to, s.me);
+        if !in_the_way {
+            return None;
+        }
+        if let Some(r) = self.start(s, Reason::Done) {
+            return Some(r);
+        }
+        // No way around the partner (in a dead end behind it): head out
+        // anyway, holding when the partner is in the way.
+        let (cell, a) = nearest(s.solver, s.me, s.me, |c| !is_passage(s.solver, c) && !level.is_goal(c) && c != s.partner)?;
+        let a = if move_target(level, s.me, a) == s.partner { Action::Wait } else { a };
+        Some((a, format!("nothing left to do: leaving for ({},{})", cell.x, cell.y)))
+    }
+
+    /// Rule 4: no more than [`MAX_PUSHES`] pushes in a row.
+    fn standoff(&mut self, s: &Scene, proposed: Action) -> Option<(Action, String)> {
+        let level = s.solver.level();
+        let target = move_target(level, s.me, proposed);
+        if target == s.me || (target != s.partner && !on_path(s.solver, s.partner, s.partner_to, target)) {
+            return None;
+        }
+        let run = blocked_run(s.ctx, self.me);
+        let head_on = run >= 1 && (is_passage(s.solver, s.me) || is_passage(s.solver, s.partner));
+        if run < MAX_PUSHES && !head_on {
+            return None;
+        }
+        if s.my_to != s.partner
+            && let Some(a) = step_around(s.solver, s.me, s.my_to, s.partner)
+            && move_target(level, s.me, a) != s.partner
+            && a != proposed
+        {
+            return Some((a, format!("pushed {run} times into the partner: around it")));
+        }
+        self.start(s, Reason::Standoff).or_else(|| Some((Action::Wait, "standoff: waiting".into())))
+    }
+
+    /// Rule 5: do not enter a passage the partner needs first; inside one
+    /// that the partner needs, do not go deeper.
+    fn passage(&mut self, s: &Scene, proposed: Action) -> Option<(Action, String)> {
+        let target = move_target(s.solver.level(), s.me, proposed);
+        let here = is_passage(s.solver, s.me);
+        if target == s.me && !here {
+            return None;
+        }
+        let cells = passage_of(s.solver, if here { s.me } else { target });
+        if cells.is_empty() {
+            return None;
+        }
+        let inside = cells.contains(&s.partner);
+        let arrival = cells.iter().filter_map(|&c| s.route_time(c)).min();
+        let other = self.me.other();
+        if here {
+            // The partner needs the passage and the robot's target is outside:
+            // it gets out first, holding its ground when the partner is in the
+            // way (only the partner can back out).
+            let needs = inside || arrival.is_some_and(|a| a <= IMMINENT);
+            let pushing = blocked_run(s.ctx, other) >= HOLD_AGAINST;
+            let closer = s.solver.dist(target, s.my_to) < s.solver.dist(s.me, s.my_to);
+            if !needs || pushing || closer || cells.contains(&s.my_to) {
+                return None;
+            }
+            let out = step_around(s.solver, s.me, s.my_to, s.partner).filter(|&a| move_target(s.solver.level(), s.me, a) != s.partner);
+            return Some((out.unwrap_or(Action::Wait), "in the passage the partner needs: getting out first".into()));
+        }
+        // In first, served first: the robot leaves the passage to a partner
+        // about to enter it, not to one still on its way.
+        let depth = if cells.contains(&s.my_to) { 2 * s.solver.dist(target, s.my_to).unwrap_or(0) + 2 } else { cells.len() as u32 + 1 };
+        let coming = arrival.is_some_and(|a| a <= depth.min(IMMINENT)) && (inside || !s.partner_still(other));
+        let leaving = inside && on_path(s.solver, s.partner, s.partner_to, s.me);
+        if !(coming || leaving) {
+            return None;
+        }
+        if s.route_time(s.me).is_some()
+            && let Some(r) = self.start(s, Reason::Passage)
+        {
+            return Some(r);
+        }
+        Some((Action::Wait, "the partner needs the passage: waiting".into()))
+    }
+}
+
+/// Rule 6: an idle move that undoes the move before last is a `Wait`.
+fn dither(s: &Scene, proposed: Action) -> Option<(Action, String)> {
+    let t = s.ctx.t();
+    if t < 2 {
+        return None;
+    }
+    let target = move_target(s.solver.level(), s.me, proposed);
+    let at = |i: usize| s.ctx.states[i].robot.map(|a| a.pos);
+    let closer = s.solver.dist(target, s.my_to) < s.solver.dist(s.me, s.my_to);
+    let undo = target != s.me && at(t - 1) == Some(target) && at(t - 2) == Some(s.me);
+    (undo && !closer).then(|| (Action::Wait, "no dithering: waits instead of stepping back again".into()))
+}
