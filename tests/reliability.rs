@@ -90,6 +90,7 @@ fn a_full_disk_mid_game_keeps_every_whole_line_and_writes_nothing_after() {
     assert_eq!(bytes, whole[..lines[10]], "exactly the whole lines before the failed one, nothing glued on");
     assert!(!errors.is_empty());
     assert!(errors[0].starts_with("recording stopped (no storage space): step t=10 could not be written"), "{}", errors[0]);
+    assert!(errors[0].ends_with("the episode up to there is kept, incomplete, in full.jsonl"), "{}", errors[0]);
     assert!(errors.iter().all(|e| *e == errors[0]), "every later write says the same: {errors:?}");
 
     let ep = parse(&bytes, "full.jsonl").unwrap();

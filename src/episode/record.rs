@@ -172,9 +172,8 @@ impl RecordingSession {
             Record::Footer(_) => "the footer".to_string(),
         };
         let message = format!(
-            "recording stopped ({}): {} could not be written to {}: {e}; what was recorded before is kept as an incomplete episode",
+            "recording stopped ({}): {what} could not be written ({e}); the episode up to there is kept, incomplete, in {}",
             e.kind(),
-            what,
             self.path.display()
         );
         self.stopped = Some((e.kind(), message.clone()));

@@ -126,7 +126,14 @@ pub fn run(mut app: App, start: Option<usize>) -> color_eyre::Result<()> {
         }
     })?;
     let result = event_loop(&mut terminal, &mut app, &rx);
-    ratatui::restore();
+    // The footers first: after a SIGHUP the terminal may be gone, and
+    // giving it back can then fail.
+    drop(app);
+    if ratatui::try_restore().and_then(|()| terminal.show_cursor()).is_err() {
+        // Nothing to give back; the terminal's Drop would report on a
+        // stderr that is gone too, and panic.
+        std::mem::forget(terminal);
+    }
     result
 }
 

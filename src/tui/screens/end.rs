@@ -141,7 +141,9 @@ impl Widget for EndCard<'_> {
         }
         let width = 64u16.min(area.width);
         let inner_w = width.saturating_sub(2).max(1) as usize;
-        let rows: u16 = lines.iter().map(|l| (l.width().max(1).div_ceil(inner_w)) as u16).sum();
+        // Rows as the words wrap (a long message, such as a full disk's, is not cut).
+        let text = |l: &Line| l.spans.iter().map(|s| s.content.as_ref()).collect::<String>();
+        let rows: u16 = lines.iter().map(|l| view::wrap_words(&text(l), inner_w, usize::MAX).len().max(1) as u16).sum();
         let rect = centered(area, width, rows + 2);
         Clear.render(rect, buf);
         Paragraph::new(lines)
