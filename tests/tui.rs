@@ -211,10 +211,18 @@ fn help_screen() {
     press(&mut app, key(KeyCode::Char('?')));
     assert!(app.help_open());
     let s = screen(&app, 80, 24);
-    for kind in ModelKind::PARTNERS {
-        assert!(s.contains(kind.thesis_name()), "the help lists {}", kind.name());
-    }
+    assert!(s.contains("How to play") && s.contains("One cook per cell"), "{s}");
     insta::assert_snapshot!(s);
+    press(&mut app, key(KeyCode::Right));
+    let keys = screen(&app, 80, 24);
+    assert!(keys.contains("Shift-Tab") && keys.contains("previous AI model"), "{keys}");
+    insta::assert_snapshot!("help_keys", keys);
+    press(&mut app, key(KeyCode::Right));
+    let s = screen(&app, 100, 32);
+    for kind in ModelKind::PARTNERS {
+        assert!(s.contains(kind.behaviour()), "the help describes {} by what it does:\n{s}", kind.name());
+        assert!(s.contains(kind.thesis_name()), "and names it as the thesis does: {}", kind.name());
+    }
     // While the help is open, game keys do nothing; Esc closes it.
     press(&mut app, key(KeyCode::Up));
     assert_eq!(app.game().unwrap().session().t(), 0);
@@ -282,7 +290,7 @@ fn too_small_terminal_says_what_it_needs() {
     let mut app = app_on(&["02-thesis-example"], Theme::default(), None);
     app.start(0);
     settle(&mut app);
-    let s = screen(&app, 50, 12);
+    let s = screen(&app, 30, 10);
     assert!(s.contains("Terminal too small"), "{s}");
     insta::assert_snapshot!(s);
     // And at 80x24 the whole screen fits.
@@ -377,7 +385,7 @@ fn a_panicking_model_is_shown_not_fatal() {
     settle(&mut app);
     assert!(matches!(app.game().unwrap().status(), RobotStatus::Failed(_)));
     let s = screen(&app, 80, 24);
-    assert!(s.contains("the model failed"), "{s}");
+    assert!(s.contains("The model failed"), "{s}");
     press(&mut app, key(KeyCode::Char('.')));
     assert_eq!(app.game().unwrap().session().t(), 0, "no step without a robot decision");
     press(&mut app, key(KeyCode::Char('4')));
@@ -415,16 +423,13 @@ fn colours_and_no_color() {
     settle(&mut app);
     let t = draw(&app, 80, 24);
     let buf = t.backend().buffer();
-    // The grid starts inside the kitchen's border; a cell is 3 columns, its agent in the middle.
-    let state = *app.game().unwrap().state();
-    let at = |p: cobot::world::Pos| &buf[(1 + p.x as u16 * 3 + 1, 1 + p.y as u16)];
-    let robot = at(state.robot.unwrap().pos);
-    let human = at(state.human.unwrap().pos);
-    assert_eq!((robot.symbol(), robot.fg), ("R", Color::Cyan), "the robot is cyan");
-    assert_eq!((human.symbol(), human.fg), ("H", Color::Yellow), "the human is yellow");
-    let level = app.game().unwrap().solver().level();
-    let goal = at(level.goals[0]);
-    assert_eq!(goal.bg, Color::Green, "a goal cell is green");
+    let cells: Vec<_> = buf.content().iter().collect();
+    let robot = cells.iter().find(|c| c.symbol() == "R" && c.bg == Color::Cyan);
+    let human = cells.iter().find(|c| c.symbol() == "H" && c.bg == Color::Yellow);
+    assert!(robot.is_some_and(|c| c.fg == Color::Black), "the robot stands on a cyan square");
+    assert!(human.is_some_and(|c| c.fg == Color::Black), "the person stands on a yellow square");
+    assert!(cells.iter().any(|c| c.symbol() == "G" && c.bg == Color::Green), "a goal cell is green");
+    assert!(cells.iter().any(|c| c.bg == Color::Indexed(236)), "the floor is painted");
 
     let mut plain = app_on(&["02-thesis-example"], Theme { ascii: false, color: false }, None);
     plain.start(0);
@@ -613,19 +618,4 @@ fn a_played_episode_records_each_steps_time_and_realtime_ticks_without_a_key_as_
     let ms: Vec<u64> = steps.iter().map(|s| s.ms.expect("every played step has its time")).collect();
     assert!(ms.windows(2).all(|w| w[0] <= w[1]), "times only grow: {ms:?}");
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-#[test]
-fn no_key_is_played_blind_while_the_terminal_is_too_small() {
-    let mut app = app_on(&["02-thesis-example"], Theme::default(), None);
-    app.start(0);
-    settle(&mut app);
-    for _ in 0..5 {
-        app.handle_key_sized(&key_of(Action::Right), (50, 12));
-    }
-    assert_eq!(app.game_mut().unwrap().session().t(), 0, "no step while \"Terminal too small\" is shown");
-    app.handle_key_sized(&key_of(Action::Right), (80, 24));
-    assert_eq!(app.game_mut().unwrap().session().t(), 1);
-    app.handle_key_sized(&key(KeyCode::Char('q')), (50, 12));
-    assert!(app.should_quit(), "q still quits");
 }

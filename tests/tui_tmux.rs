@@ -137,11 +137,11 @@ fn play_a_level_to_the_end_in_tmux() {
     );
     tmux.send(&["-l", &line]);
     tmux.send(&["Enter"]);
-    tmux.wait_for("the play screen", t, |s| s.contains("step T 0 ") && s.contains("AI 4 joint"));
+    tmux.wait_for("the play screen", t, |s| s.contains("steps 0 ·") && s.contains("AI 4 joint"));
 
     for (i, action) in plan.iter().enumerate() {
         tmux.send(&[key_of(action)]);
-        let want = format!("step T {} ", i + 1);
+        let want = format!("steps {} ·", i + 1);
         tmux.wait_for(&want, t, |s| s.contains(&want));
     }
     let end = tmux.wait_for("the end screen", t, |s| s.contains("Level complete"));
@@ -159,7 +159,7 @@ fn play_a_level_to_the_end_in_tmux() {
 
     // Retry, then a model hotkey: the panel names the new model.
     tmux.send(&["r"]);
-    tmux.wait_for("a new episode", t, |s| s.contains("step T 0 ") && !s.contains("Level complete"));
+    tmux.wait_for("a new episode", t, |s| s.contains("steps 0 ·") && !s.contains("Level complete"));
     tmux.send(&["3"]);
     tmux.wait_for("the goal model in the panel", t, |s| s.contains("AI 3 goal") && s.contains("Goal-Predicting Agent"));
 
@@ -198,9 +198,9 @@ fn sigterm_restores_the_terminal_and_records_a_quit() {
     );
     tmux.send(&["-l", &line]);
     tmux.send(&["Enter"]);
-    tmux.wait_for("the play screen", t, |s| s.contains("step T 0 "));
+    tmux.wait_for("the play screen", t, |s| s.contains("steps 0 ·"));
     tmux.send(&["Right"]);
-    tmux.wait_for("one step", t, |s| s.contains("step T 1 "));
+    tmux.wait_for("one step", t, |s| s.contains("steps 1 ·"));
 
     let pid: i32 = std::fs::read_to_string(&pid_file).unwrap().trim().parse().unwrap();
     // SAFETY: a plain kill(2) of the game we started.

@@ -183,6 +183,20 @@ impl ModelKind {
         }
     }
 
+    /// What the model does, in a player's words (the game says this first,
+    /// the thesis name second).
+    pub fn behaviour(self) -> &'static str {
+        match self {
+            ModelKind::Static => "follows a fixed plan made at the start, never adapts",
+            ModelKind::StaticSkip => "follows a fixed plan made at the start, skipping items already taken",
+            ModelKind::Replan => "guesses your next step and replans every step",
+            ModelKind::Goal => "guesses which item you go for and takes another",
+            ModelKind::Joint => "plans the best route for you both and expects you to follow it",
+            ModelKind::Bayes => "weighs which item you go for as you move, and takes another",
+            ModelKind::Mcts => "tries many possible futures each step and keeps the best",
+        }
+    }
+
     /// The thesis's name for the model.
     pub fn thesis_name(self) -> &'static str {
         match self {

@@ -10,7 +10,7 @@ use std::time::Duration;
 use ratatui::buffer::Buffer;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
 use ratatui::layout::{Constraint, Layout, Rect};
-use ratatui::widgets::Widget;
+use ratatui::widgets::{Paragraph, Widget};
 
 use crate::ai::ModelKind;
 use crate::level::Level;
@@ -23,7 +23,7 @@ use super::screen::{Screen, Transition};
 use super::screens::play::{self, PlayOptions};
 use super::screens::{picker::Picker, replay::Replay};
 use super::theme::Theme;
-use super::view::{self, render_footer, render_too_small};
+use super::view::{self, render_too_small};
 
 /// A level of the picker.
 #[derive(Clone)]
@@ -74,6 +74,8 @@ pub struct Shared {
     games: u64,
     /// An error to show on the picker (e.g. the episode file could not be created).
     pub message: Option<String>,
+    /// The panel shows the AI's values, timings and full belief (key `v`).
+    pub details: bool,
 }
 
 impl Shared {
@@ -132,7 +134,7 @@ pub struct App {
 impl App {
     /// The app on its level picker.
     pub fn new(levels: Vec<LevelEntry>, model: ModelKind, settings: Settings, factory: ModelFactory) -> App {
-        let shared = Shared { levels, selected: 0, model, settings, factory, waker: None, games: 0, message: None };
+        let shared = Shared { levels, selected: 0, model, settings, factory, waker: None, games: 0, message: None, details: false };
         App { shared, stack: vec![Box::new(Picker)], quit: false }
     }
 
@@ -306,18 +308,21 @@ impl App {
 
 impl Widget for &App {
     fn render(self, area: Rect, buf: &mut Buffer) {
-        let need = self.needed_size();
         let theme = self.shared.theme();
+        let footer = view::footer_lines(&self.top().hints(&self.shared), theme, area.width);
+        let footer_h = (footer.len() as u16).max(view::FOOTER_H);
+        let need = self.needed_size();
+        let need = (need.0, need.1 + footer_h - view::FOOTER_H);
         if area.width < need.0 || area.height < need.1 {
             render_too_small(need, theme, area, buf);
             return;
         }
-        let [main, footer] = Layout::vertical([Constraint::Fill(1), Constraint::Length(view::FOOTER_H)]).areas(area);
+        let [main, footer_area] = Layout::vertical([Constraint::Fill(1), Constraint::Length(footer_h)]).areas(area);
         // From the lowest screen that shows, up to the top.
         let base = self.stack.iter().rposition(|s| !s.overlay()).unwrap_or(0);
         for s in &self.stack[base..] {
             s.draw(&self.shared, main, buf);
         }
-        render_footer(&self.top().hints(&self.shared), theme, footer, buf);
+        Paragraph::new(footer).render(footer_area, buf);
     }
 }

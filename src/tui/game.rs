@@ -40,6 +40,17 @@ pub enum RobotStatus {
     Failed(String),
 }
 
+/// A line of the move log that is not a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Note {
+    ModelSwitch {
+        from: ModelKind,
+        to: ModelKind,
+    },
+    /// The level started again: the attempt's number (2 for the first restart).
+    Restart(u32),
+}
+
 /// How the game advances.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Pace {
@@ -167,6 +178,10 @@ pub struct Game {
     recorded: Option<String>,
     record_error: Option<String>,
     finished: bool,
+    /// Restarts so far (the attempt's number is one more).
+    restarts: u32,
+    /// Model switches and restarts of the current attempt, at the steps taken before them.
+    notes: Vec<(usize, Note)>,
 }
 
 impl Game {
@@ -235,6 +250,8 @@ impl Game {
             recorded: None,
             record_error: None,
             finished: false,
+            restarts: 0,
+            notes: Vec::new(),
         }
     }
 
@@ -281,6 +298,17 @@ impl Game {
     /// The first error writing the episode, if any.
     pub fn record_error(&self) -> Option<&str> {
         self.record_error.as_deref()
+    }
+    /// Model switches and restarts of the current attempt, at the steps taken before them.
+    pub fn notes(&self) -> &[(usize, Note)] {
+        &self.notes
+    }
+    /// The robot's decided action for the coming step, once it is decided.
+    pub fn robot_next(&self) -> Option<Action> {
+        match &self.status {
+            RobotStatus::Ready { decision, .. } if self.outcome().is_none() => Some(decision.action),
+            _ => None,
+        }
     }
 
     fn note_error(&mut self, r: Result<(), String>) {
@@ -417,6 +445,7 @@ impl Game {
         let r = self.play.set_model(kind);
         self.note_error(r);
         tracing::info!(t = self.session().t(), from = self.model.name(), to = kind.name(), "model change");
+        self.notes.push((self.session().t(), Note::ModelSwitch { from: self.model, to: kind }));
         self.model = kind;
         self.robot.use_model(kind, self.seed);
         self.ask();
@@ -429,6 +458,8 @@ impl Game {
         }
         let r = self.play.restart();
         self.note_error(r);
+        self.restarts += 1;
+        self.notes = vec![(0, Note::Restart(self.restarts + 1))];
         self.steps.clear();
         self.queued.clear();
         self.last_key = None;

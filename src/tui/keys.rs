@@ -54,8 +54,11 @@ pub fn is_interrupt(ev: &KeyEvent) -> bool {
     ev.kind == KeyEventKind::Press && ev.modifiers.contains(KeyModifiers::CONTROL) && ev.code == KeyCode::Char('c')
 }
 
-/// The footer's hint of the model keys.
-pub const MODEL_HINT: Option<(&str, &str)> = Some(("1-9", "model"));
+/// The footer's hint of the model keys: one digit per model of the
+/// registry, and no key for a model that does not exist.
+pub const MODEL_HINT: Option<(&str, &str)> = Some(("1-6", "model"));
+// The play and picker tables bind the digits 1-6: a new model adds its digit there.
+const _: () = assert!(crate::ai::ModelKind::PARTNERS.len() == 6);
 
 #[cfg(test)]
 mod tests {
@@ -91,10 +94,16 @@ mod tests {
 
     #[test]
     fn digits_choose_models_by_place() {
-        for d in 1..=9u8 {
+        let n = crate::ai::ModelKind::PARTNERS.len() as u8;
+        for d in 1..=n {
             let c = char::from(b'0' + d);
             assert_eq!(PlayInput::from_key_event(&press(Char(c))), Some(PlayInput::Model(d as usize - 1)));
             assert_eq!(PickerInput::from_key_event(&press(Char(c))), Some(PickerInput::Model(d as usize - 1)));
+        }
+        for d in n + 1..=9 {
+            let c = char::from(b'0' + d);
+            assert_eq!(PlayInput::from_key_event(&press(Char(c))), None, "no key for a model that does not exist");
+            assert_eq!(PickerInput::from_key_event(&press(Char(c))), None);
         }
         assert_eq!(PlayInput::from_key_event(&press(Tab)), Some(PlayInput::NextModel));
         assert_eq!(PlayInput::from_key_event(&press(Char('0'))), None);

@@ -8,8 +8,11 @@
 
 pub mod app;
 pub mod bench;
+pub mod board;
+pub mod feedback;
 pub mod game;
 pub mod keys;
+pub mod panel;
 pub mod robot;
 pub mod screen;
 pub mod screens;

@@ -4,6 +4,10 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::symbols::border;
 use ratatui::widgets::Block;
 
+use crate::world::Agent;
+
+use super::feedback::Tone;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Theme {
     /// Only ASCII characters on screen.
@@ -45,6 +49,49 @@ impl Theme {
     /// A goal cell; without colour its brackets mark it.
     pub fn goal(&self) -> Style {
         if self.color { Style::new().fg(Color::Black).bg(Color::Green) } else { Style::new() }
+    }
+    fn bg(&self, c: Color) -> Style {
+        if self.color { Style::new().bg(c) } else { Style::new() }
+    }
+    /// The square under a floor cell.
+    pub fn floor_cell(&self) -> Style {
+        self.bg(Color::Indexed(236))
+    }
+    /// The square under a goal cell.
+    pub fn goal_cell(&self) -> Style {
+        self.bg(Color::Green)
+    }
+    /// The goal's letter and brackets.
+    pub fn goal_mark(&self) -> Style {
+        self.fg(Color::Black).add_modifier(Modifier::BOLD)
+    }
+    /// A cook's square: cyan for the robot, yellow for the person.
+    pub fn cook_cell(&self, agent: Agent) -> Style {
+        match agent {
+            Agent::Robot => self.bg(Color::Cyan),
+            Agent::Human => self.bg(Color::Yellow),
+        }
+    }
+    /// Letters on a cook's square.
+    pub fn cook_letter(&self) -> Style {
+        self.fg(Color::Black).add_modifier(Modifier::BOLD)
+    }
+    /// A cell lit for the frame after a step; without colour, reversed.
+    pub fn highlight(&self, tone: Tone) -> Style {
+        match (self.color, tone) {
+            (_, Tone::Plain) => Style::new(),
+            (false, _) => Style::new().add_modifier(Modifier::REVERSED),
+            (true, Tone::Bad) => Style::new().bg(Color::LightRed),
+            (true, Tone::Good) => Style::new().bg(Color::LightGreen),
+        }
+    }
+    /// The mark left of an item the AI thinks the person goes for.
+    pub fn human_mark_glyph(&self) -> char {
+        if self.ascii { '>' } else { '›' }
+    }
+    /// The mark right of the robot's target item.
+    pub fn robot_mark_glyph(&self) -> char {
+        if self.ascii { '<' } else { '‹' }
     }
     pub fn item(&self, letter: char) -> Style {
         let c = match letter {

@@ -1,26 +1,34 @@
-//! The kitchen on screen: the grid, its legend, the side panel with the AI's
-//! explanation and the move log. The play and the replay screens both draw
-//! a [`Scene`].
+//! The kitchen on screen: the board, the side panel (see `panel`) and the
+//! status line of the last step, laid out for the terminal's size. The play
+//! and the replay screens both draw a [`Scene`].
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
-use ratatui::style::Style;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Clear, Paragraph, Widget, Wrap};
 
 use crate::agent::SubGoal;
 use crate::ai::{Explanation, ModelKind};
 use crate::level::Level;
-use crate::world::{Agent, Event, Events, ItemId, JointAction, JointState, Pos};
+use crate::world::{Action, Events, ItemId, JointAction, JointState};
 
+use super::board::{self, Board, SMALLEST};
+use super::feedback::{self, Status, Tone};
+use super::game::Note;
+use super::panel::Panel;
 use super::theme::Theme;
 
-/// Width of one grid cell in columns.
-pub const CELL_W: u16 = 3;
 /// The side panel's narrowest readable width.
-pub const PANEL_MIN_W: u16 = 44;
-/// Rows under the panels: the footer.
+pub const PANEL_MIN_W: u16 = 36;
+/// The board takes larger cells only while the panel keeps this width.
+pub const PANEL_W: u16 = 48;
+/// Rows under the screen: the footer.
 pub const FOOTER_H: u16 = 2;
+/// Rows of the status line under the board.
+pub const STATUS_H: u16 = 1;
+/// The AI's guess of the person's item is marked on the board only when it
+/// is at least this likely (models without a belief name it outright).
+pub const MARK_CONFIDENCE: f64 = 0.5;
 
 /// What the AI shows about the coming (or last) step.
 #[derive(Clone, Debug)]
@@ -31,38 +39,58 @@ pub enum Thought<'a> {
     None,
 }
 
-/// Everything the grid and the panel show at one moment.
+/// Everything the board, the panel and the status line show at one moment.
 pub struct Scene<'a> {
     pub level: &'a Level,
-    pub state: &'a JointState,
-    /// Steps taken so far.
-    pub t: usize,
+    /// `states[t]` is the state now; one more than `actions`.
+    pub states: &'a [JointState],
+    pub actions: &'a [JointAction],
+    pub events: &'a [Events],
+    /// Model switches and restarts, at the steps taken before them.
+    pub notes: &'a [(usize, Note)],
     pub par: u32,
     pub model: ModelKind,
     /// Blinded: the robot is shown under this label, with no model name,
     /// belief or predictions.
     pub blind: Option<&'a str>,
     pub thought: Thought<'a>,
-    /// Past steps: (joint action, events), oldest first.
-    pub history: Vec<(JointAction, Events)>,
-    /// One line under the level's name: turn-based, realtime, replay…
+    /// The robot's decided next step, drawn on the board.
+    pub robot_next: Option<Action>,
+    /// The values, timings and full belief are shown (key `v`).
+    pub details: bool,
+    /// Who the human is: "you", or a simulated human's name.
+    pub human: &'a str,
+    /// One line under the score: turn-based, realtime, replay…
     pub mode: String,
 }
 
 impl Scene<'_> {
+    pub fn state(&self) -> &JointState {
+        self.states.last().expect("a scene has a state")
+    }
+    pub fn t(&self) -> usize {
+        self.actions.len()
+    }
     /// The explanation the board marks and the panel show (none when blinded).
-    fn explanation(&self) -> Option<&Explanation> {
+    pub fn explanation(&self) -> Option<&Explanation> {
         match &self.thought {
             Thought::Explained { explanation, .. } if self.blind.is_none() => Some(explanation),
             _ => None,
         }
     }
+    pub fn status(&self) -> Option<Status> {
+        feedback::status(self.level, self.states, self.actions, self.events)
+    }
 }
 
-/// A model as the picker and the help list it: its hotkey, name and thesis name.
+/// A model as the picker and the help list it: hotkey, name, what it does, thesis name.
 pub fn model_line(kind: ModelKind, theme: &Theme) -> Line<'static> {
     let place = ModelKind::PARTNERS.iter().position(|k| *k == kind).map_or(0, |i| i + 1);
-    Line::from(vec![Span::styled(format!("{place} {}", kind.name()), theme.robot()), Span::raw(format!(": {}", kind.thesis_name()))])
+    Line::from(vec![
+        Span::styled(format!("{place} {}", kind.name()), theme.robot()),
+        Span::raw(format!(": {}", kind.behaviour())),
+        Span::styled(format!(" ({})", kind.thesis_name()), theme.dim()),
+    ])
 }
 
 /// The item a sub-goal names.
@@ -73,103 +101,21 @@ fn goal_item(g: Option<SubGoal>) -> Option<ItemId> {
     }
 }
 
-/// The item the robot thinks the human is heading for: its predicted
-/// sub-goal, else the most likely one of its belief.
-pub fn predicted_human_item(e: &Explanation) -> Option<ItemId> {
+/// The AI's guess of the person's sub-goal and how sure it is: its
+/// predicted sub-goal, else the likeliest of its belief; `None` for the
+/// confidence of a model without a belief.
+pub fn human_guess(e: &Explanation) -> Option<(SubGoal, Option<f64>)> {
+    // With a belief, a sub-goal outside it has probability 0; without one, it is unknown.
+    let p_of = |g: SubGoal| (!e.belief.is_empty()).then(|| e.belief.iter().find(|(b, _)| *b == g).map_or(0.0, |(_, p)| *p));
     match e.predicted_goal {
-        Some(g) => goal_item(Some(g)),
-        None => {
-            let best = e.belief.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1))?;
-            goal_item(Some(best.0))
-        }
+        Some(g) => Some((g, p_of(g))),
+        None => e.belief.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1)).map(|(g, p)| (g, Some(p))),
     }
 }
 
-/// The three columns of one cell.
-fn cell(level: &Level, state: &JointState, p: Pos, marks: (Option<ItemId>, Option<ItemId>), theme: &Theme) -> Vec<Span<'static>> {
-    if level.is_wall(p) {
-        let w = theme.wall_glyph().to_string().repeat(CELL_W as usize);
-        return vec![Span::styled(w, theme.wall())];
-    }
-    let goal = level.is_goal(p);
-    let base = if goal { theme.goal() } else { Style::new() };
-    let (left, right) = if goal { ('[', ']') } else { (' ', ' ') };
-    let agent = Agent::BOTH.into_iter().find_map(|a| state.agent(a).filter(|s| s.pos == p).map(|s| (a, *s)));
-    if let Some((agent, s)) = agent {
-        let (ch, style) = match agent {
-            Agent::Robot => ('R', theme.robot()),
-            Agent::Human => ('H', theme.human()),
-        };
-        let held = s.holding.map(|i| {
-            let letter = level.items[i as usize].letter;
-            Span::styled(letter.to_string(), base.patch(theme.item(letter)))
-        });
-        return vec![
-            Span::styled(left.to_string(), base),
-            Span::styled(ch.to_string(), base.patch(style)),
-            held.unwrap_or_else(|| Span::styled(right.to_string(), base)),
-        ];
-    }
-    if let Some(i) = level.item_at(p).filter(|i| state.floor & (1 << i) != 0) {
-        let letter = level.items[i as usize].letter;
-        let (human_mark, robot_mark) = marks;
-        let l = if human_mark == Some(i) {
-            '>'
-        } else if robot_mark == Some(i) {
-            '('
-        } else {
-            ' '
-        };
-        let r = if human_mark == Some(i) && robot_mark != Some(i) {
-            '<'
-        } else if robot_mark == Some(i) {
-            ')'
-        } else {
-            ' '
-        };
-        let mark_style = |c: char| match c {
-            '>' | '<' => theme.human(),
-            _ => theme.robot(),
-        };
-        return vec![
-            Span::styled(l.to_string(), mark_style(l)),
-            Span::styled(letter.to_string(), theme.item(letter)),
-            Span::styled(r.to_string(), mark_style(r)),
-        ];
-    }
-    if goal {
-        return vec![Span::styled("[G]", base)];
-    }
-    vec![Span::raw(" "), Span::styled(theme.floor_glyph().to_string(), theme.floor()), Span::raw(" ")]
-}
-
-/// The grid's lines, one per row.
-pub fn grid_lines(level: &Level, state: &JointState, explanation: Option<&Explanation>, theme: &Theme) -> Vec<Line<'static>> {
-    let marks = (explanation.and_then(predicted_human_item), explanation.and_then(|e| goal_item(e.target)));
-    (0..level.height)
-        .map(|y| Line::from((0..level.width).flat_map(|x| cell(level, state, Pos::new(x, y), marks, theme)).collect::<Vec<_>>()))
-        .collect()
-}
-
-/// The legend under the grid: agents, goal, items still in play, marks.
-pub fn legend_lines(level: &Level, state: &JointState, theme: &Theme) -> Vec<Line<'static>> {
-    let carry = |a: Agent| state.agent(a).and_then(|s| s.holding).map_or(String::new(), |i| format!(" +{}", level.item_name(i)));
-    let mut lines = vec![
-        Line::from(vec![Span::styled("R", theme.robot()), Span::raw(format!(" robot{}", carry(Agent::Robot)))]),
-        Line::from(vec![Span::styled("H", theme.human()), Span::raw(format!(" you{}", carry(Agent::Human)))]),
-        Line::from(vec![Span::styled("[G]", theme.goal()), Span::raw(" goal")]),
-    ];
-    let mut seen = Vec::new();
-    for (i, item) in level.items.iter().enumerate() {
-        if state.delivered & (1 << i) != 0 || seen.contains(&item.letter) {
-            continue;
-        }
-        seen.push(item.letter);
-        lines.push(Line::from(vec![Span::styled(item.letter.to_string(), theme.item(item.letter)), Span::raw(format!(" {}", item.name))]));
-    }
-    lines.push(Line::from(vec![Span::styled(">x<", theme.human()), Span::raw(" AI: you go here")]));
-    lines.push(Line::from(vec![Span::styled("(x)", theme.robot()), Span::raw(" AI's target")]));
-    lines
+/// The item the AI thinks the person is heading for, when it is sure enough to mark it.
+pub fn predicted_human_item(e: &Explanation) -> Option<ItemId> {
+    human_guess(e).filter(|(_, p)| p.is_none_or(|p| p >= MARK_CONFIDENCE)).and_then(|(g, _)| goal_item(Some(g)))
 }
 
 /// A sub-goal in words, e.g. "carrot (3,0)" or "deliver".
@@ -181,115 +127,23 @@ pub fn describe_goal(level: &Level, g: SubGoal) -> String {
     }
 }
 
-/// A probability bar of `width` cells.
-fn bar(p: f64, width: usize, theme: &Theme) -> String {
-    let (full, empty) = theme.bar_glyphs();
-    let n = ((p.clamp(0.0, 1.0) * width as f64).round() as usize).min(width);
-    format!("{}{}", full.to_string().repeat(n), empty.to_string().repeat(width - n))
-}
-
-/// The events of a step in a few words.
-fn describe_events(level: &Level, ev: &Events) -> String {
-    ev.iter()
-        .map(|e| match *e {
-            Event::PickedUp { agent, item } => format!("{} picks {}", agent_short(agent), level.item_name(item)),
-            Event::Delivered { agent, item } => format!("{} delivers {}", agent_short(agent), level.item_name(item)),
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-fn agent_short(a: Agent) -> &'static str {
-    match a {
-        Agent::Robot => "R",
-        Agent::Human => "H",
-    }
-}
-
-fn delivered(level: &Level, state: &JointState) -> (u32, usize) {
-    (state.delivered.count_ones(), level.n_items())
-}
-
-/// The explanation part of the panel.
-fn thought_lines(scene: &Scene, theme: &Theme, width: usize) -> Vec<Line<'static>> {
-    let level = scene.level;
-    let mut out = vec![Line::styled("What the AI thinks", theme.title())];
-    match &scene.thought {
-        Thought::Thinking => out.push(Line::styled(" thinking...", theme.dim())),
-        Thought::Failed(msg) => {
-            out.push(Line::styled(format!(" the model failed: {msg}"), theme.bad()));
-            out.push(Line::raw(" choose another with 1-9 or Tab"));
-        }
-        Thought::None => out.push(Line::styled(" (nothing recorded)", theme.dim())),
-        Thought::Explained { explanation: e, decision_us } => {
-            let mut said = false;
-            if e.predicted_action.is_some() || e.predicted_goal.is_some() {
-                let mut s = String::from(" you next: ");
-                if let Some(a) = e.predicted_action {
-                    s.push_str(a.name());
-                }
-                if let Some(g) = e.predicted_goal {
-                    if e.predicted_action.is_some() {
-                        s.push_str(", ");
-                    }
-                    s.push_str(&format!("{} {}", theme.arrow(), describe_goal(level, g)));
-                }
-                out.push(Line::from(vec![Span::raw(s)]).style(theme.human()));
-                said = true;
-            }
-            if !e.belief.is_empty() {
-                out.push(Line::raw(" belief over your sub-goal:"));
-                let mut belief = e.belief.clone();
-                belief.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-                let label_w = belief.iter().map(|(g, _)| describe_goal(level, *g).chars().count()).max().unwrap_or(0).min(18);
-                let bar_w = width.saturating_sub(label_w + 10).clamp(4, 20);
-                for (g, p) in belief.iter().take(6) {
-                    let label: String = describe_goal(level, *g).chars().take(label_w).collect();
-                    out.push(Line::from(vec![
-                        Span::raw(format!("  {label:<label_w$} ")),
-                        Span::styled(bar(*p, bar_w, theme), theme.bar()),
-                        Span::raw(format!(" {:>3.0}%", p * 100.0)),
-                    ]));
-                }
-                if belief.len() > 6 {
-                    out.push(Line::styled(format!("  ... {} more", belief.len() - 6), theme.dim()));
-                }
-                said = true;
-            }
-            if let Some(g) = e.target {
-                out.push(Line::from(vec![Span::raw(format!(" robot target: {}", describe_goal(level, g)))]).style(theme.robot()));
-                said = true;
-            }
-            if !e.action_values.is_empty() {
-                let mut vals = e.action_values.clone();
-                vals.sort_by(|a, b| a.value.total_cmp(&b.value).then(a.action.cmp(&b.action)));
-                // As many actions as the panel's width holds, best first.
-                let mut s = String::from(" values (steps left):");
-                for v in &vals {
-                    let part = format!(" {} {:.1}", v.action.name(), v.value);
-                    if s.chars().count() + part.chars().count() > width.saturating_sub(2) {
-                        break;
-                    }
-                    s.push_str(&part);
-                }
-                out.push(Line::raw(s));
-                said = true;
-            }
-            if !said {
-                out.push(Line::styled(" (this model explains nothing)", theme.dim()));
-            }
-            if let Some(us) = decision_us {
-                out.push(Line::styled(format!(" decided in {}", format_us(*us)), theme.dim()));
-            }
-        }
-    }
-    out
-}
-
 /// `text` cut into lines of at most `width` characters at spaces, at most
 /// `max_lines` of them (the last ends with "..." when text is left over).
 pub fn wrap_words(text: &str, width: usize, max_lines: usize) -> Vec<String> {
     let width = width.max(8);
+    let mut lines: Vec<String> = textwrap_simple(text, width);
+    if lines.len() > max_lines {
+        lines.truncate(max_lines);
+        if let Some(last) = lines.last_mut() {
+            let keep: String = last.chars().take(width.saturating_sub(3)).collect();
+            *last = format!("{keep}...");
+        }
+    }
+    lines
+}
+
+/// Greedy word wrap at spaces; a word longer than the width is cut.
+fn textwrap_simple(text: &str, width: usize) -> Vec<String> {
     let mut lines: Vec<String> = Vec::new();
     let mut cur = String::new();
     for word in text.split_whitespace() {
@@ -305,13 +159,6 @@ pub fn wrap_words(text: &str, width: usize, max_lines: usize) -> Vec<String> {
     if !cur.is_empty() {
         lines.push(cur);
     }
-    if lines.len() > max_lines {
-        lines.truncate(max_lines);
-        if let Some(last) = lines.last_mut() {
-            let keep: String = last.chars().take(width.saturating_sub(3)).collect();
-            *last = format!("{keep}...");
-        }
-    }
     lines
 }
 
@@ -326,128 +173,114 @@ pub fn format_us(us: u64) -> String {
     }
 }
 
-/// The side panel: level, model, counts, the AI's explanation, the log.
-pub struct Panel<'a, 'b> {
-    pub scene: &'b Scene<'a>,
-    pub theme: &'b Theme,
-}
-
-impl Widget for Panel<'_, '_> {
-    fn render(self, area: Rect, buf: &mut Buffer) {
-        let Panel { scene, theme } = self;
-        let level = scene.level;
-        let block = theme.block().title(Line::styled(format!(" {} ", level.name), theme.title()));
-        let inner = block.inner(area);
-        block.render(area, buf);
-        let (done, total) = delivered(level, scene.state);
-        let mut lines = Vec::new();
-        for l in wrap_words(&level.description, inner.width as usize, 3) {
-            lines.push(Line::styled(l, theme.dim()));
-        }
-        let place = crate::ai::ModelKind::PARTNERS.iter().position(|k| *k == scene.model).map_or(String::new(), |i| format!("{} ", i + 1));
-        let model = format!("{place}{}", scene.model.name());
-        let thesis = scene.model.thesis_name();
-        if let Some(label) = scene.blind {
-            lines.push(Line::from(vec![Span::raw("AI "), Span::styled(label.to_string(), theme.robot())]));
-        } else if 3 + model.len() + 2 + thesis.chars().count() <= inner.width as usize {
-            lines.push(Line::from(vec![Span::raw("AI "), Span::styled(model, theme.robot()), Span::raw(format!(": {thesis}"))]));
-        } else {
-            lines.push(Line::from(vec![Span::raw("AI "), Span::styled(model, theme.robot())]));
-            lines.push(Line::raw(format!("   {thesis}")));
-        }
-        lines.push(Line::from(vec![
-            Span::raw("step T "),
-            Span::styled(scene.t.to_string(), theme.title()),
-            Span::raw("   par T* "),
-            Span::styled(scene.par.to_string(), theme.title()),
-            Span::raw(format!("   delivered {done}/{total}")),
-        ]));
-        lines.push(Line::styled(scene.mode.clone(), theme.dim()));
-        lines.push(Line::raw(""));
-        if scene.blind.is_none() {
-            lines.extend(thought_lines(scene, theme, inner.width as usize));
-            lines.push(Line::raw(""));
-        }
-        lines.push(Line::styled("Last moves", theme.title()));
-        let used = lines.len() as u16;
-        let room = inner.height.saturating_sub(used) as usize;
-        let start = scene.history.len().saturating_sub(room);
-        for (i, (ja, ev)) in scene.history.iter().enumerate().skip(start).rev() {
-            let mut spans = vec![
-                Span::styled(format!(" {:>3} ", i), theme.dim()),
-                Span::styled("R ", theme.robot()),
-                Span::raw(format!("{:<8} ", ja.robot.name())),
-                Span::styled("H ", theme.human()),
-                Span::raw(format!("{:<8} ", ja.human.name())),
-            ];
-            let evs = describe_events(level, ev);
-            if !evs.is_empty() {
-                spans.push(Span::styled(evs, theme.good()));
-            }
-            lines.push(Line::from(spans));
-        }
-        if scene.history.is_empty() {
-            lines.push(Line::styled(" (none yet)", theme.dim()));
-        }
-        Paragraph::new(lines).render(inner, buf);
+/// The board in its box.
+fn render_board(scene: &Scene, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let block = theme.block().title(" kitchen ");
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let e = scene.explanation();
+    let cells = scene.status().map(|s| s.cells).unwrap_or_default();
+    Board {
+        level: scene.level,
+        state: scene.state(),
+        human_mark: e.and_then(predicted_human_item),
+        robot_mark: e.and_then(|e| goal_item(e.target)),
+        // Blinded, the board shows no intent of the model either.
+        robot_next: scene.robot_next.filter(|_| scene.blind.is_none()),
+        highlights: &cells,
+        theme,
+        cell: board::fit(scene.level, inner.width, inner.height),
     }
+    .render(inner, buf);
 }
 
-/// The grid and its legend, in a bordered box.
-pub struct Kitchen<'a, 'b> {
-    pub scene: &'b Scene<'a>,
-    pub theme: &'b Theme,
-}
-
-impl Widget for Kitchen<'_, '_> {
-    fn render(self, area: Rect, buf: &mut Buffer) {
-        let Kitchen { scene, theme } = self;
-        let level = scene.level;
-        let block = theme.block().title(" kitchen ");
-        let inner = block.inner(area);
-        block.render(area, buf);
-        let [grid, _, legend] =
-            Layout::vertical([Constraint::Length(level.height as u16), Constraint::Length(1), Constraint::Fill(1)]).areas(inner);
-        Paragraph::new(grid_lines(level, scene.state, scene.explanation(), theme)).render(grid, buf);
-        let mut legend_text = legend_lines(level, scene.state, theme);
-        if scene.blind.is_some() {
-            // Blinded, no marks are drawn: their two legend lines go too.
-            legend_text.truncate(legend_text.len().saturating_sub(2));
+/// The status line: what the last step did, in plain words.
+fn render_status(scene: &Scene, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let line = match scene.status() {
+        Some(s) if !s.text.is_empty() => {
+            let style = match s.tone {
+                Tone::Bad => theme.bad(),
+                Tone::Good => theme.good(),
+                Tone::Plain => theme.title(),
+            };
+            Line::styled(format!(" {}", s.text), style)
         }
-        Paragraph::new(legend_text).render(legend, buf);
-    }
+        Some(_) => Line::raw(""),
+        None => Line::styled(" Move with the arrow keys; Space picks up and delivers; ? explains the game.", theme.dim()),
+    };
+    Paragraph::new(line).render(area, buf);
 }
 
-/// The width of the kitchen box of a level.
-pub fn kitchen_width(level: &Level) -> u16 {
-    (level.width as u16 * CELL_W + 2).max(24)
+/// The board's box with cells of `cell`.
+fn box_size(level: &Level, cell: board::CellSize) -> (u16, u16) {
+    let (w, h) = board::board_size(level, cell);
+    (w + 2, h + 2)
 }
 
-/// The smallest terminal the play and replay screens of a level fit in.
+/// The smallest terminal the play and replay screens of a level fit in:
+/// the compact layout (board and status line) with the smallest cells.
 pub fn needed_size(level: &Level) -> (u16, u16) {
-    let legend = 3 + level.items.len().min(8) as u16 + 2;
-    let kitchen_h = level.height as u16 + 1 + legend + 2;
-    (kitchen_width(level) + PANEL_MIN_W, kitchen_h.max(20) + FOOTER_H)
+    let (w, h) = box_size(level, SMALLEST);
+    (w.max(40), h + STATUS_H + FOOTER_H)
 }
 
-/// The kitchen and panel side by side.
+/// The board, the panel and the status line, laid out for `area`: the
+/// board takes the largest cells that leave the panel its width; a
+/// terminal too narrow for both puts the panel under the board, or leaves
+/// it out.
 pub fn render_scene(scene: &Scene, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let [left, right] = Layout::horizontal([Constraint::Length(kitchen_width(scene.level)), Constraint::Fill(1)]).areas(area);
-    Kitchen { scene, theme }.render(left, buf);
-    Panel { scene, theme }.render(right, buf);
+    let [body, status] = Layout::vertical([Constraint::Fill(1), Constraint::Length(STATUS_H)]).areas(area);
+    render_status(scene, theme, status, buf);
+    let level = scene.level;
+    let beside = body.width.saturating_sub(PANEL_MIN_W);
+    let (small_w, _) = box_size(level, SMALLEST);
+    if small_w <= beside {
+        let roomy = body.width.saturating_sub(PANEL_W).max(small_w);
+        let cell = board::fit(level, roomy - 2, body.height.saturating_sub(2));
+        let (w, _) = box_size(level, cell);
+        let [left, right] = Layout::horizontal([Constraint::Length(w), Constraint::Fill(1)]).areas(body);
+        render_board(scene, theme, left, buf);
+        Panel { scene, theme }.render(right, buf);
+        return;
+    }
+    let cell = board::fit(level, body.width.saturating_sub(2), body.height.saturating_sub(2 + 6));
+    let (w, h) = box_size(level, cell);
+    let [top, below] = Layout::vertical([Constraint::Length(h.min(body.height)), Constraint::Fill(1)]).areas(body);
+    let [_, board_area, _] =
+        Layout::horizontal([Constraint::Fill(1), Constraint::Length(w.min(body.width)), Constraint::Fill(1)]).areas(top);
+    render_board(scene, theme, board_area, buf);
+    if below.height >= 3 {
+        Panel { scene, theme }.render(below, buf);
+    }
 }
 
-/// The footer: key hints of the current screen, from its key table.
-pub fn render_footer(hints: &[(&str, &str)], theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let mut spans = Vec::new();
-    for (i, (keys, what)) in hints.iter().enumerate() {
-        if i > 0 {
-            spans.push(Span::styled(theme.sep(), theme.dim()));
+/// The footer: key hints of the current screen, from its key table, in
+/// whole hints (a hint never breaks across lines), as many lines as needed.
+pub fn footer_lines(hints: &[(&'static str, &'static str)], theme: &Theme, width: u16) -> Vec<Line<'static>> {
+    let sep = theme.sep();
+    let sep_len = sep.chars().count();
+    let width = width as usize;
+    let mut lines: Vec<Line<'static>> = Vec::new();
+    let mut cur: Vec<Span<'static>> = Vec::new();
+    let mut used = 0;
+    for (keys, what) in hints {
+        let len = keys.chars().count() + 1 + what.chars().count();
+        if used > 0 && used + sep_len + len > width {
+            lines.push(Line::from(std::mem::take(&mut cur)));
+            used = 0;
         }
-        spans.push(Span::styled(keys.to_string(), theme.key()));
-        spans.push(Span::raw(format!(" {what}")));
+        if used > 0 {
+            cur.push(Span::styled(sep, theme.dim()));
+            used += sep_len;
+        }
+        cur.push(Span::styled(keys.to_string(), theme.key()));
+        cur.push(Span::raw(format!(" {what}")));
+        used += len;
     }
-    Paragraph::new(Line::from(spans)).wrap(Wrap { trim: true }).render(area, buf);
+    if !cur.is_empty() {
+        lines.push(Line::from(cur));
+    }
+    lines
 }
 
 /// What a too-small terminal shows instead of a garbled screen.
@@ -471,8 +304,6 @@ pub fn centered(area: Rect, w: u16, h: u16) -> Rect {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ai::ActionValue;
-    use crate::world::Action;
 
     #[test]
     fn words_wrap_within_the_width_and_the_last_line_says_more() {
@@ -483,51 +314,25 @@ mod tests {
     }
 
     #[test]
-    fn the_human_mark_is_the_predicted_goal_else_the_likeliest_belief() {
+    fn the_human_mark_needs_confidence() {
         let mut e = Explanation { belief: vec![(SubGoal::Item(0), 0.2), (SubGoal::Item(3), 0.8)], ..Explanation::default() };
         assert_eq!(predicted_human_item(&e), Some(3));
         e.predicted_goal = Some(SubGoal::Item(1));
-        assert_eq!(predicted_human_item(&e), Some(1));
+        assert_eq!(predicted_human_item(&e), None, "item 1 has no weight in the belief: below the threshold");
+        e.belief = vec![(SubGoal::Item(1), 0.5), (SubGoal::Item(3), 0.5)];
+        assert_eq!(predicted_human_item(&e), Some(1), "at the threshold it is marked");
+        e.belief = vec![(SubGoal::Item(1), 0.1), (SubGoal::Item(3), 0.9)];
+        assert_eq!(predicted_human_item(&e), None, "10% is not marked");
+        e.belief.clear();
+        assert_eq!(predicted_human_item(&e), Some(1), "a model without a belief names it outright");
         e.predicted_goal = Some(SubGoal::Deliver);
         assert_eq!(predicted_human_item(&e), None, "a predicted delivery marks no item");
     }
 
     #[test]
-    fn bars_and_times() {
-        let t = Theme { ascii: true, color: false };
-        assert_eq!(bar(0.5, 10, &t), "#####-----");
-        assert_eq!(bar(1.5, 4, &t), "####");
-        assert_eq!(bar(-1.0, 4, &t), "----");
+    fn times() {
         assert_eq!(format_us(999), "999 us");
         assert_eq!(format_us(1500), "1.5 ms");
         assert_eq!(format_us(2_500_000), "2.50 s");
-    }
-
-    #[test]
-    fn action_values_are_listed_best_first_within_the_width() {
-        let level = Level::parse("name = \"x\"\nmap = \"\"\"\nR.a\n..H\nG..\n\"\"\"\n", "x").unwrap();
-        let state = JointState::start(&level);
-        let values = [(Action::Up, 9.0), (Action::Left, 7.5), (Action::Wait, 8.0)];
-        let e = Explanation {
-            action_values: values.iter().map(|&(action, value)| ActionValue { action, visits: 10, value }).collect(),
-            ..Explanation::default()
-        };
-        let scene = Scene {
-            level: &level,
-            state: &state,
-            t: 0,
-            par: 4,
-            model: ModelKind::PARTNERS[0],
-            thought: Thought::Explained { explanation: &e, decision_us: None },
-            blind: None,
-            history: Vec::new(),
-            mode: String::new(),
-        };
-        let text: Vec<String> =
-            thought_lines(&scene, &Theme::default(), 60).iter().map(|l| l.spans.iter().map(|s| s.content.as_ref()).collect()).collect();
-        assert!(text.contains(&" values (steps left): Left 7.5 Wait 8.0 Up 9.0".to_string()), "{text:?}");
-        let narrow: Vec<String> =
-            thought_lines(&scene, &Theme::default(), 36).iter().map(|l| l.spans.iter().map(|s| s.content.as_ref()).collect()).collect();
-        assert!(narrow.contains(&" values (steps left): Left 7.5".to_string()), "{narrow:?}");
     }
 }

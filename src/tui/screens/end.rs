@@ -75,7 +75,7 @@ impl Screen for End {
     }
 
     fn draw(&self, app: &Shared, area: Rect, buf: &mut Buffer) {
-        render_game(&self.game, &self.options, app.theme(), area, buf);
+        render_game(&self.game, &self.options, app.details, app.theme(), area, buf);
         if let Some(outcome) = self.game.outcome() {
             EndCard { game: &self.game, outcome, options: &self.options, theme: app.theme() }.render(area, buf);
         }

@@ -32,7 +32,7 @@ pub enum PickerInput {
 
 use ratatui::crossterm::event::KeyCode::{BackTab, Char, Down, Enter, Esc, Left, Right, Tab, Up};
 
-static PICKER: [Binding<PickerInput>; 17] = [
+static PICKER: [Binding<PickerInput>; 14] = [
     bind(&[Up, Char('k'), Char('w')], "Up k w", "previous level", Some(("arrows", "choose")), PickerInput::Up),
     bind(&[Down, Char('j'), Char('s')], "Down j s", "next level", Some(("arrows", "choose")), PickerInput::Down),
     bind(&[Enter, Char(' '), Char('e')], "Enter Space", "play the level", Some(("enter", "play")), PickerInput::Play),
@@ -42,9 +42,6 @@ static PICKER: [Binding<PickerInput>; 17] = [
     bind(&[Char('4')], "4", "AI model 4", MODEL_HINT, PickerInput::Model(3)),
     bind(&[Char('5')], "5", "AI model 5", MODEL_HINT, PickerInput::Model(4)),
     bind(&[Char('6')], "6", "AI model 6", MODEL_HINT, PickerInput::Model(5)),
-    bind(&[Char('7')], "7", "AI model 7", MODEL_HINT, PickerInput::Model(6)),
-    bind(&[Char('8')], "8", "AI model 8", MODEL_HINT, PickerInput::Model(7)),
-    bind(&[Char('9')], "9", "AI model 9", MODEL_HINT, PickerInput::Model(8)),
     bind(&[Tab, Right, Char('l')], "Tab Right", "next AI model", Some(("tab", "next model")), PickerInput::NextModel),
     bind(&[BackTab, Left, Char('h')], "Shift-Tab Left", "previous AI model", None, PickerInput::PrevModel),
     bind(&[Char('?')], "?", "this help", Some(("?", "help")), PickerInput::Help),
@@ -80,8 +77,8 @@ impl Screen for Picker {
             PickerInput::NextModel => app.model = app.next_model(1),
             PickerInput::PrevModel => app.model = app.next_model(-1),
             PickerInput::Help => {
-                let rows = help::rows(PICKER.iter(), |i| if let PickerInput::Model(n) = i { Some(*n) } else { None }, app.theme());
-                return Transition::Push(Box::new(Help::new(rows)));
+                let rows = help::key_rows(PICKER.iter(), |i| if let PickerInput::Model(n) = i { Some(*n) } else { None }, app.theme());
+                return Transition::Push(Box::new(Help::standard(rows, true, app.theme())));
             }
             PickerInput::Quit => return Transition::Quit,
         }
@@ -89,7 +86,7 @@ impl Screen for Picker {
     }
 
     fn size(&self, app: &Shared) -> (u16, u16) {
-        (64, 12 + app.levels.len().min(6) as u16)
+        (46, 12 + app.levels.len().min(3) as u16)
     }
 
     fn draw(&self, app: &Shared, area: Rect, buf: &mut Buffer) {
@@ -114,27 +111,36 @@ impl Widget for PickerView<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let app = self.app;
         let theme = app.theme();
-        let [list, partner] = Layout::vertical([Constraint::Fill(1), Constraint::Length(6)]).areas(area);
+        // The partner box below holds the level's whole description.
+        let text_w = area.width.saturating_sub(2) as usize;
+        let mut about = view::wrap_words(&model_line_text(app.model), text_w, usize::MAX).len();
+        if let Some(e) = app.levels.get(app.selected) {
+            about += view::wrap_words(&e.level().description, text_w, usize::MAX).len();
+            about += e.level().too_few_steps(e.par).map_or(0, |w| view::wrap_words(&w, text_w, usize::MAX).len());
+        }
+        about += usize::from(app.message.is_some());
+        let [list, partner] = Layout::vertical([Constraint::Fill(1), Constraint::Length(about as u16 + 2)]).areas(area);
         let block = theme.block().title(Line::styled(" cobot: a kitchen shared by you and an AI partner ", theme.title()));
         let inner = block.inner(list);
         block.render(list, buf);
+        let name_w = (inner.width as usize).saturating_sub(34).clamp(8, 28);
         let mut lines = vec![Line::styled(
-            format!("   {:<3} {:<28} {:>5} {:>5} {:>6} {:>6}", "#", "level", "size", "items", "par T*", "best C"),
+            format!("   {:<3} {:<name_w$} {:>5} {:>5} {:>6} {:>6}", "#", "level", "size", "items", "par", "best C"),
             theme.dim(),
         )];
         let room = inner.height.saturating_sub(1) as usize;
         let offset = app.selected.saturating_sub(room.saturating_sub(1));
         for (i, e) in app.levels.iter().enumerate().skip(offset).take(room) {
             let l = e.level();
-            let name: String = l.name.chars().take(28).collect();
+            let name: String = l.name.chars().take(name_w).collect();
             let text = format!(
-                " {} {:<3} {:<28} {:>5} {:>5} {:>6} {:>6}",
+                " {} {:<3} {:<name_w$} {:>5} {:>5} {:>6} {:>6}",
                 if i == app.selected { '>' } else { ' ' },
                 i + 1,
                 name,
                 format!("{}x{}", l.width, l.height),
                 l.n_items(),
-                e.par,
+                if e.level().too_few_steps(e.par).is_some() { format!("!{}", e.par) } else { e.par.to_string() },
                 fmt_c(e.best_c)
             );
             let style = if i == app.selected { theme.selected() } else { Style::new() };
@@ -145,13 +151,14 @@ impl Widget for PickerView<'_> {
         }
         Paragraph::new(lines).render(inner, buf);
 
-        let block = theme.block().title(" AI partner ");
+        let block = theme.block().title(" AI partner and level ");
         let inner = block.inner(partner);
         block.render(partner, buf);
         let mut lines = vec![model_line(app.model, theme)];
         if let Some(e) = app.levels.get(app.selected) {
-            for l in view::wrap_words(&e.level().description, inner.width as usize, 2) {
-                lines.push(Line::styled(l, theme.dim()));
+            lines.extend(view::wrap_words(&e.level().description, text_w, usize::MAX).into_iter().map(Line::raw));
+            if let Some(why) = e.level().too_few_steps(e.par) {
+                lines.push(Line::styled(format!("warning: {why}"), theme.bad()));
             }
             if let Some(why) = e.level().too_few_steps(e.par) {
                 lines.push(Line::styled(format!("warning: {why}"), theme.bad()));
@@ -162,4 +169,9 @@ impl Widget for PickerView<'_> {
         }
         Paragraph::new(lines).wrap(Wrap { trim: true }).render(inner, buf);
     }
+}
+
+/// The model line's text, for measuring it.
+fn model_line_text(kind: ModelKind) -> String {
+    model_line(kind, &super::super::theme::Theme::default()).spans.iter().map(|s| s.content.as_ref()).collect()
 }

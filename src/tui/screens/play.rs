@@ -7,7 +7,6 @@ use ratatui::buffer::Buffer;
 use ratatui::crossterm::event::KeyCode::{BackTab, Char, Down, Esc, Left, Right, Tab, Up};
 use ratatui::crossterm::event::KeyEvent;
 use ratatui::layout::Rect;
-use ratatui::text::Line;
 
 use crate::ai::ModelKind;
 use crate::world::Action;
@@ -31,6 +30,8 @@ pub enum PlayInput {
     Model(usize),
     NextModel,
     PrevModel,
+    /// Show or hide the AI's values, timings and full belief.
+    Details,
     Restart,
     NextLevel,
     PrevLevel,
@@ -40,7 +41,7 @@ pub enum PlayInput {
 
 const MOVE_HINT: Option<(&str, &str)> = Some(("arrows/wasd/hjkl", "move"));
 
-static PLAY: [Binding<PlayInput>; 22] = [
+static PLAY: [Binding<PlayInput>; 20] = [
     bind(&[Up, Char('w'), Char('k')], "Up w k", "move up", MOVE_HINT, PlayInput::Act(Action::Up)),
     bind(&[Down, Char('s'), Char('j')], "Down s j", "move down", MOVE_HINT, PlayInput::Act(Action::Down)),
     bind(&[Left, Char('a'), Char('h')], "Left a h", "move left", MOVE_HINT, PlayInput::Act(Action::Left)),
@@ -59,11 +60,9 @@ static PLAY: [Binding<PlayInput>; 22] = [
     bind(&[Char('4')], "4", "AI model 4", MODEL_HINT, PlayInput::Model(3)),
     bind(&[Char('5')], "5", "AI model 5", MODEL_HINT, PlayInput::Model(4)),
     bind(&[Char('6')], "6", "AI model 6", MODEL_HINT, PlayInput::Model(5)),
-    bind(&[Char('7')], "7", "AI model 7", MODEL_HINT, PlayInput::Model(6)),
-    bind(&[Char('8')], "8", "AI model 8", MODEL_HINT, PlayInput::Model(7)),
-    bind(&[Char('9')], "9", "AI model 9", MODEL_HINT, PlayInput::Model(8)),
     bind(&[Tab], "Tab", "next AI model (from the next step)", Some(("tab", "next model")), PlayInput::NextModel),
     bind(&[BackTab], "Shift-Tab", "previous AI model", None, PlayInput::PrevModel),
+    bind(&[Char('v')], "v", "details: the AI's values, timings and full belief", Some(("v", "details")), PlayInput::Details),
     bind(&[Char('r')], "r", "restart the level", Some(("r", "restart")), PlayInput::Restart),
     bind(&[Char('n')], "n", "next level", Some(("n/p", "level")), PlayInput::NextLevel),
     bind(&[Char('p')], "p", "previous level", Some(("n/p", "level")), PlayInput::PrevLevel),
@@ -83,7 +82,7 @@ impl PlayInput {
     }
     /// Whether the key is about the AI model (not bound when blinded).
     pub fn is_model_key(self) -> bool {
-        matches!(self, PlayInput::Model(_) | PlayInput::NextModel | PlayInput::PrevModel)
+        matches!(self, PlayInput::Model(_) | PlayInput::NextModel | PlayInput::PrevModel | PlayInput::Details)
     }
 }
 
@@ -150,17 +149,18 @@ impl Play {
         Transition::Replace(Box::new(End::new(game, self.options.clone())))
     }
 
-    fn help_rows(&self, theme: &Theme) -> Vec<Line<'static>> {
+    fn help(&self, theme: &Theme) -> Help {
         let blind = self.blind();
-        let mut rows = help::rows(
+        let rows = help::key_rows(
             PLAY.iter().filter(|b| !(blind && b.input.is_model_key())),
             |i| if let PlayInput::Model(n) = i { Some(*n) } else { None },
             theme,
         );
-        if !blind {
-            rows.push(Line::styled(" A model switch takes effect from the next step.", theme.dim()));
+        let help = Help::standard(rows, !blind, theme);
+        match self.game.as_ref().map(|g| g.pace()) {
+            Some(Pace::Realtime(_)) => help.paused("paused"),
+            _ => help,
         }
-        rows
     }
 }
 
@@ -178,10 +178,11 @@ impl Screen for Play {
             }
             PlayInput::NextModel => self.choose_model(app, app.next_model(1)),
             PlayInput::PrevModel => self.choose_model(app, app.next_model(-1)),
+            PlayInput::Details => app.details = !app.details,
             PlayInput::Restart => self.g().restart(),
             PlayInput::NextLevel => return Transition::Replace(start_with(app, app.shift_level(1), self.options.clone())),
             PlayInput::PrevLevel => return Transition::Replace(start_with(app, app.shift_level(-1), self.options.clone())),
-            PlayInput::Help => return Transition::Push(Box::new(Help::new(self.help_rows(app.theme())))),
+            PlayInput::Help => return Transition::Push(Box::new(self.help(app.theme()))),
             PlayInput::Quit => return Transition::Quit,
         }
         self.after_step(app)
@@ -210,7 +211,7 @@ impl Screen for Play {
 
     fn draw(&self, app: &Shared, area: Rect, buf: &mut Buffer) {
         if let Some(g) = &self.game {
-            render_game(g, &self.options, app.theme(), area, buf);
+            render_game(g, &self.options, app.details, app.theme(), area, buf);
         }
     }
 
@@ -240,7 +241,7 @@ impl Screen for Play {
 }
 
 /// The kitchen and panel of a game, as the play and the end screen show it.
-pub fn render_game(g: &Game, options: &PlayOptions, theme: &Theme, area: Rect, buf: &mut Buffer) {
+pub fn render_game(g: &Game, options: &PlayOptions, details: bool, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let session = g.session();
     let thought = match (g.status(), g.explanation()) {
         (RobotStatus::Failed(e), _) if g.outcome().is_none() => Thought::Failed(e),
@@ -249,7 +250,7 @@ pub fn render_game(g: &Game, options: &PlayOptions, theme: &Theme, area: Rect, b
         _ => Thought::None,
     };
     let mut mode = match g.pace() {
-        Pace::TurnBased => "turn-based: one key, one step".to_string(),
+        Pace::TurnBased => String::new(),
         Pace::Realtime(d) => {
             let next = g.last_key().map_or("Wait".to_string(), |a| a.name().to_string());
             format!("realtime: a step every {} ms, next: {next}", d.as_millis())
@@ -264,13 +265,17 @@ pub fn render_game(g: &Game, options: &PlayOptions, theme: &Theme, area: Rect, b
     }
     let scene = Scene {
         level: g.solver().level(),
-        state: g.state(),
-        t: session.t(),
+        states: session.states(),
+        actions: session.actions(),
+        events: session.events(),
+        notes: g.notes(),
         par: g.par(),
         model: g.model(),
         blind: options.blind.as_deref(),
         thought,
-        history: session.actions().iter().copied().zip(session.events().iter().copied()).collect(),
+        robot_next: g.robot_next(),
+        details,
+        human: "you",
         mode,
     };
     render_scene(&scene, theme, area, buf);

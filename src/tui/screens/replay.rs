@@ -10,13 +10,14 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget};
 
 use crate::ai::{Explanation, ModelKind};
-use crate::episode::{Completeness, Episode, EventRecord};
+use crate::episode::{Completeness, Episode, EventRecord, HumanSpec};
 use crate::level::Level;
 use crate::session::Outcome;
 use crate::solver::Solver;
 use crate::world::{Events, JointAction, JointState, step_events};
 
 use super::super::app::Shared;
+use super::super::game::Note;
 use super::super::keys::{self, Binding, bind, lookup};
 use super::super::screen::{Screen, Transition};
 use super::super::theme::Theme;
@@ -89,7 +90,12 @@ pub struct Replay {
     outcome: Option<Outcome>,
     first_model: ModelKind,
     attempts: Vec<ReplayAttempt>,
+    /// Per attempt: the joint actions, the events of each step, the model switches and restart.
+    actions: Vec<Vec<JointAction>>,
     events: Vec<Vec<Events>>,
+    notes: Vec<Vec<(usize, Note)>>,
+    /// Who the human was: "you" for a person, else the simulated human's name.
+    human: String,
     /// Every frame as (attempt, steps taken).
     frames: Vec<(usize, usize)>,
     pos: usize,
@@ -112,7 +118,32 @@ impl Replay {
         let events =
             attempts.iter().map(|a| a.steps.iter().zip(&a.states).map(|(s, st)| step_events(&level, st, s.action).1).collect()).collect();
         let frames = attempts.iter().enumerate().flat_map(|(i, a)| (0..=a.steps.len()).map(move |t| (i, t))).collect();
-        Replay { level, par, file, note, outcome, first_model, attempts, events, frames, pos: 0, playing: false, speed: DEFAULT_SPEED }
+        let actions = attempts.iter().map(|a| a.steps.iter().map(|s| s.action).collect()).collect();
+        let notes = attempts
+            .iter()
+            .enumerate()
+            .map(|(i, a)| {
+                let restart = (i > 0).then_some((0, Note::Restart(i as u32 + 1)));
+                restart.into_iter().chain(a.switches.iter().map(|&(t, from, to)| (t, Note::ModelSwitch { from, to }))).collect()
+            })
+            .collect();
+        Replay {
+            level,
+            par,
+            file,
+            note,
+            outcome,
+            first_model,
+            attempts,
+            actions,
+            events,
+            notes,
+            human: "you".into(),
+            frames,
+            pos: 0,
+            playing: false,
+            speed: DEFAULT_SPEED,
+        }
     }
 
     /// The replay of a loaded episode file.
@@ -148,7 +179,25 @@ impl Replay {
                 Some(format!("incomplete file ({why}): replayed up to its last whole step, {}", ep.last().t()))
             }
         };
-        Replay::new(ep.level.clone(), ep.file.clone(), ep.header.model, attempts, ep.footer.as_ref().map(|f| f.t_star), ep.outcome(), note)
+        let mut replay = Replay::new(
+            ep.level.clone(),
+            ep.file.clone(),
+            ep.header.model,
+            attempts,
+            ep.footer.as_ref().map(|f| f.t_star),
+            ep.outcome(),
+            note,
+        );
+        if let HumanSpec::Simulated { model, .. } = ep.header.human {
+            replay.human = format!("simulated human ({})", model.name());
+        }
+        replay
+    }
+
+    /// Names the human of the replay (e.g. "simulated human (greedy)").
+    pub fn with_human(mut self, name: impl Into<String>) -> Replay {
+        self.human = name.into();
+        self
     }
 
     pub fn level(&self) -> &Level {
@@ -230,17 +279,21 @@ impl Replay {
             Some(s) => Thought::Explained { explanation: &s.explanation, decision_us: Some(s.decision_us) },
             None => Thought::None,
         };
-        let history = attempt.steps[..t].iter().zip(self.events.get(a).map_or(&[][..], |e| &e[..t])).map(|(s, e)| (s.action, *e)).collect();
         let mode = if self.attempts.len() > 1 { format!("replay, attempt {} of {}", a + 1, self.attempts.len()) } else { "replay".into() };
+        let t = t.min(attempt.states.len() - 1);
         let scene = Scene {
             level: &self.level,
-            state: &attempt.states[t.min(attempt.states.len() - 1)],
-            t,
+            states: &attempt.states[..=t],
+            actions: self.actions.get(a).map_or(&[][..], |x| &x[..t]),
+            events: self.events.get(a).map_or(&[][..], |x| &x[..t]),
+            notes: self.notes.get(a).map_or(&[][..], |x| &x[..]),
             par: self.par,
             model,
             blind: None,
             thought,
-            history,
+            robot_next: None,
+            details: true,
+            human: &self.human,
             mode,
         };
         let [main, timeline] = Layout::vertical([Constraint::Fill(1), Constraint::Length(4)]).areas(area);
@@ -253,7 +306,9 @@ impl Replay {
         let inner = block.inner(area);
         block.render(area, buf);
         let total = attempt.steps.len();
-        let label = format!(" step {t}/{total}");
+        // The label keeps its width as the step counter gains digits: the timeline does not move.
+        let digits = total.to_string().len();
+        let label = format!(" step {t:>digits$}/{total}");
         let w = (inner.width as usize).saturating_sub(label.len() + 1).max(1);
         let (done, todo, here, switch) = if theme.ascii { ('=', '-', 'o', '|') } else { ('━', '─', '●', '┃') };
         let at = |step: usize| (step * (w - 1)).checked_div(total).unwrap_or(0);
@@ -287,7 +342,11 @@ impl Replay {
                 Some(Outcome::Quit) => "left early",
                 None => "",
             };
-            if !end.is_empty() {
+            if !end.is_empty() && t == total {
+                let c = (self.outcome == Some(Outcome::Success) && total > 0).then(|| self.par as f64 / total as f64);
+                let c = c.map_or("-".to_string(), |c| format!("{c:.2}"));
+                info.push(Span::styled(format!("  ends: {end}, T = {total}, T* = {}, C = {c}", self.par), theme.title()));
+            } else if !end.is_empty() {
                 info.push(Span::styled(format!("  ends: {end}"), theme.dim()));
             }
         }

@@ -354,7 +354,7 @@ impl Screen for StudyScreen {
 
     fn draw(&self, app: &Shared, area: Rect, buf: &mut Buffer) {
         if let Phase::Playing { game, label, .. } = &self.phase {
-            render_game(game, &PlayOptions { blind: Some(label.clone()) }, app.theme(), area, buf);
+            render_game(game, &PlayOptions { blind: Some(label.clone()) }, false, app.theme(), area, buf);
             return;
         }
         let (title, body) = self.page(app);

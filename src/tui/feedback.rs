@@ -1,0 +1,256 @@
+//! What a step did to each cook, read from the step's result (never
+//! re-derived: the state after `world::step_events` says whether a cook
+//! moved), and said in plain words for the status line and the move log.
+//!
+//! No terminal code here.
+
+use crate::grid::Grid;
+use crate::world::{Action, Agent, Event, Events, ItemId, JointAction, JointState, Pos, move_target};
+
+/// Why a move left a cook where it was.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Blocked {
+    Wall,
+    /// Off the kitchen's edge.
+    Edge,
+    /// Both cooks aimed at the same cell, or one at the other's (who stayed).
+    SameCell,
+    /// The cooks tried to swap cells.
+    Swap,
+}
+
+/// What one cook's action came to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CookOutcome {
+    Moved,
+    Waited,
+    Blocked {
+        by: Blocked,
+        target: Pos,
+    },
+    PickedUp(ItemId),
+    Delivered(ItemId),
+    /// Interact with empty hands where no item lies.
+    NothingToPickUp,
+    /// Interact holding an item, off every goal cell.
+    HandsFull(ItemId),
+}
+
+impl CookOutcome {
+    /// The action did nothing that the player could not have had by waiting.
+    pub fn is_noop(self) -> bool {
+        matches!(self, CookOutcome::Blocked { .. } | CookOutcome::NothingToPickUp | CookOutcome::HandsFull(_))
+    }
+}
+
+/// What a step did to both cooks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StepFeedback {
+    pub robot: CookOutcome,
+    pub human: CookOutcome,
+}
+
+impl StepFeedback {
+    pub fn of(&self, agent: Agent) -> CookOutcome {
+        match agent {
+            Agent::Robot => self.robot,
+            Agent::Human => self.human,
+        }
+    }
+}
+
+/// The cell next to `p` in the direction of a move, wall or not; `None` off the grid.
+fn cell_toward(grid: &Grid, p: Pos, action: Action) -> Option<Pos> {
+    let (dx, dy) = action.delta();
+    let (x, y) = (p.x as i16 + dx as i16, p.y as i16 + dy as i16);
+    let inside = x >= 0 && y >= 0 && x < grid.width as i16 && y < grid.height as i16;
+    inside.then(|| Pos::new(x as u8, y as u8))
+}
+
+fn outcome(grid: &Grid, agent: Agent, before: &JointState, ja: JointAction, after: &JointState, events: &Events) -> CookOutcome {
+    let (Some(b), Some(a)) = (before.agent(agent), after.agent(agent)) else { return CookOutcome::Waited };
+    let action = ja.of(agent);
+    match action {
+        Action::Wait => CookOutcome::Waited,
+        Action::Interact => match events.0[agent.index()] {
+            Some(Event::PickedUp { item, .. }) => CookOutcome::PickedUp(item),
+            Some(Event::Delivered { item, .. }) => CookOutcome::Delivered(item),
+            None => b.holding.map_or(CookOutcome::NothingToPickUp, CookOutcome::HandsFull),
+        },
+        _ if a.pos != b.pos => CookOutcome::Moved,
+        _ => {
+            let target = move_target(grid, b.pos, action);
+            let by = if target != b.pos {
+                let other = agent.other();
+                let other_target = before.agent(other).map(|o| move_target(grid, o.pos, ja.of(other)));
+                let swap = before.agent(other).is_some_and(|o| o.pos == target) && other_target == Some(b.pos);
+                if swap { Blocked::Swap } else { Blocked::SameCell }
+            } else {
+                match cell_toward(grid, b.pos, action) {
+                    Some(_) => Blocked::Wall,
+                    None => Blocked::Edge,
+                }
+            };
+            CookOutcome::Blocked { by, target: cell_toward(grid, b.pos, action).unwrap_or(b.pos) }
+        }
+    }
+}
+
+/// What the step `ja` from `before` (leading to `after` with `events`) did.
+pub fn explain(grid: &Grid, before: &JointState, ja: JointAction, after: &JointState, events: &Events) -> StepFeedback {
+    StepFeedback {
+        robot: outcome(grid, Agent::Robot, before, ja, after, events),
+        human: outcome(grid, Agent::Human, before, ja, after, events),
+    }
+}
+
+/// The short mark of a no-op in the move log, e.g. "✗ robot" or "✗ wall".
+pub fn noop_mark(o: CookOutcome, ascii: bool) -> Option<String> {
+    let x = if ascii { "x" } else { "✗" };
+    let why = match o {
+        CookOutcome::Blocked { by: Blocked::Wall, .. } => "wall",
+        CookOutcome::Blocked { by: Blocked::Edge, .. } => "edge",
+        CookOutcome::Blocked { by: Blocked::SameCell | Blocked::Swap, .. } => "bump",
+        CookOutcome::NothingToPickUp => "nothing",
+        CookOutcome::HandsFull(_) => "full",
+        _ => return None,
+    };
+    Some(format!("{x} {why}"))
+}
+
+/// The status line of a step, in plain words: what happened to the
+/// player first, then what the robot did that matters.
+pub fn sentence(grid: &Grid, after: &JointState, f: &StepFeedback) -> String {
+    let count = format!("{}/{}", after.delivered.count_ones(), grid.n_items());
+    let goal_taken = |target: Pos| grid.is_goal(target);
+    let both_bumped = matches!(
+        (f.human, f.robot),
+        (
+            CookOutcome::Blocked { by: Blocked::SameCell | Blocked::Swap, .. },
+            CookOutcome::Blocked { by: Blocked::SameCell | Blocked::Swap, .. }
+        )
+    );
+    let mut parts: Vec<String> = Vec::new();
+    if both_bumped {
+        let swap = matches!(f.human, CookOutcome::Blocked { by: Blocked::Swap, .. });
+        parts.push(if swap {
+            "You and the robot tried to swap places: both stay".into()
+        } else {
+            "You and the robot tried to enter the same cell: both stay".into()
+        });
+    } else {
+        for agent in [Agent::Human, Agent::Robot] {
+            let o = f.of(agent);
+            let who = match agent {
+                Agent::Human => "You",
+                Agent::Robot => "The robot",
+            };
+            let stays = match agent {
+                Agent::Human => "you stay",
+                Agent::Robot => "it stays",
+            };
+            let s = match o {
+                CookOutcome::PickedUp(i) => format!("{who} picked up the {}", grid.item_name(i)),
+                CookOutcome::Delivered(i) => format!("{who} delivered the {} ({count})", grid.item_name(i)),
+                CookOutcome::Blocked { by: Blocked::Wall, .. } => format!("A wall: {stays}"),
+                CookOutcome::Blocked { by: Blocked::Edge, .. } => format!("The edge of the kitchen: {stays}"),
+                CookOutcome::Blocked { target, .. } if goal_taken(target) => match agent {
+                    Agent::Human => "The goal is taken: the robot stands on it".into(),
+                    Agent::Robot => "The robot waits: you stand on the goal".into(),
+                },
+                CookOutcome::Blocked { .. } => match agent {
+                    Agent::Human => "The robot is in the way: you stay".into(),
+                    Agent::Robot => "The robot bumped into you: it stays".into(),
+                },
+                CookOutcome::NothingToPickUp if agent == Agent::Human => "Nothing to pick up here".into(),
+                CookOutcome::HandsFull(i) if agent == Agent::Human => {
+                    format!("You already hold the {}: one item per hand, deliver it on a goal", grid.item_name(i))
+                }
+                CookOutcome::Moved if agent == Agent::Human => "You moved".into(),
+                CookOutcome::Waited if agent == Agent::Human => "You waited".into(),
+                CookOutcome::Moved => "The robot moved".into(),
+                CookOutcome::Waited => "The robot waited".into(),
+                _ => continue,
+            };
+            parts.push(s);
+        }
+    }
+    parts.join(". ")
+}
+
+/// How a status line (and the cells it lights) reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tone {
+    /// A rule stopped something (a bump, a wall, an interact that did nothing).
+    Bad,
+    /// Something was picked up or delivered.
+    Good,
+    Plain,
+}
+
+/// The status of the last step: its sentence, and the cells to light.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Status {
+    pub text: String,
+    pub tone: Tone,
+    pub cells: Vec<(Pos, Tone)>,
+}
+
+/// Steps in a row without any change, from which the status says who waits.
+pub const STILL_STEPS: usize = 3;
+
+/// The status after the steps played so far (`states` has one more entry
+/// than `actions` and `events`); `None` before the first step.
+pub fn status(grid: &Grid, states: &[JointState], actions: &[JointAction], events: &[Events]) -> Option<Status> {
+    let t = actions.len();
+    if t == 0 || states.len() <= t || events.len() < t {
+        return None;
+    }
+    let (before, after) = (&states[t - 1], &states[t]);
+    let f = explain(grid, before, actions[t - 1], after, &events[t - 1]);
+    let mut cells = Vec::new();
+    let mut tone = Tone::Plain;
+    for agent in Agent::BOTH {
+        match f.of(agent) {
+            CookOutcome::Blocked { target, .. } => {
+                cells.push((target, Tone::Bad));
+                tone = if tone == Tone::Good { tone } else { Tone::Bad };
+            }
+            CookOutcome::PickedUp(_) | CookOutcome::Delivered(_) => {
+                if let Some(s) = before.agent(agent) {
+                    cells.push((s.pos, Tone::Good));
+                }
+                tone = Tone::Good;
+            }
+            CookOutcome::NothingToPickUp | CookOutcome::HandsFull(_) if agent == Agent::Human => {
+                if let Some(s) = before.agent(agent) {
+                    cells.push((s.pos, Tone::Bad));
+                }
+                tone = if tone == Tone::Good { tone } else { Tone::Bad };
+            }
+            _ => {}
+        }
+    }
+    let mut text = sentence(grid, after, &f);
+    if let Some(w) = waiting(states, actions).filter(|_| !after.is_done(grid)) {
+        text = if text.is_empty() { w } else { format!("{text}. {w}") };
+    }
+    Some(Status { text, tone, cells })
+}
+
+/// Who waits for whom, once neither cook has moved or interacted for
+/// [`STILL_STEPS`] steps or more.
+fn waiting(states: &[JointState], actions: &[JointAction]) -> Option<String> {
+    let still = (0..actions.len()).rev().take_while(|&i| states[i] == states[i + 1]).count();
+    if still < STILL_STEPS {
+        return None;
+    }
+    let recent = &actions[actions.len() - still..];
+    let all = |agent: Agent| recent.iter().all(|ja| ja.of(agent) == Action::Wait);
+    Some(match (all(Agent::Robot), all(Agent::Human)) {
+        (true, true) => format!("Nobody has moved for {still} steps"),
+        (true, false) => format!("The robot has waited {still} steps for you: make way or go ahead"),
+        (false, true) => format!("You have waited {still} steps: the robot is stuck too, move to let it pass"),
+        (false, false) => format!("You and the robot have blocked each other for {still} steps: step aside"),
+    })
+}
