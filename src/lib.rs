@@ -10,6 +10,7 @@ pub mod ai;
 pub mod bench;
 pub mod episode;
 pub mod files;
+pub mod fit;
 pub mod generate;
 pub mod grid;
 pub mod human;

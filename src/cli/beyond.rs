@@ -7,7 +7,7 @@ use cobot::ai::ModelParams;
 use cobot::ai::bayes::Prior;
 use cobot::ai::mcts::{Clock, Leaf};
 use cobot::ai::replan::ReplanPrediction;
-use cobot::human::HumanParams;
+use cobot::human::{HumanKind, HumanParams};
 
 #[derive(clap::Args, Debug, Clone)]
 pub struct BeyondArgs {
@@ -39,6 +39,44 @@ pub struct BeyondArgs {
     /// its optimal plans, thesis 5.4.3.B) or from its first optimal plan.
     #[arg(long, value_enum, default_value_t = ReplanPrediction::LeastCommitment)]
     pub replan_prediction: ReplanPrediction,
+    /// `bayes`/`mcts`: take beta and switch of their human model from a
+    /// profile file (`cobot fit`).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["model_beta", "model_switch"])]
+    pub human_model: Option<std::path::PathBuf>,
+}
+
+/// `--human`: a simulated human by name, or `profile:FILE`, the `profile`
+/// human with the parameters of a profile file (`cobot fit`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct HumanChoice {
+    pub kind: HumanKind,
+    pub profile: Option<std::path::PathBuf>,
+}
+
+impl HumanChoice {
+    /// Parses the flag's value.
+    pub fn parse(s: &str) -> Result<HumanChoice, String> {
+        if let Some(path) = s.strip_prefix("profile:") {
+            return Ok(HumanChoice { kind: HumanKind::Profile, profile: Some(path.into()) });
+        }
+        <HumanKind as clap::ValueEnum>::from_str(s, false).map(|kind| HumanChoice { kind, profile: None }).map_err(|_| {
+            let names: Vec<&str> = HumanKind::ALL.iter().map(|h| h.name()).collect();
+            format!("unknown human \"{s}\": one of {}, or profile:FILE", names.join(", "))
+        })
+    }
+
+    /// Sets `human` from the profile file, if one was given.
+    pub fn apply(&self, human: &mut HumanParams) -> Result<(), super::CliError> {
+        if let Some(p) = &self.profile {
+            *human = read_profile_file(p)?;
+        }
+        Ok(())
+    }
+}
+
+fn read_profile_file(p: &std::path::Path) -> Result<HumanParams, super::CliError> {
+    let text = std::fs::read_to_string(p).map_err(|e| super::CliError::Input(format!("{}: {e}", p.display())))?;
+    cobot::fit::read_profile(&text, &p.display().to_string()).map_err(super::CliError::Input)
 }
 
 impl BeyondArgs {
@@ -56,6 +94,10 @@ impl BeyondArgs {
         model.switch = p("model-switch", self.model_switch.unwrap_or(self.switch))?;
         if let Some(b) = self.model_beta {
             model.beta = b;
+        }
+        if let Some(p) = &self.human_model {
+            let profile = read_profile_file(p)?;
+            (model.beta, model.switch) = (profile.beta, profile.switch);
         }
         if !(self.budget_ms > 0.0 && self.budget_ms.is_finite()) {
             return Err(super::CliError::Input(format!("--budget-ms must be a positive number, found {}", self.budget_ms)));

@@ -21,6 +21,7 @@ mod args;
 mod bench;
 mod beyond;
 mod episodes;
+mod fit;
 mod generate;
 mod levels;
 #[cfg(feature = "tui")]
@@ -128,6 +129,7 @@ pub enum Command {
     Gen(generate::Args),
     SolverBench(solver_bench::Args),
     Study(study::Args),
+    Fit(fit::Args),
 }
 
 pub fn run(cli: Cli) -> CliResult {
@@ -141,6 +143,7 @@ pub fn run(cli: Cli) -> CliResult {
         Some(Command::Sim(a)) => sim::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::Study(a)) => study::run(a),
+        Some(Command::Fit(a)) => fit::run(a),
         #[cfg(feature = "tui")]
         Some(Command::Play(a)) => play::run(a),
         #[cfg(feature = "tui")]

@@ -33,9 +33,11 @@ pub struct Args {
     /// The AI model.
     #[arg(long, value_enum, default_value_t = ModelKind::Goal)]
     pub model: ModelKind,
-    /// The simulated human (`none`: the robot alone).
-    #[arg(long, value_enum, default_value_t = HumanKind::Goal)]
-    pub human: HumanKind,
+    /// The simulated human (`none`: the robot alone), or `profile:FILE`: the
+    /// human fitted by `cobot fit` [possible values: none, static, greedy,
+    /// goal, joint, boltzmann, random, fickle, static-skip, profile:FILE].
+    #[arg(long, default_value = "goal", value_parser = super::beyond::HumanChoice::parse)]
+    pub human: super::beyond::HumanChoice,
     /// Seed of every random choice of the episode.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -113,8 +115,9 @@ pub fn run(args: Args) -> CliResult {
     let mut model_params = ModelParams { beta: args.beta, ..ModelParams::default() };
     let mut human_params = HumanParams { beta: args.beta, conflict: args.human_conflict, ..HumanParams::default() };
     args.beyond.apply(&mut model_params, &mut human_params)?;
-    let recording = args.record.start_sim(&args.level, &solver, args.model, &model_params, args.human, &human_params, args.seed)?;
-    let (ai, human, seed) = (args.model, args.human, args.seed);
+    args.human.apply(&mut human_params)?;
+    let recording = args.record.start_sim(&args.level, &solver, args.model, &model_params, args.human.kind, &human_params, args.seed)?;
+    let (ai, human, seed) = (args.model, args.human.kind, args.seed);
     match recording {
         None => {
             let session = Session::new(solver, human.present());
@@ -131,7 +134,7 @@ pub fn run(args: Args) -> CliResult {
 fn play_out<S: Stepper>(args: &Args, level: &Level, mut sim: Sim<S>, joint_optimum: u32) -> Result<Sim<S>, CliError> {
     let mut rows = Vec::new();
     while let Some(played) = sim.try_step(&mut wall_clock).map_err(record_error)? {
-        rows.push(row(level, &played, args.human.present()));
+        rows.push(row(level, &played, args.human.kind.present()));
     }
     let summary = sim.summary(joint_optimum);
     let mut times = sim.decide_ns().to_vec();
@@ -145,7 +148,7 @@ fn play_out<S: Stepper>(args: &Args, level: &Level, mut sim: Sim<S>, joint_optim
         let out = SimJson {
             level: &level.name,
             model: args.model,
-            human: args.human,
+            human: args.human.kind,
             seed: args.seed,
             collisions: level.collisions,
             summary: &summary,
@@ -164,7 +167,7 @@ fn play_out<S: Stepper>(args: &Args, level: &Level, mut sim: Sim<S>, joint_optim
         level.n_items(),
         args.model.name(),
         args.model.thesis_name(),
-        args.human.name(),
+        args.human.kind.name(),
         args.seed,
         level.collisions
     );

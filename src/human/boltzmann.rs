@@ -35,20 +35,25 @@ impl Boltzmann {
     }
 }
 
+/// An action drawn from probabilities in [`Action::ALL`] order.
+pub fn draw_action(p: &[f64; 6], rng: &mut ChaCha8Rng) -> Action {
+    let mut u: f64 = rng.random::<f64>();
+    for (a, pa) in Action::ALL.into_iter().zip(*p) {
+        if u < pa {
+            return a;
+        }
+        u -= pa;
+    }
+    // Rounding left a sliver above the last bucket.
+    Action::ALL.into_iter().zip(*p).rev().find(|(_, pa)| *pa > 0.0).map_or(Action::Wait, |(a, _)| a)
+}
+
 impl SimHuman for Boltzmann {
     fn kind(&self) -> HumanKind {
         HumanKind::Boltzmann
     }
     fn act(&mut self, ctx: &Context) -> Action {
         let p = self.probabilities(ctx);
-        let mut u: f64 = self.rng.random::<f64>();
-        for (a, pa) in Action::ALL.into_iter().zip(p) {
-            if u < pa {
-                return a;
-            }
-            u -= pa;
-        }
-        // Rounding left a sliver above the last bucket.
-        Action::ALL.into_iter().zip(p).rev().find(|(_, pa)| *pa > 0.0).map_or(Action::Wait, |(a, _)| a)
+        draw_action(&p, &mut self.rng)
     }
 }

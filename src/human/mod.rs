@@ -11,6 +11,7 @@ pub mod boltzmann;
 pub mod fickle;
 pub mod greedy;
 pub mod planning;
+pub mod profile;
 pub mod random;
 pub mod yielding;
 
@@ -27,17 +28,20 @@ pub trait SimHuman: Send {
 pub struct HumanParams {
     /// Rationality of `boltzmann`: P(a) ∝ exp(−β · cost-to-go).
     pub beta: f64,
-    /// Probability per step that `fickle` turns to another item.
+    /// Probability per step that `fickle` turns to another item (`profile`:
+    /// redraws its item).
     pub switch: f64,
     /// What a planning human does when the robot is in its way. Files
     /// written before the field existed load as `push`, which is what they
     /// played.
     pub conflict: HumanConflict,
+    /// `profile`: probability per step that it idles (waits).
+    pub idle: f64,
 }
 
 impl Default for HumanParams {
     fn default() -> Self {
-        HumanParams { beta: 2.0, switch: fickle::DEFAULT_SWITCH, conflict: HumanConflict::Push }
+        HumanParams { beta: 2.0, switch: fickle::DEFAULT_SWITCH, conflict: HumanConflict::Push, idle: 0.0 }
     }
 }
 
@@ -84,6 +88,8 @@ pub enum HumanKind {
     /// Plans alone at T=0 and skips the items the robot took (`static-skip`).
     #[serde(rename = "static-skip")]
     StaticSkip,
+    /// Fitted from people's play (`cobot fit`, `--human profile:FILE`): the human model of bayes/mcts with an idle probability.
+    Profile,
 }
 
 impl HumanKind {
@@ -110,13 +116,14 @@ impl HumanKind {
             HumanKind::Random => "random",
             HumanKind::Fickle => "fickle",
             HumanKind::StaticSkip => "static-skip",
+            HumanKind::Profile => "profile",
         }
     }
 
     /// Whether this human plans its way (every one on the grid but `random`):
     /// the ones `--human-conflict` applies to.
     pub fn plans(self) -> bool {
-        !matches!(self, HumanKind::None | HumanKind::Random)
+        !matches!(self, HumanKind::None | HumanKind::Random | HumanKind::Profile)
     }
 
     /// Whether this human is on the grid.
@@ -137,6 +144,7 @@ impl HumanKind {
             HumanKind::Random => Box::new(random::Random::new(seed)),
             HumanKind::Fickle => Box::new(fickle::Fickle::new(solver, params.switch, seed)),
             HumanKind::StaticSkip => Box::new(planning::SkippingHuman::new()),
+            HumanKind::Profile => Box::new(profile::Profile::new(params, seed)),
         };
         Some(match params.conflict {
             HumanConflict::Yield if self.plans() => Box::new(yielding::Yielding::new(human)),

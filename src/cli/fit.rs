@@ -1,0 +1,94 @@
+//! `cobot fit`: a human profile fitted from recorded play.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use cobot::episode::{self, Episode};
+use cobot::fit::{Data, Fitted, fit, profile_toml};
+
+use super::{CliError, CliResult};
+
+/// Fit the `profile` human (beta, switch, idle) by maximum likelihood on the
+/// human actions of recorded episodes, and write it as a profile for
+/// `--human profile:FILE` (sim) and `--human-model FILE` (bayes, mcts).
+///
+/// Directories are searched for `*.jsonl` episodes (study directories
+/// too, one level down). Each value is printed with a 95% interval from the
+/// likelihood curve, and the log-likelihood per step beside the unfitted
+/// defaults.
+///
+/// Example: cobot fit study-data --participant P07 --out me.toml
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Episode files or directories of them.
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// Only the episodes of this study participant.
+    #[arg(long)]
+    pub participant: Option<String>,
+    /// Where to write the profile (never overwritten).
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+}
+
+/// The episode files under `p`: itself, or the `*.jsonl` files in it and in
+/// its subdirectories (a study directory's participants).
+fn files(p: &Path, out: &mut Vec<PathBuf>, depth: u32) -> Result<(), CliError> {
+    if p.is_file() {
+        out.push(p.to_path_buf());
+        return Ok(());
+    }
+    let rd = std::fs::read_dir(p).map_err(|e| CliError::Input(format!("{}: {e}", p.display())))?;
+    let mut entries: Vec<PathBuf> = rd.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    entries.sort();
+    for e in entries {
+        if e.is_dir() && depth < 2 {
+            files(&e, out, depth + 1)?;
+        } else if e.extension().is_some_and(|x| x == "jsonl") && e.file_name().is_some_and(|n| n != "session.jsonl") {
+            out.push(e);
+        }
+    }
+    Ok(())
+}
+
+fn keep(ep: &Episode, participant: Option<&str>) -> bool {
+    ep.header.human.present() && participant.is_none_or(|id| ep.header.study.as_ref().is_some_and(|s| s.participant == id))
+}
+
+pub fn run(args: Args) -> CliResult {
+    let started = Instant::now();
+    let mut paths = Vec::new();
+    for p in &args.inputs {
+        files(p, &mut paths, 0)?;
+    }
+    let mut data = Data::default();
+    for p in &paths {
+        let ep = episode::load(p).map_err(|e| CliError::Input(e.to_string()))?;
+        if keep(&ep, args.participant.as_deref()) {
+            data.add(&ep);
+        }
+    }
+    if data.steps() == 0 {
+        return Err(CliError::Input("no human actions to fit in the episodes given".into()));
+    }
+    let f = fit(&data);
+    let text = profile_toml(&f);
+    let mut file = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&args.out)
+        .map_err(|e| CliError::Other(format!("{}: {e} (profiles are never overwritten)", args.out.display())))?;
+    std::io::Write::write_all(&mut file, text.as_bytes()).map_err(|e| CliError::Other(format!("{}: {e}", args.out.display())))?;
+    println!("fitted on {} human actions in {} episodes ({:.2} s)", f.steps, f.episodes, started.elapsed().as_secs_f64());
+    println!("{:<8} {:>8}  {:<20} {:>8}", "", "value", "95% CI", "default");
+    let d = cobot::human::HumanParams::default();
+    let row = |name: &str, x: &Fitted, def: f64| {
+        println!("{name:<8} {:>8.4}  [{:.4}, {:.4}]{:>w$}{def:>8}", x.value, x.ci_low, x.ci_high, "", w = 1)
+    };
+    row("beta", &f.beta, d.beta);
+    row("switch", &f.switch, d.switch);
+    row("idle", &f.idle, d.idle);
+    println!("log-likelihood per step: {:.4} fitted, {:.4} with the defaults", f.ll_per_step, f.ll_per_step_default);
+    println!("profile written to {}", args.out.display());
+    Ok(())
+}
