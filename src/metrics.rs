@@ -1,5 +1,11 @@
 //! Per-episode measures computed from an episode's states and actions (no
-//! clock, no terminal): how often the two cooks got in each other's way.
+//! clock, no terminal): how often the two cooks got in each other's way,
+//! and the objective fluency metrics of Hoffman (2019), adapted to the grid,
+//! with how well the robot predicted the human (definitions in
+//! `assets/METRICS.md`). The fluency measures are kept as a numerator and a
+//! denominator ([`Ratio`]), so that the attempts of an episode and the
+//! episodes of a group pool exactly (the share of all steps, not a mean of
+//! shares).
 //!
 //! A *collision step* is a step in which a cook's move toward a free,
 //! in-grid, non-wall cell failed because of the partner: the move had a
@@ -10,6 +16,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::agent::SubGoal;
+use crate::ai::Explanation;
 use crate::level::Level;
 use crate::world::{Agent, JointAction, JointState, move_target};
 
@@ -67,6 +75,156 @@ impl Collisions {
     }
 }
 
+/// A share: `num` of `den`; `None` when nothing was counted.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Ratio {
+    pub num: f64,
+    pub den: f64,
+}
+
+impl Ratio {
+    pub fn value(self) -> Option<f64> {
+        (self.den > 0.0).then(|| self.num / self.den)
+    }
+    fn add(&mut self, num: f64, den: f64) {
+        self.num += num;
+        self.den += den;
+    }
+    fn pool(&mut self, other: Ratio) {
+        self.add(other.num, other.den);
+    }
+}
+
+/// One attempt (or one episode) as the measures read it.
+pub struct Trace<'a> {
+    pub level: &'a Level,
+    /// `states[t]` before step `t`; one more than `actions`.
+    pub states: &'a [JointState],
+    pub actions: &'a [JointAction],
+    /// What the robot explained at each step (empty: nothing recorded).
+    pub explanations: &'a [Explanation],
+    /// Wall-clock ms of each step (`StepRecord::ms`), when all steps have one.
+    pub ms: Option<&'a [u64]>,
+}
+
+/// The measures of one or more traces, pooled.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Measures {
+    pub steps: usize,
+    pub h_idle: Ratio,
+    pub r_idle: Ratio,
+    pub c_act: Ratio,
+    /// Sum and count of the functional delays (ms).
+    pub f_del_ms: Ratio,
+    pub collision_rate: Ratio,
+    pub action_accuracy: Ratio,
+    pub goal_accuracy: Ratio,
+    pub belief_on_actual: Ratio,
+}
+
+/// Whether `agent` is active in step `t`: its position or what it holds changes.
+pub fn active(states: &[JointState], agent: Agent, t: usize) -> bool {
+    states[t].agent(agent) != states[t + 1].agent(agent)
+}
+
+/// The human's actual next sub-goal before each step: `Deliver` while it
+/// holds an item, else the next item it picks up (`None` if it never does).
+pub fn actual_subgoals(states: &[JointState]) -> Vec<Option<SubGoal>> {
+    let steps = states.len() - 1;
+    let mut out = vec![None; steps];
+    let mut next_pick: Option<SubGoal> = None;
+    for t in (0..steps).rev() {
+        let (before, after) = (states[t].human, states[t + 1].human);
+        if let (Some(b), Some(a)) = (before, after)
+            && b.holding.is_none()
+            && let Some(k) = a.holding
+        {
+            next_pick = Some(SubGoal::Item(k));
+        }
+        out[t] = match before {
+            Some(b) if b.holding.is_some() => Some(SubGoal::Deliver),
+            Some(_) => next_pick,
+            None => None,
+        };
+    }
+    out
+}
+
+impl Measures {
+    /// The measures of one trace.
+    pub fn of(trace: &Trace) -> Measures {
+        let Trace { level, states, actions, explanations, ms } = *trace;
+        let steps = actions.len();
+        let mut m = Measures { steps, ..Measures::default() };
+        let human_present = states.first().is_some_and(|s| s.human.is_some());
+        let actual = actual_subgoals(states);
+        for t in 0..steps {
+            let (r, h) = (active(states, Agent::Robot, t), active(states, Agent::Human, t));
+            m.r_idle.add(!r as u8 as f64, 1.0);
+            if human_present {
+                m.h_idle.add(!h as u8 as f64, 1.0);
+                m.c_act.add((r && h) as u8 as f64, 1.0);
+            }
+            m.collision_rate.add(is_collision_step(level, states, actions, t) as u8 as f64, 1.0);
+            let Some(e) = explanations.get(t).filter(|_| human_present) else { continue };
+            if let Some(p) = e.predicted_action {
+                m.action_accuracy.add((p == actions[t].human) as u8 as f64, 1.0);
+            }
+            if let (Some(p), Some(g)) = (e.predicted_goal, actual[t]) {
+                m.goal_accuracy.add((p == g) as u8 as f64, 1.0);
+            }
+            if let Some(g) = actual[t].filter(|_| !e.belief.is_empty()) {
+                let p: f64 = e.belief.iter().filter(|(b, _)| *b == g).map(|(_, p)| p).sum();
+                m.belief_on_actual.add(p, 1.0);
+            }
+        }
+        if let Some(ms) = ms.filter(|ms| ms.len() == steps && human_present) {
+            m.f_del_ms = functional_delays(states, ms);
+        }
+        m
+    }
+
+    /// Pools another trace's measures into these.
+    pub fn pool(&mut self, o: &Measures) {
+        self.steps += o.steps;
+        for (a, b) in [
+            (&mut self.h_idle, o.h_idle),
+            (&mut self.r_idle, o.r_idle),
+            (&mut self.c_act, o.c_act),
+            (&mut self.f_del_ms, o.f_del_ms),
+            (&mut self.collision_rate, o.collision_rate),
+            (&mut self.action_accuracy, o.action_accuracy),
+            (&mut self.goal_accuracy, o.goal_accuracy),
+            (&mut self.belief_on_actual, o.belief_on_actual),
+        ] {
+            a.pool(b);
+        }
+    }
+}
+
+/// Functional delay: after a step in which one cook completes a sub-goal
+/// (picks up or delivers), the wall-clock time until the other cook's next
+/// active step starts. Step `t` ends at `ms[t]` and the next starts there.
+fn functional_delays(states: &[JointState], ms: &[u64]) -> Ratio {
+    let mut out = Ratio::default();
+    let completes = |agent: Agent, t: usize| {
+        let (b, a) = (states[t].agent(agent), states[t + 1].agent(agent));
+        b.zip(a).is_some_and(|(b, a)| b.holding != a.holding)
+    };
+    for t in 0..ms.len() {
+        for agent in Agent::BOTH {
+            if !completes(agent, t) {
+                continue;
+            }
+            let other = agent.other();
+            if let Some(t2) = (t + 1..ms.len()).find(|&u| active(states, other, u)) {
+                out.add(ms[t2 - 1].saturating_sub(ms[t]) as f64, 1.0);
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -94,5 +252,89 @@ mod tests {
         assert_eq!(c, Collisions { steps: 6, collision_steps: 5, standoffs: 1 });
         assert!((c.rate() - 5.0 / 6.0).abs() < 1e-12);
         assert_eq!(Collisions::of(&level, &states[..1], &[]).rate(), 0.0);
+    }
+}
+
+#[cfg(test)]
+mod fluency_tests {
+    use super::*;
+    use crate::level::Level;
+    use crate::world::Action::{self, Down, Interact, Left, Right, Wait};
+    use crate::world::step;
+
+    /// A hand-made episode whose every measure is known: both walk to an
+    /// item and pick it up, walk into the same cell (a collision, both
+    /// idle), then only the human moves.
+    fn episode() -> (Level, Vec<JointState>, Vec<JointAction>, Vec<Explanation>) {
+        let level = Level::from_map("m", "", 20, "Rb.cH\n....G", Default::default()).unwrap();
+        let actions: Vec<JointAction> =
+            [(Right, Left), (Interact, Interact), (Right, Left), (Wait, Down)].into_iter().map(|(r, h)| JointAction::new(r, h)).collect();
+        let mut states = vec![JointState::start(&level)];
+        for a in &actions {
+            states.push(step(&level, states.last().unwrap(), *a));
+        }
+        let (b, c) = (SubGoal::Item(0), SubGoal::Item(1));
+        let e = |a: Action, g: Option<SubGoal>, belief: Vec<(SubGoal, f64)>| Explanation {
+            predicted_action: Some(a),
+            predicted_goal: g,
+            belief,
+            ..Explanation::default()
+        };
+        let explanations = vec![
+            e(Left, Some(c), vec![(c, 0.5), (b, 0.5)]),
+            e(Interact, Some(b), vec![(c, 1.0)]),
+            e(Left, Some(SubGoal::Deliver), vec![]),
+            e(Wait, None, vec![]),
+        ];
+        (level, states, actions, explanations)
+    }
+
+    #[test]
+    fn every_measure_on_a_hand_made_episode() {
+        let (level, states, actions, explanations) = episode();
+        let ms = [100, 250, 400, 1000];
+        let m = Measures::of(&Trace { level: &level, states: &states, actions: &actions, explanations: &explanations, ms: Some(&ms) });
+        assert_eq!(m.steps, 4);
+        assert_eq!(m.r_idle.value(), Some(0.5), "the robot is idle in the collision and while waiting");
+        assert_eq!(m.h_idle.value(), Some(0.25), "the human only in the collision");
+        assert_eq!(m.c_act.value(), Some(0.5), "both active in the first two steps");
+        assert_eq!(m.collision_rate.value(), Some(0.25));
+        assert_eq!(m.action_accuracy.value(), Some(0.75), "Left, Interact, Left right; Wait for Down wrong");
+        assert_eq!(m.goal_accuracy.value(), Some(2.0 / 3.0), "the carrot and deliver right, broccoli wrong; no goal at t=3");
+        assert_eq!(m.belief_on_actual.value(), Some(0.75), "0.5 then 1.0 on the carrot");
+        // The robot picks up at t=1 (ends at 250 ms); the human's next active
+        // step is t=3, which starts when t=2 ends (400 ms). The robot never
+        // moves after the human's pick-up.
+        assert_eq!(m.f_del_ms.value(), Some(150.0));
+        assert_eq!(
+            actual_subgoals(&states),
+            vec![Some(SubGoal::Item(1)), Some(SubGoal::Item(1)), Some(SubGoal::Deliver), Some(SubGoal::Deliver)]
+        );
+    }
+
+    #[test]
+    fn no_times_no_functional_delay_and_pooling_adds_steps() {
+        let (level, states, actions, explanations) = episode();
+        let m = Measures::of(&Trace { level: &level, states: &states, actions: &actions, explanations: &explanations, ms: None });
+        assert_eq!(m.f_del_ms.value(), None);
+        let mut both = m;
+        both.pool(&m);
+        assert_eq!(both.steps, 8);
+        assert_eq!(both.collision_rate.value(), Some(0.25), "pooled shares are shares of all steps");
+        // Without the partner there is nothing to collide with or to predict.
+        let solo = level.clone().with_collisions(crate::world::Collisions::None, "m").unwrap();
+        let m = Measures::of(&Trace { level: &solo, states: &states[..1], actions: &[], explanations: &[], ms: None });
+        assert_eq!((m.steps, m.h_idle.value(), m.action_accuracy.value()), (0, None, None));
+    }
+
+    #[test]
+    fn without_collisions_a_shared_cell_is_no_collision() {
+        let (level, _, actions, _) = episode();
+        let none = level.with_collisions(crate::world::Collisions::None, "m").unwrap();
+        let mut states = vec![JointState::start(&none)];
+        for a in &actions {
+            states.push(step(&none, states.last().unwrap(), *a));
+        }
+        assert!((0..actions.len()).all(|t| !is_collision_step(&none, &states, &actions, t)));
     }
 }

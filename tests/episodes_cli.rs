@@ -228,3 +228,38 @@ fn kill_9_loses_at_most_the_step_in_flight() {
         assert!(stdout(&o).contains("incomplete"), "{}", stdout(&o));
     }
 }
+
+#[test]
+fn analyze_prints_the_metrics_of_an_episode_as_json_with_the_issue_keys() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_cobot"))
+        .args(["analyze", "assets/sample-02-thesis-example.jsonl", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    let mut want = vec![
+        "file",
+        "steps",
+        "h_idle",
+        "r_idle",
+        "c_act",
+        "f_del_ms",
+        "collision_rate",
+        "action_accuracy",
+        "goal_accuracy",
+        "belief_on_actual",
+    ];
+    want.sort();
+    let mut got = keys.clone();
+    got.sort();
+    assert_eq!(got, want);
+    assert_eq!(v["steps"], 10);
+    assert!(v["f_del_ms"].is_null(), "a simulated episode has no times");
+    // Several files: an array; a file that is not an episode: status 2.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_cobot")).args(["analyze", "assets", "--json"]).output().unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v.as_array().unwrap().len() >= 3, "every sample of assets/");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_cobot")).args(["analyze", "Cargo.toml"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

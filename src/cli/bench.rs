@@ -112,7 +112,7 @@ struct BenchJson<'a> {
 }
 
 /// Aligned columns (`md` false) or a Markdown table.
-fn render(header: &[String], rows: &[Vec<String>], md: bool) -> String {
+pub fn render(header: &[String], rows: &[Vec<String>], md: bool) -> String {
     let mut width: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
     for r in rows {
         for (w, c) in width.iter_mut().zip(r) {

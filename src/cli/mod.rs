@@ -17,6 +17,7 @@ macro_rules! print {
     ($($arg:tt)*) => { $crate::cli::out(format_args!($($arg)*)) };
 }
 
+mod analyze;
 mod args;
 mod bench;
 mod beyond;
@@ -123,6 +124,7 @@ pub enum Command {
     Solve(solve::Args),
     Sim(sim::Args),
     Bench(bench::Args),
+    Analyze(analyze::Args),
     Replay(replay::Args),
     Episodes(episodes::Args),
     Levels(levels::Args),
@@ -142,6 +144,7 @@ pub fn run(cli: Cli) -> CliResult {
         Some(Command::Episodes(a)) => episodes::run(a),
         Some(Command::Sim(a)) => sim::run(a),
         Some(Command::Bench(a)) => bench::run(a),
+        Some(Command::Analyze(a)) => analyze::run(a),
         Some(Command::Study(a)) => study::run(a),
         Some(Command::Fit(a)) => fit::run(a),
         #[cfg(feature = "tui")]
