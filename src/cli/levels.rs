@@ -11,13 +11,16 @@ use super::{CliError, CliResult};
 /// each invalid file with its error, without stopping at the first.
 ///
 /// Without DIR: `./levels` when it exists, else the levels built into cobot.
-/// Exits with status 2 when any file is invalid.
+/// Exits with status 2 when any file is invalid. A T* past the solve budget
+/// (`--solve-timeout`, `--solve-memory`) is listed as its bounds, `≥ L ≤ U`.
 ///
 /// Example: cobot levels levels/
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Directory of `*.toml` level files.
     pub dir: Option<PathBuf>,
+    #[command(flatten)]
+    pub budget: super::solve::BudgetArgs,
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -40,9 +43,9 @@ pub fn run(args: Args) -> CliResult {
         let file = cobot::printable::printable(&file);
         match level {
             Ok(l) => {
-                let t = Solver::new(l).joint_optimum().cost();
-                println!("{:<28} {:<26} {:>5} {:>5} {:>4}", file, l.name, format!("{}x{}", l.width, l.height), l.n_items(), t);
-                if let Some(why) = l.too_few_steps(t) {
+                let par = args.budget.solve(&Solver::new(l)).par;
+                println!("{:<28} {:<26} {:>5} {:>5} {:>4}", file, l.name, format!("{}x{}", l.width, l.height), l.n_items(), par);
+                if let Some(why) = l.too_few_steps(par.lower()) {
                     println!("{:<28} WARNING: {why}", "");
                 }
             }
