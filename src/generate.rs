@@ -88,8 +88,11 @@ pub fn generate(p: GenParams) -> Result<Level, LevelError> {
 }
 
 /// The kind of kitchen `cobot gen --style` draws.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum, strum::Display, strum::IntoStaticStr,
+)]
 #[serde(rename_all = "lowercase")]
+#[strum(serialize_all = "lowercase")]
 pub enum Style {
     /// Uniform placement on an open grid ([`generate`]).
     #[default]
@@ -107,19 +110,8 @@ impl Style {
     /// The congested styles (all but open).
     pub const CONGESTED: [Style; 3] = [Style::Corridor, Style::Doorway, Style::Pantry];
 
-    pub const fn name(self) -> &'static str {
-        match self {
-            Style::Open => "open",
-            Style::Corridor => "corridor",
-            Style::Doorway => "doorway",
-            Style::Pantry => "pantry",
-        }
-    }
-}
-
-impl std::fmt::Display for Style {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+    pub fn name(self) -> &'static str {
+        self.into()
     }
 }
 

@@ -22,8 +22,24 @@ pub const MAX_CELLS: usize = 255;
 /// cell and pass through each other. Under `None`, if both pick up the same
 /// item in the same step, the robot gets it (the step resolves the robot's
 /// interact first, as it always has) and the human's interact does nothing.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    clap::ValueEnum,
+    strum::Display,
+    strum::IntoStaticStr,
+)]
 #[serde(rename_all = "lowercase")]
+#[strum(serialize_all = "lowercase")]
 pub enum Collisions {
     #[default]
     Block,
@@ -31,17 +47,8 @@ pub enum Collisions {
 }
 
 impl Collisions {
-    pub const fn name(self) -> &'static str {
-        match self {
-            Collisions::Block => "block",
-            Collisions::None => "none",
-        }
-    }
-}
-
-impl fmt::Display for Collisions {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+    pub fn name(self) -> &'static str {
+        self.into()
     }
 }
 

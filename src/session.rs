@@ -2,7 +2,6 @@
 //! The game, `sim` and the recorder all drive an episode through this.
 
 use serde::{Deserialize, Serialize};
-use std::fmt;
 use std::sync::Arc;
 
 use crate::agent::Context;
@@ -11,25 +10,17 @@ use crate::solver::Solver;
 use crate::world::{Events, JointAction, JointState, step_events};
 
 /// How an episode ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, strum::Display)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "lowercase")]
 pub enum Outcome {
     /// Every item delivered.
     Success,
     /// `max_steps` reached first.
+    #[strum(to_string = "out of steps")]
     OutOfSteps,
     /// The player left before the end.
     Quit,
-}
-
-impl fmt::Display for Outcome {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Outcome::Success => "success",
-            Outcome::OutOfSteps => "out of steps",
-            Outcome::Quit => "quit",
-        })
-    }
 }
 
 /// C = T*/T of RULES.md, the collaboration score of an episode of `t`

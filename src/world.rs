@@ -1,13 +1,12 @@
 //! The world of `RULES.md`: positions, actions, joint states and the pure step function.
 
 use serde::{Deserialize, Serialize};
-use std::fmt;
 
 use crate::grid::Grid;
 pub use crate::grid::{Collisions, ItemId, ItemSet, Pos};
 
 /// One of the six actions of an agent.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, strum::Display, strum::IntoStaticStr)]
 pub enum Action {
     Up,
     Down,
@@ -32,26 +31,13 @@ impl Action {
         }
     }
 
-    pub const fn name(self) -> &'static str {
-        match self {
-            Action::Up => "Up",
-            Action::Down => "Down",
-            Action::Left => "Left",
-            Action::Right => "Right",
-            Action::Wait => "Wait",
-            Action::Interact => "Interact",
-        }
+    pub fn name(self) -> &'static str {
+        self.into()
     }
 
     /// Index in [`Action::ALL`].
     pub const fn index(self) -> usize {
         self as usize
-    }
-}
-
-impl fmt::Display for Action {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
     }
 }
 
@@ -66,8 +52,9 @@ impl std::str::FromStr for Action {
 }
 
 /// The two agents of the kitchen.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, strum::Display, strum::IntoStaticStr)]
 #[serde(rename_all = "lowercase")]
+#[strum(serialize_all = "lowercase")]
 pub enum Agent {
     Robot,
     Human,
@@ -84,17 +71,8 @@ impl Agent {
             Agent::Human => Agent::Robot,
         }
     }
-    pub const fn name(self) -> &'static str {
-        match self {
-            Agent::Robot => "robot",
-            Agent::Human => "human",
-        }
-    }
-}
-
-impl fmt::Display for Agent {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+    pub fn name(self) -> &'static str {
+        self.into()
     }
 }
 

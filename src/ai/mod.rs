@@ -134,8 +134,23 @@ impl ModelParams {
 
 /// The registry of AI models: serves `--model`, the hotkeys (by place), the
 /// benchmark and the episode files.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    clap::ValueEnum,
+    strum::IntoStaticStr,
+    strum::VariantArray,
+)]
 #[serde(rename_all = "lowercase")]
+#[strum(serialize_all = "kebab-case")]
 pub enum ModelKind {
     /// Single Agent / Simple Multi-Agent (thesis 5.4.1, 5.4.2): plans alone at T=0.
     Static,
@@ -157,30 +172,14 @@ pub enum ModelKind {
 
 impl ModelKind {
     /// Every model: `--model`, the benchmark's matrix, episode files.
-    pub const ALL: &'static [ModelKind] = &[
-        ModelKind::Static,
-        ModelKind::Replan,
-        ModelKind::Goal,
-        ModelKind::Joint,
-        ModelKind::Bayes,
-        ModelKind::Mcts,
-        ModelKind::StaticSkip,
-    ];
+    pub const ALL: &'static [ModelKind] = <ModelKind as strum::VariantArray>::VARIANTS;
     /// The partners the game offers a person (its hotkeys 1-6, in this
     /// order): every model but our research variant `static-skip`.
     pub const PARTNERS: &'static [ModelKind] =
         &[ModelKind::Static, ModelKind::Replan, ModelKind::Goal, ModelKind::Joint, ModelKind::Bayes, ModelKind::Mcts];
 
     pub fn name(self) -> &'static str {
-        match self {
-            ModelKind::Static => "static",
-            ModelKind::Replan => "replan",
-            ModelKind::Goal => "goal",
-            ModelKind::Joint => "joint",
-            ModelKind::Bayes => "bayes",
-            ModelKind::Mcts => "mcts",
-            ModelKind::StaticSkip => "static-skip",
-        }
+        self.into()
     }
 
     /// What the model does, in a player's words (the game says this first,
@@ -224,5 +223,18 @@ impl ModelKind {
         };
         // Every adaptive model resolves conflicts by the same rules.
         if params.resolve_conflicts { Box::new(conflict::Resolving::new(model)) } else { model }
+    }
+}
+
+#[cfg(test)]
+mod spelling {
+    use super::ModelKind;
+
+    #[test]
+    fn one_spelling_for_the_flag_the_files_and_the_tables() {
+        for &k in ModelKind::ALL {
+            assert_eq!(serde_json::to_string(&k).unwrap(), format!("\"{}\"", k.name()));
+            assert_eq!(<ModelKind as clap::ValueEnum>::from_str(k.name(), false), Ok(k));
+        }
     }
 }

@@ -5,6 +5,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 use cobot::level::{Level, LevelError};
+use cobot::printable::printable_lines;
 use cobot::world::Collisions;
 
 // `println!` and `print!` for every command, in scope for the modules below:
@@ -37,12 +38,15 @@ mod study;
 mod study_run;
 mod text;
 
-/// A failed command: what to print and the exit status.
-#[derive(Debug)]
+/// A failed command: what to print and the exit status. Messages quote file
+/// names and file contents: escaped for the terminal.
+#[derive(Debug, thiserror::Error)]
 pub enum CliError {
     /// Bad input (a level file, an episode file, an argument): status 2.
+    #[error("{}", printable_lines(.0))]
     Input(String),
     /// Anything else: status 1.
+    #[error("{}", printable_lines(.0))]
     Other(String),
 }
 
@@ -51,15 +55,6 @@ impl CliError {
         match self {
             CliError::Input(_) => 2,
             CliError::Other(_) => 1,
-        }
-    }
-}
-
-impl fmt::Display for CliError {
-    /// Messages quote file names and file contents: escaped for the terminal.
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            CliError::Input(m) | CliError::Other(m) => f.write_str(&cobot::printable::printable_lines(m)),
         }
     }
 }

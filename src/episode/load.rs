@@ -6,11 +6,10 @@
 //! footer, or a torn last line) loads up to its last whole step and is
 //! marked incomplete; anything else that is wrong is an [`EpisodeError`].
 
-use std::fmt;
 use std::path::Path;
 
 use crate::ai::ModelKind;
-use crate::level::Level;
+use crate::level::{Level, place};
 use crate::printable::printable;
 use crate::session::Outcome;
 use crate::world::{Agent, AgentState, ItemSet, JointState, step};
@@ -19,25 +18,14 @@ use super::format::{EventRecord, FORMAT_VERSION, Footer, Header, Record, StepRec
 
 /// Why an episode file cannot be used: the file, the line where that
 /// applies, and what is wrong.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{}{}: {}", printable(&self.file), place(self.line, None), printable(&self.message))]
 pub struct EpisodeError {
     pub file: String,
     /// 1-based line of the file.
     pub line: Option<usize>,
     pub message: String,
 }
-
-impl fmt::Display for EpisodeError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let (file, message) = (printable(&self.file), printable(&self.message));
-        match self.line {
-            Some(line) => write!(f, "{file}:{line}: {message}"),
-            None => write!(f, "{file}: {message}"),
-        }
-    }
-}
-
-impl std::error::Error for EpisodeError {}
 
 /// Whether the file was finished.
 #[derive(Clone, Debug, PartialEq, Eq)]

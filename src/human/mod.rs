@@ -66,8 +66,23 @@ impl HumanConflict {
 }
 
 /// The registry of simulated humans.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    clap::ValueEnum,
+    strum::IntoStaticStr,
+    strum::VariantArray,
+)]
 #[serde(rename_all = "lowercase")]
+#[strum(serialize_all = "kebab-case")]
 pub enum HumanKind {
     /// Not on the grid (the thesis's Single Agent column).
     None,
@@ -93,6 +108,8 @@ pub enum HumanKind {
 }
 
 impl HumanKind {
+    /// The simulated humans of the benchmark's matrix and the tests: every
+    /// one but `profile`, which is given with its file (`--human profile:FILE`).
     pub const ALL: &'static [HumanKind] = &[
         HumanKind::None,
         HumanKind::Static,
@@ -106,18 +123,7 @@ impl HumanKind {
     ];
 
     pub fn name(self) -> &'static str {
-        match self {
-            HumanKind::None => "none",
-            HumanKind::Static => "static",
-            HumanKind::Greedy => "greedy",
-            HumanKind::Goal => "goal",
-            HumanKind::Joint => "joint",
-            HumanKind::Boltzmann => "boltzmann",
-            HumanKind::Random => "random",
-            HumanKind::Fickle => "fickle",
-            HumanKind::StaticSkip => "static-skip",
-            HumanKind::Profile => "profile",
-        }
+        self.into()
     }
 
     /// Whether this human plans its way (every one on the grid but `random`):
@@ -150,5 +156,18 @@ impl HumanKind {
             HumanConflict::Yield if self.plans() => Box::new(yielding::Yielding::new(human)),
             _ => human,
         })
+    }
+}
+
+#[cfg(test)]
+mod spelling {
+    use super::HumanKind;
+
+    #[test]
+    fn one_spelling_for_the_flag_the_files_and_the_tables() {
+        for &k in HumanKind::ALL {
+            assert_eq!(serde_json::to_string(&k).unwrap(), format!("\"{}\"", k.name()));
+            assert_eq!(<HumanKind as clap::ValueEnum>::from_str(k.name(), false), Ok(k));
+        }
     }
 }

@@ -4,7 +4,6 @@
 
 use serde::Deserialize;
 use std::collections::BTreeMap;
-use std::fmt;
 use std::path::Path;
 
 use crate::grid::{Collisions, Grid};
@@ -48,7 +47,8 @@ pub struct Level {
 }
 
 /// A level file that cannot be played, with where and why.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{}{}: {}", printable(&self.file), place(self.line, self.col), printable(&self.message))]
 pub struct LevelError {
     pub file: String,
     pub line: Option<usize>,
@@ -56,20 +56,15 @@ pub struct LevelError {
     pub message: String,
 }
 
-impl fmt::Display for LevelError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", printable(&self.file))?;
-        if let Some(line) = self.line {
-            write!(f, ":{line}")?;
-            if let Some(col) = self.col {
-                write!(f, ":{col}")?;
-            }
-        }
-        write!(f, ": {}", printable(&self.message))
+/// Where in a file an error is, as it follows the file's name: `:3:7`,
+/// `:3` or nothing.
+pub fn place(line: Option<usize>, col: Option<usize>) -> String {
+    match (line, col) {
+        (Some(l), Some(c)) => format!(":{l}:{c}"),
+        (Some(l), None) => format!(":{l}"),
+        _ => String::new(),
     }
 }
-
-impl std::error::Error for LevelError {}
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
