@@ -134,22 +134,9 @@ impl ModelParams {
 
 /// The registry of AI models: serves `--model`, the hotkeys (by place), the
 /// benchmark and the episode files.
-#[derive(
-    Clone,
-    Copy,
-    Debug,
-    PartialEq,
-    Eq,
-    Hash,
-    PartialOrd,
-    Ord,
-    Serialize,
-    Deserialize,
-    clap::ValueEnum,
-    strum::IntoStaticStr,
-    strum::VariantArray,
-)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
+#[derive(strum::IntoStaticStr, strum::VariantArray)]
 #[strum(serialize_all = "kebab-case")]
 pub enum ModelKind {
     /// Single Agent / Simple Multi-Agent (thesis 5.4.1, 5.4.2): plans alone at T=0.
