@@ -283,3 +283,27 @@ fn the_report_of_a_hand_made_study_has_the_known_answers() {
     assert!(text.contains("| Partner A - Partner B | fluent | 4 | -2.000 |"), "{text}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Makes the study of the report's benchmark: 100 participants x 9 trials
+/// of the example protocol, played by the greedy human, answers 4. Run by
+/// hand: `COBOT_STUDY_DIR=/tmp/s cargo test --release --test study -- --ignored`,
+/// then time `cobot study report /tmp/s --csv /tmp/s.csv`.
+#[test]
+#[ignore]
+fn make_the_report_benchmark_study() {
+    let dir = std::path::PathBuf::from(std::env::var("COBOT_STUDY_DIR").expect("COBOT_STUDY_DIR"));
+    let p = Protocol::load(Path::new("assets/study-example.toml")).unwrap();
+    for n in 1..=100 {
+        let mut s = ParticipantSession::open(&dir, p.clone(), &format!("P{n:03}"), T0).unwrap();
+        s.practice_done(T0).unwrap();
+        for i in 0..s.trials.len() {
+            play_trial(&mut s, i, HumanKind::Greedy);
+            for q in &p.questions {
+                s.answer(Some(i), &q.id, 4, T0).unwrap();
+            }
+        }
+        s.answer(None, "fun", 5, T0).unwrap();
+        s.free_text("none", T0).unwrap();
+        s.finish(T0).unwrap();
+    }
+}

@@ -67,7 +67,8 @@ impl PairedTest {
     pub fn of(diffs: &[f64]) -> PairedTest {
         let diff = Estimate::of(diffs);
         let (t, p) = match (diff.mean, sd(diffs)) {
-            (Some(m), Some(s)) if s > 0.0 => {
+            // A spread of rounding noise is none.
+            (Some(m), Some(s)) if s > 1e-12 * (1.0 + m.abs()) => {
                 let t = m / (s / (diffs.len() as f64).sqrt());
                 let dist = StudentsT::new(0.0, 1.0, (diffs.len() - 1) as f64).ok();
                 (Some(t), dist.map(|d| 2.0 * (1.0 - d.cdf(t.abs()))))
