@@ -38,7 +38,8 @@
 //!
 //! `joint` follows its exact joint plan, which already schedules both cooks
 //! around each other, as long as the partner plays along: the rules apply
-//! to it from the first collision (when it has left the plan), not before.
+//! to it from a collision (the partner has left the plan) for
+//! [`MAX_GIVE_WAY`] steps, not otherwise.
 //!
 //! The partner's *predicted path* is every cell on some shortest path from
 //! the partner to the cell of its predicted sub-goal (the model's
@@ -50,7 +51,7 @@
 
 use std::collections::VecDeque;
 
-use crate::agent::solo::{SoloState, collided_last_step, step_around, subgoal_cell, was_blocked};
+use crate::agent::solo::{SoloState, step_around, subgoal_cell, was_blocked};
 use crate::agent::{Context, SubGoal};
 use crate::ai::{AiModel, Decision, ModelKind};
 use crate::grid::Collisions;
@@ -300,7 +301,10 @@ impl Resolving {
     fn rules(&mut self, s: &Scene, proposed: Action) -> Option<(Action, String)> {
         // An exact joint plan already schedules both cooks around each other:
         // while the partner plays along (no collision), it is followed.
-        let planned = self.model.kind() == ModelKind::Joint && !collided_last_step(s.ctx);
+        let t = s.ctx.t();
+        let recent =
+            (t.saturating_sub(MAX_GIVE_WAY)..t).any(|i| was_blocked(s.ctx, Agent::Robot, i) || was_blocked(s.ctx, Agent::Human, i));
+        let planned = self.model.kind() == ModelKind::Joint && !recent;
         if planned {
             self.give_way = None;
             return None;

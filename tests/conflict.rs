@@ -1,0 +1,153 @@
+//! The conflict rules of the adaptive robots (`src/ai/conflict.rs`) and the
+//! yielding simulated humans, through the public API: behaviour, not speed.
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+use cobot::agent::Context;
+use cobot::ai::{ModelKind, ModelParams};
+use cobot::human::{HumanConflict, HumanKind, HumanParams, SimHuman};
+use cobot::level::Level;
+use cobot::metrics::move_failed;
+use cobot::shipped;
+use cobot::sim::{Sim, untimed};
+use cobot::solver::Solver;
+use cobot::world::{Action, Agent};
+
+const ADAPTIVE: [ModelKind; 5] = [ModelKind::Replan, ModelKind::Goal, ModelKind::Joint, ModelKind::Bayes, ModelKind::Mcts];
+
+/// A one-cell corridor between two rooms, the only goal on the robot's
+/// side, both of the human's items on the other: the human has to come
+/// through while the robot may want to go the other way.
+const CORRIDOR: &str = "...###..c\nR.......H\nG..###..d\n";
+
+fn solver(map: &str) -> Arc<Solver> {
+    Arc::new(Solver::new(&Level::from_map("t", "", 200, map, BTreeMap::new()).unwrap()))
+}
+
+fn params() -> ModelParams {
+    ModelParams { rollouts: Some(40), ..ModelParams::default() }
+}
+
+/// The longest run of steps in which the robot's move failed because of
+/// the human.
+fn longest_push(sim: &Sim) -> usize {
+    let s = sim.session();
+    let (mut run, mut best) = (0, 0);
+    for i in 0..s.actions().len() {
+        if move_failed(s.level(), &s.states()[i], s.actions()[i], &s.states()[i + 1], Agent::Robot) {
+            run += 1;
+            best = best.max(run);
+        } else {
+            run = 0;
+        }
+    }
+    best
+}
+
+#[test]
+fn a_corridor_standoff_with_a_yielding_human_is_resolved_by_every_adaptive_model() {
+    let solver = solver(CORRIDOR);
+    let t_star = solver.joint_optimum().cost() as usize;
+    let humans = HumanParams { conflict: HumanConflict::Yield, ..HumanParams::default() };
+    for ai in ADAPTIVE {
+        let mut sim = Sim::build(solver.clone(), ai, HumanKind::Greedy, &params(), &humans, 1);
+        sim.run(&mut untimed);
+        let steps = sim.session().t();
+        assert!(sim.session().state().is_done(solver.level()), "{ai:?}: not finished after {steps} steps");
+        assert!(steps <= t_star + 15, "{ai:?}: {steps} steps for T* = {t_star}");
+        assert!(longest_push(&sim) <= 2, "{ai:?} pushed into the human {} steps in a row", longest_push(&sim));
+    }
+}
+
+/// A person who walks left along the middle row, and after two moves in a
+/// row that fail because of the robot, waits there for good.
+struct PushesTwiceThenWaits {
+    blocked: usize,
+}
+
+impl SimHuman for PushesTwiceThenWaits {
+    fn kind(&self) -> HumanKind {
+        HumanKind::Static
+    }
+    fn act(&mut self, ctx: &Context) -> Action {
+        let t = ctx.t();
+        if t > 0 && move_failed(ctx.solver.level(), &ctx.states[t - 1], ctx.actions[t - 1], &ctx.states[t], Agent::Human) {
+            self.blocked += 1;
+        }
+        if self.blocked >= 2 { Action::Wait } else { Action::Left }
+    }
+}
+
+#[test]
+fn against_a_person_who_pushes_twice_and_waits_the_robot_gives_way_and_stops_pushing() {
+    // The robot's item is behind the person, at the far end of the corridor.
+    let solver = solver("...###...\nR.......H\nG..###..c\n");
+    for ai in ADAPTIVE {
+        let model = ai.build(solver.clone(), &params(), 1);
+        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(PushesTwiceThenWaits { blocked: 0 })));
+        for _ in 0..40 {
+            sim.step(&mut untimed);
+        }
+        assert!(longest_push(&sim) <= 2, "{ai:?} pushed into the person {} steps in a row", longest_push(&sim));
+        // It said so when it gave way.
+        assert!(sim.decisions().iter().all(|d| d.explanation.giving_way.as_ref().is_none_or(|w| !w.is_empty())), "{ai:?}");
+    }
+}
+
+/// A person who steps onto the goal next to them and stays there.
+struct StandsOnTheGoal;
+
+impl SimHuman for StandsOnTheGoal {
+    fn kind(&self) -> HumanKind {
+        HumanKind::Static
+    }
+    fn act(&mut self, ctx: &Context) -> Action {
+        if ctx.t() == 0 { Action::Up } else { Action::Wait }
+    }
+}
+
+#[test]
+fn with_the_person_standing_on_one_goal_the_robot_delivers_at_the_other() {
+    // The nearer goal (4,0) is the person's; the other (8,1) is farther.
+    let solver = solver(".b..G....\nR...H...G\n.........\n");
+    for ai in ADAPTIVE {
+        let model = ai.build(solver.clone(), &params(), 1);
+        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(StandsOnTheGoal)));
+        sim.run(&mut untimed);
+        let steps = sim.session().t();
+        assert!(sim.session().state().is_done(solver.level()), "{ai:?}: did not deliver in {steps} steps");
+        assert!(steps <= 20, "{ai:?}: {steps} steps");
+    }
+}
+
+/// Whether the robot's moves alternate more than twice (L R L R, U D U D)
+/// anywhere in steps where it has nothing left to do.
+fn dithers(sim: &Sim) -> Option<usize> {
+    let s = sim.session();
+    let idle = |i: usize| s.states()[i].floor == 0 && s.states()[i].robot.is_some_and(|r| r.holding.is_none());
+    let acts: Vec<Action> = s.actions().iter().map(|a| a.robot).collect();
+    let opposite = |a: Action, b: Action| {
+        matches!(
+            (a, b),
+            (Action::Left, Action::Right) | (Action::Right, Action::Left) | (Action::Up, Action::Down) | (Action::Down, Action::Up)
+        )
+    };
+    (3..acts.len()).find(|&i| (i - 3..=i).all(idle) && (i - 2..=i).all(|j| opposite(acts[j - 1], acts[j])))
+}
+
+#[test]
+fn no_adaptive_model_alternates_its_moves_more_than_twice_with_nothing_to_do() {
+    let humans = HumanParams { conflict: HumanConflict::Yield, ..HumanParams::default() };
+    for name in ["01-first-salad", "06-narrow-corridor", "11-pantry", "15-two-ends"] {
+        let level = shipped::load(shipped::find(name).unwrap()).unwrap();
+        let solver = Arc::new(Solver::new(&level));
+        for ai in ADAPTIVE {
+            for human in [HumanKind::Greedy, HumanKind::Joint, HumanKind::Fickle] {
+                let mut sim = Sim::build(solver.clone(), ai, human, &params(), &humans, 2);
+                sim.run(&mut untimed);
+                assert_eq!(dithers(&sim), None, "{name} {ai:?} {human:?}");
+            }
+        }
+    }
+}
