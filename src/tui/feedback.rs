@@ -254,3 +254,66 @@ fn waiting(states: &[JointState], actions: &[JointAction]) -> Option<String> {
         (false, false) => format!("You and the robot have blocked each other for {still} steps: step aside"),
     })
 }
+
+/// Where an episode's steps went, for the end screen.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PostMortem {
+    /// Steps in which a cook's move failed because of the other (a bump or a swap).
+    pub collisions: usize,
+    /// Steps in which one cook stood on a goal cell while the other waited or bumped.
+    pub goal_blocking: usize,
+    /// Steps each cook did nothing (waited, or its action did nothing): (robot, human).
+    pub idle: (usize, usize),
+}
+
+/// The post-mortem of the steps played (`states` one longer than `actions`).
+pub fn post_mortem(grid: &Grid, states: &[JointState], actions: &[JointAction], events: &[Events]) -> PostMortem {
+    let mut pm = PostMortem::default();
+    for (i, ja) in actions.iter().enumerate() {
+        let (Some(before), Some(after), Some(ev)) = (states.get(i), states.get(i + 1), events.get(i)) else { break };
+        let f = explain(grid, before, *ja, after, ev);
+        let bumped = |o: CookOutcome| matches!(o, CookOutcome::Blocked { by: Blocked::SameCell | Blocked::Swap, .. });
+        let idle = |o: CookOutcome| o == CookOutcome::Waited || o.is_noop();
+        if bumped(f.robot) || bumped(f.human) {
+            pm.collisions += 1;
+        }
+        let on_goal = |a: Agent| before.agent(a).is_some_and(|s| grid.is_goal(s.pos)) && after.agent(a) == before.agent(a);
+        if (on_goal(Agent::Human) && idle(f.robot)) || (on_goal(Agent::Robot) && idle(f.human)) {
+            pm.goal_blocking += 1;
+        }
+        pm.idle.0 += usize::from(idle(f.robot));
+        pm.idle.1 += usize::from(idle(f.human));
+    }
+    pm
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::level::Level;
+    use crate::world::step_events;
+
+    #[test]
+    fn a_bump_is_said_marked_and_counted() {
+        let level = Level::parse("name = \"x\"\nmap = \"\"\"\nR.H\n...\nG.a\n\"\"\"\n", "x").unwrap();
+        let mut states = vec![JointState::start(&level)];
+        let mut events = Vec::new();
+        let actions = [JointAction::new(Action::Right, Action::Left), JointAction::new(Action::Wait, Action::Up)];
+        for ja in actions {
+            let (next, ev) = step_events(&level, states.last().unwrap(), ja);
+            states.push(next);
+            events.push(ev);
+        }
+        let f = explain(&level, &states[0], actions[0], &states[1], &events[0]);
+        assert!(matches!(f.human, CookOutcome::Blocked { by: Blocked::SameCell, .. }), "{f:?}");
+        assert_eq!(sentence(&level, &states[1], &f), "You and the robot tried to enter the same cell: both stay");
+        assert_eq!(noop_mark(f.human, true).as_deref(), Some("x bump"));
+        let f = explain(&level, &states[1], actions[1], &states[2], &events[1]);
+        assert_eq!(f.human, CookOutcome::Blocked { by: Blocked::Edge, target: Pos::new(2, 0) });
+        let s = status(&level, &states[..2], &actions[..1], &events[..1]).unwrap();
+        assert_eq!(s.tone, Tone::Bad);
+        assert_eq!(s.cells, vec![(Pos::new(1, 0), Tone::Bad), (Pos::new(1, 0), Tone::Bad)]);
+        let pm = post_mortem(&level, &states, &actions, &events);
+        assert_eq!(pm, PostMortem { collisions: 1, goal_blocking: 0, idle: (2, 2) });
+    }
+}

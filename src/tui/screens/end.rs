@@ -11,6 +11,7 @@ use ratatui::widgets::{Clear, Paragraph, Widget, Wrap};
 use crate::session::Outcome;
 
 use super::super::app::Shared;
+use super::super::feedback;
 use super::super::game::Game;
 use super::super::keys::{self, Binding, bind, lookup};
 use super::super::screen::{Screen, Transition};
@@ -125,8 +126,27 @@ impl Widget for EndCard<'_> {
             ]),
             Line::raw(format!("AI partner at the end: {partner}")),
             Line::raw(format!("An ideal partner (joint AI with a joint human) takes T = T* = {}: C = 1.00.", g.par())),
-            Line::raw(""),
         ];
+        if let Some(c) = c {
+            // Stars: 3 within 5% of the best possible team, 2 within 25%, else 1.
+            let stars = if c >= 0.95 {
+                3
+            } else if c >= 0.75 {
+                2
+            } else {
+                1
+            };
+            let (on, off) = if theme.ascii { ("*", ".") } else { ("★", "☆") };
+            lines.insert(0, Line::styled(format!("{}{}  team score C = {c:.2}", on.repeat(stars), off.repeat(3 - stars)), style));
+        }
+        let s = g.session();
+        let pm = feedback::post_mortem(level, s.states(), s.actions(), s.events());
+        lines.push(Line::styled("Where the steps went:", theme.title()));
+        lines.push(Line::raw(format!(
+            " collisions {} · on the goal while the other waited {} · idle: you {}, robot {}",
+            pm.collisions, pm.goal_blocking, pm.idle.1, pm.idle.0
+        )));
+        lines.push(Line::raw(""));
         match (g.recorded(), g.record_error()) {
             (_, Some(e)) => lines.push(Line::styled(e.to_string(), theme.bad())),
             (Some(path), None) => {
