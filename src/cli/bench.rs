@@ -264,6 +264,31 @@ fn problems(args: &Args) -> Result<(Vec<Problem>, String), CliError> {
     Ok((set, what))
 }
 
+/// The pool that plays the levels: `--threads` of them, or one per core.
+fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        if t == 0 {
+            return Err(CliError::Input("--threads must be at least 1".into()));
+        }
+        pool = pool.num_threads(t);
+    }
+    pool.build().map_err(|e| CliError::Other(e.to_string()))
+}
+
+/// The thesis's figures, for the JSON beside ours.
+fn thesis_values() -> Vec<ThesisValue> {
+    let mut v = Vec::new();
+    for (col, &(ai, human, column)) in THESIS_COLUMNS.iter().enumerate() {
+        for n in 2..=8 {
+            if let Some((c, t_s)) = thesis_figures(col, n) {
+                v.push(ThesisValue { n, ai, human, column, c, t_s });
+            }
+        }
+    }
+    v
+}
+
 pub fn run(args: Args) -> CliResult {
     let (problems, what) = problems(&args)?;
     if problems.is_empty() {
@@ -282,14 +307,7 @@ pub fn run(args: Args) -> CliResult {
     let conflict = args.human_conflict.unwrap_or(if matrix { HumanConflict::Yield } else { HumanConflict::Push });
     let mut human_params = HumanParams { beta: args.beta, conflict, ..HumanParams::default() };
     args.beyond.apply(&mut model_params, &mut human_params)?;
-    let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = args.threads {
-        if t == 0 {
-            return Err(CliError::Input("--threads must be at least 1".into()));
-        }
-        pool = pool.num_threads(t);
-    }
-    let pool = pool.build().map_err(|e| CliError::Other(e.to_string()))?;
+    let pool = thread_pool(args.threads)?;
     let threads = pool.current_num_threads();
     let bar = if std::io::stderr().is_terminal() { ProgressBar::new(problems.len() as u64) } else { ProgressBar::hidden() };
     bar.set_style(ProgressStyle::with_template("{spinner} {bar:40} {pos}/{len} levels  {elapsed} (eta {eta})").expect("valid template"));
@@ -317,19 +335,7 @@ pub fn run(args: Args) -> CliResult {
             eprintln!("{summary}");
         }
         Format::Json => {
-            let thesis = if matrix {
-                Vec::new()
-            } else {
-                let mut v = Vec::new();
-                for (col, &(ai, human, column)) in THESIS_COLUMNS.iter().enumerate() {
-                    for n in 2..=8 {
-                        if let Some((c, t_s)) = thesis_figures(col, n) {
-                            v.push(ThesisValue { n, ai, human, column, c, t_s });
-                        }
-                    }
-                }
-                v
-            };
+            let thesis = if matrix { Vec::new() } else { thesis_values() };
             let out = BenchJson { levels: problems.len(), seed: args.seed, threads, wall_s, rows: &rows, thesis };
             println!("{}", serde_json::to_string(&out).expect("serializes"));
         }

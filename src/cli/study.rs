@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 
+use cobot::stats::Estimate;
 use cobot::study::report::{StudyData, Summary, summarise};
-use cobot::study::stats::Estimate;
 
 use super::{CliError, CliResult};
 

@@ -14,7 +14,7 @@ use std::collections::BinaryHeap;
 
 use super::packed::{Packer, View};
 use super::{Plan, Solver};
-use crate::world::JointState;
+use crate::world::{JointAction, JointState};
 
 /// How far a search may go: a cap on the states it keeps (its memory) and,
 /// optionally, a time limit on a clock the caller supplies (the core has no
@@ -183,6 +183,11 @@ pub(super) fn astar(solver: &Solver, start: &JointState, weight: Weight, budget:
             heap.push(heap_key(f(cn), ng as u32, child));
         }
     };
+    Ok((Plan { steps: unwind(&nodes, goal, start_key) }, expanded))
+}
+
+/// The joint actions from the start to node `goal`, by its parent links.
+fn unwind(nodes: &[Node], goal: u32, start_key: u64) -> Vec<JointAction> {
     let mut steps = Vec::new();
     let mut at = goal;
     while nodes[at as usize].parent != u32::MAX {
@@ -191,5 +196,5 @@ pub(super) fn astar(solver: &Solver, start: &JointState, weight: Weight, budget:
         at = node.parent;
     }
     steps.reverse();
-    Ok((Plan { steps }, expanded))
+    steps
 }

@@ -9,7 +9,6 @@ pub mod design;
 pub mod participant;
 pub mod protocol;
 pub mod report;
-pub mod stats;
 
 pub use design::{Trial, schedule, williams};
 pub use participant::{LogRecord, Next, ParticipantSession, Progress};

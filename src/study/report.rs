@@ -9,8 +9,8 @@ use std::path::Path;
 use super::design::{check_participant, schedule};
 use super::participant::{PROTOCOL_FILE, Progress, SESSION_FILE};
 use super::protocol::{Design, Protocol};
-use super::stats::{self, Estimate, PairedTest};
 use crate::episode;
+use crate::stats::{self, Estimate, PairedTest};
 
 /// One trial of one participant: the tidy table's row.
 #[derive(Clone, Debug, PartialEq, Serialize)]
