@@ -157,10 +157,10 @@ pub fn run(args: Args) -> CliResult {
     }
     let header: Vec<String> = std::iter::once("episode".to_string()).chain(COLUMNS.iter().map(|c| c.to_string())).collect();
     let mut cells: Vec<Vec<String>> = rows.iter().map(|(_, r)| std::iter::once(r.file.clone()).chain(r.cells()).collect()).collect();
-    print!("{}", super::bench::render(&header, &cells, false));
+    print!("{}", super::text::render(&header, &cells, false));
     println!();
     cells = groups.iter().map(|(g, m)| std::iter::once(g.clone()).chain(Row::new(g.clone(), m).cells()).collect()).collect();
     let header: Vec<String> = std::iter::once("model + human".to_string()).chain(COLUMNS.iter().map(|c| c.to_string())).collect();
-    print!("{}", super::bench::render(&header, &cells, false));
+    print!("{}", super::text::render(&header, &cells, false));
     Ok(())
 }

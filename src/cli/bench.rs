@@ -18,6 +18,7 @@ use cobot::human::{HumanConflict, HumanParams};
 use cobot::level::load_dir;
 
 use super::args::{parse_range, parse_size};
+use super::text::render;
 use super::{CliError, CliResult, wall_clock};
 
 /// Benchmark the AI models the way thesis chapter 6 does, on its problem
@@ -109,32 +110,6 @@ struct BenchJson<'a> {
     rows: &'a [Row],
     #[serde(skip_serializing_if = "Vec::is_empty")]
     thesis: Vec<ThesisValue>,
-}
-
-/// Aligned columns (`md` false) or a Markdown table.
-pub fn render(header: &[String], rows: &[Vec<String>], md: bool) -> String {
-    let mut width: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
-    for r in rows {
-        for (w, c) in width.iter_mut().zip(r) {
-            *w = (*w).max(c.chars().count());
-        }
-    }
-    let line = |cells: &[String]| -> String {
-        let padded: Vec<String> = cells.iter().zip(&width).map(|(c, w)| format!("{c:<w$}")).collect();
-        if md { format!("| {} |", padded.join(" | ")) } else { padded.join("  ").trim_end().to_string() }
-    };
-    let mut out = line(header) + "\n";
-    if md {
-        out += &format!("|{}|\n", width.iter().map(|w| "-".repeat(w + 2)).collect::<Vec<_>>().join("|"));
-    } else {
-        out += &"-".repeat(width.iter().sum::<usize>() + 2 * (width.len() - 1));
-        out += "\n";
-    }
-    for r in rows {
-        out += &line(r);
-        out += "\n";
-    }
-    out
 }
 
 fn find(rows: &[Row], n: Option<usize>, p: Pairing) -> Option<&Row> {

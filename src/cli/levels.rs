@@ -20,7 +20,7 @@ pub struct Args {
     /// Directory of `*.toml` level files.
     pub dir: Option<PathBuf>,
     #[command(flatten)]
-    pub budget: super::solve::BudgetArgs,
+    pub budget: super::args::BudgetArgs,
 }
 
 pub fn run(args: Args) -> CliResult {

@@ -36,6 +36,8 @@ mod solver_bench;
 mod study;
 #[cfg(feature = "tui")]
 mod study_run;
+#[cfg(feature = "tui")]
+mod terminal;
 mod text;
 
 /// A failed command: what to print and the exit status. Messages quote file

@@ -5,13 +5,13 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use cobot::ai::ModelKind;
-use cobot::episode::Episode;
 use cobot::level::Level;
 use cobot::shipped;
 use cobot::tui::bench::{self, Stats};
 use cobot::tui::robot::registry_factory;
-use cobot::tui::{App, LevelEntry, Pace, Replay, Settings, Theme};
+use cobot::tui::{App, LevelEntry, Pace, Settings, Theme};
 
+use super::terminal::start_logging;
 use super::{CliError, CliResult};
 
 /// Play a level with an AI partner in the terminal (what `cobot` does without a command).
@@ -101,18 +101,6 @@ fn clock_seed() -> u64 {
     std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
 }
 
-pub fn start_logging(log: Option<&Path>) -> CliResult {
-    let path = match log {
-        Some(p) => p.to_path_buf(),
-        None => match cobot::tui::default_log_path() {
-            Some(p) => p,
-            None => return Ok(()),
-        },
-    };
-    cobot::tui::init_logging(&path)
-        .map_err(|e| CliError::Input(format!("cannot write the log file {}: {e}; give --log FILE elsewhere", path.display())))
-}
-
 /// Checks before the terminal is taken (where a message would be cut) that
 /// episodes can be recorded in `dir`: it is a directory, or can be made one,
 /// and a file can be created in it.
@@ -166,12 +154,6 @@ pub fn run(args: Args) -> CliResult {
     }
     let start = if args.level.is_some() || args.model.is_some() { Some(selected.unwrap_or(0)) } else { None };
     cobot::tui::run(app, start).map_err(|e| CliError::Other(format!("{e:#}")))
-}
-
-/// The replay screen of a loaded episode: the hook of `cobot replay FILE`.
-pub fn replay_screen(episode: &Episode, ascii: bool) -> CliResult {
-    start_logging(None)?;
-    cobot::tui::run_replay(Replay::from_episode(episode), Theme::from_env(ascii)).map_err(|e| CliError::Other(format!("{e:#}")))
 }
 
 fn ms(us: f64) -> String {

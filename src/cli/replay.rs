@@ -51,7 +51,7 @@ pub fn run(args: Args) -> CliResult {
 fn show(episode: &Episode, table: bool, ascii: bool) -> CliResult {
     #[cfg(feature = "tui")]
     if !table && std::io::IsTerminal::is_terminal(&std::io::stdout()) {
-        return super::play::replay_screen(episode, ascii);
+        return super::terminal::replay_screen(episode, ascii);
     }
     #[cfg(not(feature = "tui"))]
     let _ = (table, ascii);

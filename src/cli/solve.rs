@@ -5,9 +5,10 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use cobot::level::Level;
-use cobot::solver::{Budget, Par, Solve, Solver};
+use cobot::solver::{Par, Solve, Solver};
 use cobot::world::{JointAction, JointState, step_events};
 
+use super::args::BudgetArgs;
 use super::{CliError, CliResult, load_level};
 
 /// Print T* (the joint optimum), both solo optima and one optimal joint plan.
@@ -33,47 +34,6 @@ pub struct Args {
     pub json: bool,
     #[command(flatten)]
     pub budget: BudgetArgs,
-}
-
-/// The budget of an exact solve, wherever the binary runs one.
-#[derive(clap::Args, Clone, Copy, Debug)]
-pub struct BudgetArgs {
-    /// Time limit of the exact solve of T*, in seconds (past it, par is
-    /// given as bounds); a further half second at most finds the upper bound.
-    #[arg(long, value_name = "SECONDS", default_value_t = Budget::DEFAULT_TIMEOUT_S, value_parser = parse_seconds)]
-    pub solve_timeout: f64,
-    /// Memory cap of the exact solve, in MB (about 64 bytes per state kept).
-    #[arg(long, value_name = "MB", default_value_t = (Budget::DEFAULT_MEMORY >> 20) as u64, value_parser = clap::value_parser!(u64).range(1..))]
-    pub solve_memory: u64,
-}
-
-/// The upper-bound search's time, at most.
-const UPPER_SECONDS: f64 = 0.5;
-
-/// Parses a positive number of seconds.
-pub fn parse_seconds(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("'{s}' is not a positive number of seconds")),
-    }
-}
-
-impl BudgetArgs {
-    /// Par of the solver's level, the best plan found and the states
-    /// expanded, within this budget on the wall clock.
-    pub fn solve(&self, solver: &Solver) -> Solve {
-        let started = Instant::now();
-        let clock = move || started.elapsed().as_micros() as u64;
-        let memory = Budget::memory((self.solve_memory as usize).saturating_mul(1 << 20));
-        let exact = memory.with_time((self.solve_timeout * 1e6) as u64, &clock);
-        let upper = memory.with_time((self.solve_timeout.min(UPPER_SECONDS) * 1e6) as u64, &clock);
-        solver.par_within(&exact, &upper)
-    }
-
-    /// What the budget was, for messages: "10 s, 1024 MB".
-    pub fn describe(&self) -> String {
-        format!("{} s, {} MB", self.solve_timeout, self.solve_memory)
-    }
 }
 
 #[derive(Serialize)]

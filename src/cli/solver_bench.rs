@@ -9,8 +9,8 @@ use cobot::solver::{Par, Solver};
 use cobot::stats::percentile;
 use cobot::world::JointState;
 
+use super::args::BudgetArgs;
 use super::args::{parse_range, parse_size};
-use super::solve::BudgetArgs;
 use super::{CliError, CliResult};
 
 /// Time the exact joint optimum T* on a seeded problem set and on larger

@@ -61,7 +61,7 @@ pub fn run(args: Args) -> CliResult {
     if let Some(n) = &note {
         eprintln!("{}: {n}", args.participant);
     }
-    super::play::start_logging(None)?;
+    super::terminal::start_logging(None)?;
     let settings = Settings { theme: Theme::from_env(args.ascii), pace: Pace::TurnBased, episodes: None, seed: 0 };
     let screen = Box::new(StudyScreen::new(session, note));
     let app = App::with_screen(Vec::new(), ModelKind::Joint, settings, cobot::tui::robot::registry_factory(), screen);
