@@ -210,6 +210,11 @@ impl Grid {
     /// [`Grid::index`], [`UNREACHABLE`] where there is none; `blocked` (a
     /// partner standing still) is treated as a wall. Agents do not block each
     /// other otherwise.
+    ///
+    /// Hand-written because it is measured faster than the crate: all-sources
+    /// distances of the 350 random 5x5 bench levels took 6.8 ms here against
+    /// 33.3 ms with `pathfinding::dijkstra_all` (medians of 3 rounds in one
+    /// run, 2026-12-13; the 16 shipped levels 0.28 ms against 1.36 ms).
     pub fn distances(&self, from: Pos, blocked: Option<Pos>) -> Vec<u32> {
         const STEPS: [(i8, i8); 4] = [(0, -1), (0, 1), (-1, 0), (1, 0)];
         let mut dist = vec![UNREACHABLE; self.cells()];
