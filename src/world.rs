@@ -195,6 +195,15 @@ impl Event {
             Event::Delivered { agent, item } => format!("{agent} delivers {}", grid.item_name(item)),
         }
     }
+
+    /// The same in a few words, for narrow columns: "R picks carrot".
+    pub fn describe_short(&self, grid: &Grid) -> String {
+        let letter = |a: Agent| if a == Agent::Robot { "R" } else { "H" };
+        match *self {
+            Event::PickedUp { agent, item } => format!("{} picks {}", letter(agent), grid.item_name(item)),
+            Event::Delivered { agent, item } => format!("{} delivers {}", letter(agent), grid.item_name(item)),
+        }
+    }
 }
 
 impl Events {

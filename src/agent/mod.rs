@@ -29,6 +29,14 @@ impl SubGoal {
             SubGoal::Deliver => "deliver".into(),
         }
     }
+
+    /// The same with the item's cell, e.g. "carrot (0,3)".
+    pub fn describe_at(self, grid: &Grid) -> String {
+        match self {
+            SubGoal::Item(k) if (k as usize) < grid.n_items() => format!("{} {}", grid.item_name(k), grid.items[k as usize].pos),
+            _ => self.describe(grid),
+        }
+    }
 }
 
 /// What an agent may look at when it decides: the level (through its

@@ -9,12 +9,12 @@ use ratatui::widgets::{Paragraph, Widget};
 
 use crate::agent::SubGoal;
 use crate::ai::{Explanation, ModelKind};
-use crate::world::{Action, Agent, Event, Events};
+use crate::world::{Action, Agent, Events};
 
 use super::feedback::{self, noop_mark};
 use super::game::Note;
 use super::theme::Theme;
-use super::view::{MARK_CONFIDENCE, Scene, Thought, describe_goal, format_us, human_guess, wrap_words};
+use super::view::{MARK_CONFIDENCE, Scene, Thought, format_us, human_guess, wrap_words};
 
 pub struct Panel<'a, 'b> {
     pub scene: &'b Scene<'a>,
@@ -118,10 +118,10 @@ fn details(scene: &Scene, e: &Explanation, decision_us: Option<u64>, theme: &The
         out.push(Line::raw(" belief over the human's sub-goal:"));
         let mut belief = e.belief.clone();
         belief.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-        let label_w = belief.iter().map(|(g, _)| describe_goal(level, *g).chars().count()).max().unwrap_or(0).min(18);
+        let label_w = belief.iter().map(|(g, _)| g.describe_at(level).chars().count()).max().unwrap_or(0).min(18);
         let bar_w = width.saturating_sub(label_w + 10).clamp(4, 20);
         for (g, p) in belief.iter().take(6) {
-            let label: String = describe_goal(level, *g).chars().take(label_w).collect();
+            let label: String = g.describe_at(level).chars().take(label_w).collect();
             out.push(Line::from(vec![
                 Span::raw(format!("  {label:<label_w$} ")),
                 Span::styled(bar(*p, bar_w, theme), theme.bar()),
@@ -215,21 +215,7 @@ fn legend(scene: &Scene, theme: &Theme, width: usize) -> Vec<Line<'static>> {
 
 /// The events of a step in a few words.
 fn describe_events(scene: &Scene, ev: &Events) -> String {
-    let level = scene.level;
-    ev.iter()
-        .map(|e| match *e {
-            Event::PickedUp { agent, item } => format!("{} picks {}", agent_short(agent), level.item_name(item)),
-            Event::Delivered { agent, item } => format!("{} delivers {}", agent_short(agent), level.item_name(item)),
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-fn agent_short(a: Agent) -> &'static str {
-    match a {
-        Agent::Robot => "R",
-        Agent::Human => "H",
-    }
+    ev.iter().map(|e| e.describe_short(scene.level)).collect::<Vec<_>>().join(", ")
 }
 
 fn note_line(note: Note, theme: &Theme) -> Line<'static> {

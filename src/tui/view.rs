@@ -118,15 +118,6 @@ pub fn predicted_human_item(e: &Explanation) -> Option<ItemId> {
     human_guess(e).filter(|(_, p)| p.is_none_or(|p| p >= MARK_CONFIDENCE)).and_then(|(g, _)| goal_item(Some(g)))
 }
 
-/// A sub-goal in words, e.g. "carrot (3,0)" or "deliver".
-pub fn describe_goal(level: &Level, g: SubGoal) -> String {
-    match g {
-        SubGoal::Item(i) if (i as usize) < level.items.len() => format!("{} {}", level.item_name(i), level.items[i as usize].pos),
-        SubGoal::Item(i) => format!("item {i}"),
-        SubGoal::Deliver => "deliver".into(),
-    }
-}
-
 /// `text` cut into lines of at most `width` characters at spaces, at most
 /// `max_lines` of them (the last ends with "..." when text is left over).
 pub fn wrap_words(text: &str, width: usize, max_lines: usize) -> Vec<String> {
