@@ -143,7 +143,7 @@ fn a_forged_footer_is_listed_as_invalid_not_as_its_score() {
 }
 
 #[test]
-fn a_level_with_fewer_steps_than_its_optimum_is_warned_about_and_not_simulated() {
+fn a_level_with_fewer_steps_than_its_optimum_is_warned_about_and_not_simulated_or_benched() {
     let dir = scratch("short");
     let level = dir.join("short.toml");
     std::fs::write(&level, "name = \"Short\"\nmax_steps = 3\nmap = \"\"\"\nR.....a\nG.....H\n\"\"\"\n").unwrap();
@@ -154,6 +154,10 @@ fn a_level_with_fewer_steps_than_its_optimum_is_warned_about_and_not_simulated()
     assert!(String::from_utf8_lossy(&o.stdout).contains("WARNING: max_steps = 3 is below"));
     let o = cobot(&["solve", level.to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&o.stdout).contains("warning: max_steps = 3 is below"));
+    // bench refuses it as sim does, naming the file, rather than scoring failures.
+    let o = cobot(&["bench", "--levels", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("short.toml: max_steps = 3 is below the joint optimum"), "{}", stderr(&o));
 }
 
 #[test]

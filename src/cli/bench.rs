@@ -219,14 +219,18 @@ fn problems(args: &Args) -> Result<(Vec<Problem>, String), CliError> {
     if let Some(dir) = &args.levels {
         let entries = load_dir(dir).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
         let mut levels = Vec::new();
-        for (_, level) in entries {
-            levels.push(level?);
+        for (path, level) in entries {
+            let level = args.collisions.apply(level?)?;
+            // As in `sim`: on such a level every episode fails, and C would mean nothing.
+            if let Some(why) = level.too_few_steps(cobot::solver::Solver::new(&level).joint_optimum().cost()) {
+                return Err(CliError::Input(format!("{}: {why}", path.display())));
+            }
+            levels.push(level);
         }
         if levels.is_empty() {
             return Err(CliError::Input(format!("{}: no *.toml level files", dir.display())));
         }
         let what = format!("{} levels of {}", levels.len(), dir.display());
-        let levels = levels.into_iter().map(|l| args.collisions.apply(l)).collect::<Result<Vec<_>, CliError>>()?;
         return Ok((problems_from_levels(levels, args.seed), what));
     }
     let (a, b) = args.items;
