@@ -244,3 +244,38 @@ fn play_says_what_is_wrong_before_it_takes_the_terminal() {
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(stderr(&o).trim(), "cobot: play needs a terminal; try `cobot sim LEVEL` to play a simulated human headless");
 }
+
+/// A level whose exact solve would run for minutes, with a state cap that
+/// stops it at once (1 MB: deterministic, unlike a time limit).
+const SERPENTINE: &str = "tests/fixtures/serpentine.toml";
+
+#[test]
+fn sim_past_the_solve_budget_is_refused_naming_the_file_and_the_bounds() {
+    let o = cobot(&["sim", SERPENTINE, "--solve-memory", "1"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("serpentine.toml: T* not found within the solve budget (10 s, 1 MB): T* ≥ "), "{err}");
+    assert!(err.contains("raise --solve-timeout or --solve-memory"), "{err}");
+    assert!(o.stdout.is_empty());
+}
+
+#[test]
+fn bench_skips_a_level_past_the_solve_budget_and_plays_the_others() {
+    let dir = scratch("bench-budget");
+    std::fs::copy(SERPENTINE, dir.join("serpentine.toml")).unwrap();
+    std::fs::copy("levels/01-first-salad.toml", dir.join("01-first-salad.toml")).unwrap();
+    let d = dir.to_str().unwrap();
+    let o = cobot(&["bench", "--levels", d, "--solve-memory", "1", "--format", "csv"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    let skipped: Vec<&str> = err.lines().filter(|l| l.starts_with("cobot bench: skipped ")).collect();
+    assert_eq!(skipped.len(), 1, "{err}");
+    assert!(skipped[0].contains("serpentine.toml: T* not found within the solve budget (10 s, 1 MB): T* ≥ "), "{err}");
+    assert!(err.contains("1 levels of") && err.contains("(1 skipped: T* past the solve budget, 10 s, 1 MB)"), "{err}");
+    assert!(String::from_utf8_lossy(&o.stdout).lines().any(|l| l.starts_with("all,")));
+    std::fs::remove_file(dir.join("01-first-salad.toml")).unwrap();
+    let o = cobot(&["bench", "--levels", d, "--solve-memory", "1"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no levels to benchmark: 0 levels of"), "{}", stderr(&o));
+}

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use cobot::ai::{ModelKind, ModelParams};
 use cobot::episode::{Header, HumanSpec, RecordingSession, default_dir, start_time};
 use cobot::human::{HumanKind, HumanParams};
-use cobot::solver::{Budget, Solve, Solver};
+use cobot::solver::{Budget, Par, Solve, Solver};
 use std::time::Instant;
 
 use super::{CliError, CliResult};
@@ -169,6 +169,23 @@ impl BudgetArgs {
         let exact = memory.with_time((self.solve_timeout * 1e6) as u64, &clock);
         let upper = memory.with_time((self.solve_timeout.min(UPPER_SECONDS) * 1e6) as u64, &clock);
         solver.par_within(&exact, &upper)
+    }
+
+    /// T* of a level (read from `file`) when the exact solve fits this
+    /// budget; past it, the bad-input error that names the file, the
+    /// budget and the bounds proved.
+    pub fn joint_optimum(&self, solver: &Solver, file: &Path) -> Result<u32, CliError> {
+        let par = self.solve(solver).par;
+        par.exact().ok_or_else(|| CliError::Input(self.past(file, par)))
+    }
+
+    /// The line that says a level's T* is past this budget.
+    pub fn past(&self, file: &Path, par: Par) -> String {
+        format!(
+            "{}: T* not found within the solve budget ({}): T* {par}; raise --solve-timeout or --solve-memory",
+            file.display(),
+            self.describe()
+        )
     }
 
     /// What the budget was, for messages: "10 s, 1024 MB".

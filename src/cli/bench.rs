@@ -16,8 +16,9 @@ use cobot::bench::{
 };
 use cobot::human::{HumanConflict, HumanParams};
 use cobot::level::load_dir;
+use cobot::solver::{Par, Solver};
 
-use super::args::{parse_range, parse_size};
+use super::args::{BudgetArgs, parse_range, parse_size};
 use super::text::render;
 use super::{CliError, CliResult, wall_clock};
 
@@ -29,7 +30,9 @@ use super::{CliError, CliResult, wall_clock};
 /// AI's decision time per episode, and per decision), with the thesis's
 /// figures beside ours. `--matrix` plays every AI model with every
 /// simulated human. Levels run in parallel; every figure but the times is
-/// the same for any number of threads.
+/// the same for any number of threads. A level whose T* is past the solve
+/// budget (`--solve-timeout`, `--solve-memory`, per level) is skipped with
+/// one line on stderr that names it and its bounds; the others are played.
 ///
 /// Example: cobot bench --matrix --format md
 #[derive(clap::Args, Debug)]
@@ -81,6 +84,8 @@ pub struct Args {
     pub human_conflict: Option<HumanConflict>,
     #[command(flatten)]
     pub beyond: super::beyond::BeyondArgs,
+    #[command(flatten)]
+    pub budget: BudgetArgs,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -215,23 +220,20 @@ fn matrix_table(rows: &[Row], md: bool) -> String {
     render(&header, &cells, md)
 }
 
-fn problems(args: &Args) -> Result<(Vec<Problem>, String), CliError> {
+fn problems(args: &Args, pool: &rayon::ThreadPool) -> Result<(Vec<Problem>, String), CliError> {
     if let Some(dir) = &args.levels {
         let entries = load_dir(dir).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
-        let mut levels = Vec::new();
+        let (mut levels, mut files) = (Vec::new(), Vec::new());
         for (path, level) in entries {
-            let level = args.collisions.apply(level?)?;
-            // As in `sim`: on such a level every episode fails, and C would mean nothing.
-            if let Some(why) = level.too_few_steps(cobot::solver::Solver::new(&level).joint_optimum().cost()) {
-                return Err(CliError::Input(format!("{}: {why}", path.display())));
-            }
-            levels.push(level);
+            levels.push(args.collisions.apply(level?)?);
+            files.push(path);
         }
         if levels.is_empty() {
             return Err(CliError::Input(format!("{}: no *.toml level files", dir.display())));
         }
-        let what = format!("{} levels of {}", levels.len(), dir.display());
-        return Ok((problems_from_levels(levels, args.seed), what));
+        let (set, skipped) = within_budget(pool, problems_from_levels(levels, args.seed), &files, &args.budget, true)?;
+        let what = format!("{} levels of {}{}", set.len(), dir.display(), skipped_note(skipped, &args.budget));
+        return Ok((set, what));
     }
     let (a, b) = args.items;
     let (w, h) = args.size;
@@ -239,8 +241,51 @@ fn problems(args: &Args) -> Result<(Vec<Problem>, String), CliError> {
     for p in &mut set {
         p.level = args.collisions.apply(p.level.clone())?;
     }
-    let what = format!("{} random {w}x{h} levels (n = {a}..{b}, {} per n, seed {})", set.len(), args.per_n, args.seed);
+    let names: Vec<PathBuf> =
+        set.iter().map(|p| PathBuf::from(format!("random level {} (n={}, seed {})", p.level.name, p.n, p.seed))).collect();
+    let total = set.len();
+    let (set, skipped) = within_budget(pool, set, &names, &args.budget, false)?;
+    let what = format!(
+        "{} random {w}x{h} levels (n = {a}..{b}, {} per n, seed {}){}",
+        total - skipped,
+        args.per_n,
+        args.seed,
+        skipped_note(skipped, &args.budget)
+    );
     Ok((set, what))
+}
+
+/// The problems whose T* fits the solve budget, solved in the pool. Each
+/// other one is skipped with one line on stderr naming it and its bounds:
+/// one hard level does not end a bench over a directory. With
+/// `refuse_short`, a level whose `max_steps` is below T* is refused, as in
+/// `sim`: on such a level every episode fails, and C would mean nothing.
+fn within_budget(
+    pool: &rayon::ThreadPool,
+    set: Vec<Problem>,
+    names: &[PathBuf],
+    budget: &BudgetArgs,
+    refuse_short: bool,
+) -> Result<(Vec<Problem>, usize), CliError> {
+    let pars: Vec<Par> = pool.install(|| set.par_iter().map(|p| budget.solve(&Solver::new(&p.level)).par).collect());
+    let (mut kept, mut skipped) = (Vec::new(), 0);
+    for ((problem, par), name) in set.into_iter().zip(pars).zip(names) {
+        let Some(t_star) = par.exact() else {
+            skipped += 1;
+            eprintln!("cobot bench: skipped {}", cobot::printable::printable(&budget.past(name, par)));
+            continue;
+        };
+        if let Some(why) = problem.level.too_few_steps(t_star).filter(|_| refuse_short) {
+            return Err(CliError::Input(format!("{}: {why}", name.display())));
+        }
+        kept.push(problem);
+    }
+    Ok((kept, skipped))
+}
+
+/// The summary's note of the levels skipped past the solve budget.
+fn skipped_note(skipped: usize, budget: &BudgetArgs) -> String {
+    if skipped == 0 { String::new() } else { format!(" ({skipped} skipped: T* past the solve budget, {})", budget.describe()) }
 }
 
 /// The pool that plays the levels: `--threads` of them, or one per core.
@@ -269,9 +314,10 @@ fn thesis_values() -> Vec<ThesisValue> {
 }
 
 pub fn run(args: Args) -> CliResult {
-    let (problems, what) = problems(&args)?;
+    let pool = thread_pool(args.threads)?;
+    let (problems, what) = problems(&args, &pool)?;
     if problems.is_empty() {
-        return Err(CliError::Input("no levels to benchmark (--per-n 0?)".into()));
+        return Err(CliError::Input(format!("no levels to benchmark: {what}")));
     }
     let matrix = args.matrix || !args.models.is_empty() || !args.humans.is_empty();
     let pairings = if matrix {
@@ -286,7 +332,6 @@ pub fn run(args: Args) -> CliResult {
     let conflict = args.human_conflict.unwrap_or(if matrix { HumanConflict::Yield } else { HumanConflict::Push });
     let mut human_params = HumanParams { beta: args.beta, conflict, ..HumanParams::default() };
     args.beyond.apply(&mut model_params, &mut human_params)?;
-    let pool = thread_pool(args.threads)?;
     let threads = pool.current_num_threads();
     let bar = if std::io::stderr().is_terminal() { ProgressBar::new(problems.len() as u64) } else { ProgressBar::hidden() };
     bar.set_style(ProgressStyle::with_template("{spinner} {bar:40} {pos}/{len} levels  {elapsed} (eta {eta})").expect("valid template"));

@@ -21,7 +21,9 @@ use super::{CliError, CliResult, load_level, wall_clock};
 /// human (`--human`), and print the timestep table, T, T* and C = T*/T.
 ///
 /// Each row shows what the robot was heading for and what it predicted the
-/// human would do. `--json` prints one object instead.
+/// human would do. `--json` prints one object instead. A level whose T* is
+/// past the solve budget (`--solve-timeout`, `--solve-memory`) is refused
+/// with status 2, naming the bounds: C would mean nothing.
 ///
 /// Example: cobot sim levels/02-thesis-example.toml --model goal --human goal
 #[derive(clap::Args, Debug)]
@@ -57,6 +59,8 @@ pub struct Args {
     pub record: super::args::RecordArgs,
     #[command(flatten)]
     pub beyond: super::beyond::BeyondArgs,
+    #[command(flatten)]
+    pub budget: super::args::BudgetArgs,
 }
 
 #[derive(Serialize)]
@@ -108,7 +112,7 @@ fn row(level: &Level, p: &Played, human_present: bool) -> String {
 pub fn run(args: Args) -> CliResult {
     let level = args.collisions.apply(load_level(&args.level)?)?;
     let solver = std::sync::Arc::new(Solver::new(&level));
-    let joint_optimum = solver.joint_optimum().cost();
+    let joint_optimum = args.budget.joint_optimum(&solver, &args.level)?;
     if let Some(why) = level.too_few_steps(joint_optimum) {
         return Err(CliError::Input(format!("{}: {why}", args.level.display())));
     }
