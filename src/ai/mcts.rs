@@ -14,9 +14,12 @@
 //! The robot plays the most visited action.
 //!
 //! Budget: `rollouts: Some(N)` runs exactly N simulations and is
-//! deterministic for a seed. Otherwise the search runs for `budget_ms` as
-//! measured by an injected [`Clock`] (the core has no clock: the binary
-//! passes one built on `Instant`); without a clock it runs
+//! deterministic for a seed (the deadline does not cut it: that is what it
+//! is for). Otherwise the search runs for `budget_ms`, and never past
+//! `deadline_ms` ([`super::deadline`]), less what the explanation after it
+//! took the decision before, as measured by an injected [`Clock`] (the core
+//! has no clock: the binary passes one built on `Instant`); without a clock
+//! it runs
 //! [`SIMULATIONS_WITHOUT_CLOCK`] simulations. Every random draw comes from a
 //! `ChaCha8Rng` seeded by the model's seed, the timestep and the state, so a
 //! decision depends only on its inputs (and, with a clock, on how many
@@ -32,13 +35,13 @@
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use std::fmt;
 use std::sync::Arc;
 
 use super::bayes::{
     Belief, BeliefParams, BeliefTracker, Hypothesis, blocked_human_move, distinct_robot_actions, explain, hypotheses, hypothesis_actions,
     hypothesis_value, prior, robot_target, standoff,
 };
+pub use super::deadline::Clock;
 use super::human_model::is_open;
 use super::{ActionValue, Decision};
 use crate::agent::{Context, SubGoal};
@@ -51,32 +54,6 @@ pub const SIMULATIONS_WITHOUT_CLOCK: u32 = 1000;
 const MAX_SIMULATIONS: u32 = 200_000;
 /// Steps of a rollout before the relaxed value takes over.
 const ROLLOUT_STEPS: u32 = 8;
-
-/// A monotonic clock in microseconds, injected by the binary.
-#[derive(Clone)]
-pub struct Clock(Arc<dyn Fn() -> u64 + Send + Sync>);
-
-impl Clock {
-    pub fn new(micros: impl Fn() -> u64 + Send + Sync + 'static) -> Clock {
-        Clock(Arc::new(micros))
-    }
-    /// Microseconds since some fixed origin.
-    pub fn micros(&self) -> u64 {
-        (self.0)()
-    }
-}
-
-impl fmt::Debug for Clock {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("Clock")
-    }
-}
-
-impl PartialEq for Clock {
-    fn eq(&self, other: &Clock) -> bool {
-        Arc::ptr_eq(&self.0, &other.0)
-    }
-}
 
 /// How a new node of the tree is valued.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
@@ -96,6 +73,9 @@ pub struct MctsParams {
     pub belief: BeliefParams,
     /// Time per decision, with a clock.
     pub budget_ms: f64,
+    /// The decision's deadline ([`super::deadline`]): the search budget
+    /// counts inside it.
+    pub deadline_ms: f64,
     /// Exactly this many simulations per decision (no clock needed).
     pub rollouts: Option<u32>,
     pub leaf: Leaf,
@@ -107,7 +87,15 @@ pub struct MctsParams {
 
 impl Default for MctsParams {
     fn default() -> Self {
-        MctsParams { belief: BeliefParams::default(), budget_ms: 10.0, rollouts: None, leaf: Leaf::Solver, exploration: 1.0, depth: 12 }
+        MctsParams {
+            belief: BeliefParams::default(),
+            budget_ms: 10.0,
+            deadline_ms: super::deadline::DEFAULT_DEADLINE_MS,
+            rollouts: None,
+            leaf: Leaf::Solver,
+            exploration: 1.0,
+            depth: 12,
+        }
     }
 }
 
@@ -159,12 +147,15 @@ pub struct Mcts {
     seed: u64,
     tracker: BeliefTracker,
     tree: Tree,
+    /// What the last decision took after its search (the explanation), in
+    /// microseconds: kept free in the budget of the next one.
+    tail_us: u64,
 }
 
 impl Mcts {
     pub fn new(solver: Arc<Solver>, params: MctsParams, clock: Option<Clock>, seed: u64) -> Mcts {
         let tracker = BeliefTracker::new(params.belief);
-        Mcts { solver, params, clock, seed, tracker, tree: Tree::default() }
+        Mcts { solver, params, clock, seed, tracker, tree: Tree::default(), tail_us: 0 }
     }
 
     /// The robot's action for the coming step, with visit counts and mean
@@ -179,13 +170,17 @@ impl Mcts {
         match (self.params.rollouts, &self.clock, started) {
             (Some(n), _, _) => (0..n.min(MAX_SIMULATIONS)).for_each(|_| search.simulate()),
             (None, Some(clock), Some(t0)) => {
-                let budget_us = (self.params.budget_ms * 1000.0) as u64;
+                let budget_us = (self.params.budget_ms.min(self.params.deadline_ms) * 1000.0) as u64;
+                let searching = clock.micros();
                 let mut n: u64 = 0;
                 // At least one simulation, so that every decision has values;
-                // no new one that would, at the mean pace, end past the budget.
+                // no new one that would, at the mean pace, end past the budget
+                // less what the explanation took last time.
                 loop {
-                    let elapsed = clock.micros().saturating_sub(t0);
-                    if n >= MAX_SIMULATIONS as u64 || (n > 0 && elapsed + elapsed / n >= budget_us) {
+                    let now = clock.micros();
+                    let pace = now.saturating_sub(searching) / n.max(1);
+                    let elapsed = now.saturating_sub(t0);
+                    if n >= MAX_SIMULATIONS as u64 || (n > 0 && elapsed + pace + self.tail_us >= budget_us) {
                         break;
                     }
                     search.simulate();
@@ -194,6 +189,7 @@ impl Mcts {
             }
             _ => (0..SIMULATIONS_WITHOUT_CLOCK).for_each(|_| search.simulate()),
         }
+        let searched = self.clock.as_ref().map(Clock::micros);
         let values = search.root_values();
         // Most visits; among equals the lower mean cost, then `Action::ALL` order.
         let best = values.iter().fold(None::<&ActionValue>, |b, v| match b {
@@ -204,7 +200,11 @@ impl Mcts {
         // An action the search never tried has no value: listed with one
         // (files store NaN as 0), it would read as the best.
         let visited = values.into_iter().filter(|v| v.visits > 0).collect();
-        Decision { action, explanation: explain(&self.solver, &state, &belief, persist, visited) }
+        let explanation = explain(&self.solver, &state, &belief, persist, visited);
+        if let (Some(clock), Some(t)) = (&self.clock, searched) {
+            self.tail_us = clock.micros().saturating_sub(t);
+        }
+        Decision { action, explanation }
     }
 }
 
@@ -479,20 +479,30 @@ mod tests {
         assert!(d.explanation.belief.is_empty());
     }
 
-    #[test]
-    fn the_budget_stops_the_search_by_the_clock() {
+    /// Simulations of one decision on a fake clock that advances 100 µs
+    /// per reading.
+    fn simulations_on_a_fake_clock(p: MctsParams) -> u32 {
         use std::sync::atomic::{AtomicU64, Ordering};
-        // A fake clock that advances 100 µs per reading: a 1 ms budget stops
-        // after about ten simulations.
         let ticks = Arc::new(AtomicU64::new(0));
-        let t = ticks.clone();
-        let clock = Clock::new(move || t.fetch_add(100, Ordering::Relaxed));
+        let clock = Clock::new(move || ticks.fetch_add(100, Ordering::Relaxed));
         let s = solver("c...l\n.....\n.RH..\n.....\nm...G\n");
         let states = [JointState::start(s.level())];
         let ctx = Context { solver: &s, states: &states, actions: &[] };
-        let p = MctsParams { budget_ms: 1.0, ..Default::default() };
         let d = Mcts::new(s.clone(), p, Some(clock), 3).decide_with(&ctx);
-        let visits: u32 = d.explanation.action_values.iter().map(|v| v.visits).sum();
+        d.explanation.action_values.iter().map(|v| v.visits).sum()
+    }
+
+    #[test]
+    fn the_budget_stops_the_search_by_the_clock() {
+        // A 1 ms budget stops after about ten simulations.
+        let visits = simulations_on_a_fake_clock(MctsParams { budget_ms: 1.0, ..Default::default() });
+        assert!((5..=12).contains(&visits), "{visits}");
+    }
+
+    #[test]
+    fn the_budget_counts_inside_the_deadline() {
+        // A 10 ms budget inside a 1 ms deadline stops as a 1 ms budget does.
+        let visits = simulations_on_a_fake_clock(MctsParams { budget_ms: 10.0, deadline_ms: 1.0, ..Default::default() });
         assert!((5..=12).contains(&visits), "{visits}");
     }
 }

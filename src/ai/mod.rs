@@ -14,6 +14,7 @@ use crate::world::{Action, Agent};
 
 pub mod bayes;
 pub mod conflict;
+pub mod deadline;
 pub mod goal;
 pub mod human_model;
 pub mod joint;
@@ -79,8 +80,13 @@ pub struct ModelParams {
     pub switch: f64,
     /// `bayes`/`mcts`: the prior over the human's sub-goals.
     pub prior: bayes::Prior,
-    /// `mcts`: search time per decision, measured by `clock`.
+    /// `mcts`: search time per decision, measured by `clock`, inside
+    /// `deadline_ms`.
     pub budget_ms: f64,
+    /// Every model: the time one decision may take, in milliseconds,
+    /// measured by `clock` ([`deadline`]; default one frame, 16 ms).
+    /// Episode files written before it load with the default.
+    pub deadline_ms: f64,
     /// `mcts`: exactly this many simulations per decision (deterministic).
     pub rollouts: Option<u32>,
     /// `mcts`: how a new node of the tree is valued.
@@ -91,10 +97,10 @@ pub struct ModelParams {
     /// of [`conflict`] (the default); off, they play as the thesis
     /// specifies them (`cobot bench`'s thesis tables).
     pub resolve_conflicts: bool,
-    /// `mcts`: the clock for `budget_ms`, set by the binary (the core has
-    /// none); not saved.
+    /// The clock for `deadline_ms` and `budget_ms`, set by the binary (the
+    /// core has none); not saved. Without it no model looks at the time.
     #[serde(skip)]
-    pub clock: Option<mcts::Clock>,
+    pub clock: Option<deadline::Clock>,
 }
 
 impl Default for ModelParams {
@@ -106,6 +112,7 @@ impl Default for ModelParams {
             switch: b.switch,
             prior: b.prior,
             budget_ms: m.budget_ms,
+            deadline_ms: deadline::DEFAULT_DEADLINE_MS,
             rollouts: m.rollouts,
             leaf: m.leaf,
             replan_prediction: replan::ReplanPrediction::default(),
@@ -125,6 +132,7 @@ impl ModelParams {
         mcts::MctsParams {
             belief: self.belief(),
             budget_ms: self.budget_ms,
+            deadline_ms: self.deadline_ms,
             rollouts: self.rollouts,
             leaf: self.leaf,
             ..Default::default()

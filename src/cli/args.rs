@@ -3,6 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use cobot::ai::deadline::{DEFAULT_DEADLINE_MS, valid_deadline_ms};
 use cobot::ai::{ModelKind, ModelParams};
 use cobot::episode::{Header, HumanSpec, RecordingSession, default_dir, start_time};
 use cobot::human::{HumanKind, HumanParams};
@@ -49,6 +50,37 @@ pub fn parse_range(s: &str) -> Result<(usize, usize), String> {
         return Err(format!("'{s}' is not a range A..B with 1 <= A <= B"));
     }
     Ok((a, b))
+}
+
+/// `--deadline-ms`, shared by `play`, `sim` and `bench`.
+#[derive(clap::Args, Debug, Clone, Copy)]
+pub struct DeadlineArg {
+    /// The time one decision of the AI partner may take, in milliseconds,
+    /// for every model (`mcts`'s --budget-ms counts inside it; `joint`
+    /// falls back to a bounded-suboptimal plan past it).
+    #[arg(long, value_name = "MS", default_value_t = DEFAULT_DEADLINE_MS, value_parser = parse_deadline)]
+    pub deadline_ms: f64,
+}
+
+impl Default for DeadlineArg {
+    fn default() -> Self {
+        DeadlineArg { deadline_ms: DEFAULT_DEADLINE_MS }
+    }
+}
+
+impl DeadlineArg {
+    /// Sets the deadline of `model`.
+    pub fn apply(self, model: &mut ModelParams) {
+        model.deadline_ms = self.deadline_ms;
+    }
+}
+
+/// Parses a deadline: a finite number of milliseconds above 0.
+pub fn parse_deadline(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if valid_deadline_ms(v) => Ok(v),
+        _ => Err(format!("'{s}' is not a deadline: give a number of milliseconds above 0, e.g. 16")),
+    }
 }
 
 /// Where and whether to record an episode (flattened into `sim`'s flags).

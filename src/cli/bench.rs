@@ -83,6 +83,8 @@ pub struct Args {
     #[arg(long, value_enum)]
     pub human_conflict: Option<HumanConflict>,
     #[command(flatten)]
+    pub deadline: super::args::DeadlineArg,
+    #[command(flatten)]
     pub beyond: super::beyond::BeyondArgs,
     #[command(flatten)]
     pub budget: BudgetArgs,
@@ -332,6 +334,7 @@ pub fn run(args: Args) -> CliResult {
     let conflict = args.human_conflict.unwrap_or(if matrix { HumanConflict::Yield } else { HumanConflict::Push });
     let mut human_params = HumanParams { beta: args.beta, conflict, ..HumanParams::default() };
     args.beyond.apply(&mut model_params, &mut human_params)?;
+    args.deadline.apply(&mut model_params);
     let threads = pool.current_num_threads();
     let bar = if std::io::stderr().is_terminal() { ProgressBar::new(problems.len() as u64) } else { ProgressBar::hidden() };
     bar.set_style(ProgressStyle::with_template("{spinner} {bar:40} {pos}/{len} levels  {elapsed} (eta {eta})").expect("valid template"));

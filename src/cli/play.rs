@@ -8,7 +8,7 @@ use cobot::ai::ModelKind;
 use cobot::level::Level;
 use cobot::shipped;
 use cobot::tui::bench::{self, Stats};
-use cobot::tui::robot::registry_factory;
+use cobot::tui::robot::{registry_factory, registry_factory_with};
 use cobot::tui::{App, LevelEntry, Pace, Settings, Theme};
 
 use super::terminal::start_logging;
@@ -34,6 +34,8 @@ pub struct Args {
     pub model: Option<ModelKind>,
     #[command(flatten)]
     pub collisions: super::CollisionsArg,
+    #[command(flatten)]
+    pub deadline: super::args::DeadlineArg,
     /// Advance the world every MS milliseconds, your last key (or Wait) being
     /// your action, instead of one step per key.
     #[arg(long, value_name = "MS", value_parser = clap::value_parser!(u64).range(20..=60_000))]
@@ -124,9 +126,11 @@ fn check_episodes_dir(dir: &Path) -> CliResult {
 pub fn run(args: Args) -> CliResult {
     let (mut levels, selected) = picker_levels(args.level.as_deref(), args.collisions)?;
     let model = args.model.unwrap_or(ModelKind::Joint);
+    let mut params = cobot::ai::ModelParams::default();
+    args.deadline.apply(&mut params);
     if args.bench_render {
         let entry = &levels[selected.unwrap_or(0)];
-        return run_bench(entry, args.model, args.bench_keys);
+        return run_bench(entry, args.model, args.bench_keys, params);
     }
     let episodes = if args.no_record {
         None
@@ -148,7 +152,7 @@ pub fn run(args: Args) -> CliResult {
     }
     let pace = args.realtime.map_or(Pace::TurnBased, |ms| Pace::Realtime(Duration::from_millis(ms)));
     let settings = Settings { theme: Theme::from_env(args.ascii), pace, episodes, seed: args.seed.unwrap_or_else(clock_seed) };
-    let mut app = App::new(levels, model, settings, registry_factory());
+    let mut app = App::new(levels, model, settings, registry_factory()).with_model_params(params);
     if let Some(i) = selected {
         app.select(i);
     }
@@ -160,7 +164,7 @@ fn ms(us: f64) -> String {
     format!("{:.3}", us / 1e3)
 }
 
-fn run_bench(entry: &LevelEntry, model: Option<ModelKind>, keys: usize) -> CliResult {
+fn run_bench(entry: &LevelEntry, model: Option<ModelKind>, keys: usize, params: cobot::ai::ModelParams) -> CliResult {
     let models: Vec<ModelKind> = match model {
         Some(m) => vec![m],
         None => ModelKind::PARTNERS.to_vec(),
@@ -179,7 +183,7 @@ fn run_bench(entry: &LevelEntry, model: Option<ModelKind>, keys: usize) -> CliRe
         "{:<8} {:>5}  {:>13} {:>10}  {:>15} {:>12}  {:>14} {:>11}",
         "model", "keys", "render med ms", "p99 ms", "key->frame med", "p99 ms", "decision med", "p99 ms"
     );
-    for row in bench::run(entry, &models, registry_factory(), keys, size) {
+    for row in bench::run(entry, &models, registry_factory_with(params), keys, size) {
         let Stats { median_us: rm, p99_us: rp, .. } = row.render;
         let Stats { median_us: km, p99_us: kp, .. } = row.key_to_frame;
         let Stats { median_us: dm, p99_us: dp, .. } = row.decision;

@@ -58,6 +58,8 @@ pub struct Args {
     #[command(flatten)]
     pub record: super::args::RecordArgs,
     #[command(flatten)]
+    pub deadline: super::args::DeadlineArg,
+    #[command(flatten)]
     pub beyond: super::beyond::BeyondArgs,
     #[command(flatten)]
     pub budget: super::args::BudgetArgs,
@@ -119,6 +121,7 @@ pub fn run(args: Args) -> CliResult {
     let mut model_params = ModelParams { beta: args.beta, ..ModelParams::default() };
     let mut human_params = HumanParams { beta: args.beta, conflict: args.human_conflict, ..HumanParams::default() };
     args.beyond.apply(&mut model_params, &mut human_params)?;
+    args.deadline.apply(&mut model_params);
     args.human.apply(&mut human_params)?;
     let recording = args.record.start_sim(&args.level, &solver, args.model, &model_params, args.human.kind, &human_params, args.seed)?;
     let (ai, human, seed) = (args.model, args.human.kind, args.seed);

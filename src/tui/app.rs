@@ -12,7 +12,7 @@ use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::widgets::{Paragraph, Widget};
 
-use crate::ai::ModelKind;
+use crate::ai::{ModelKind, ModelParams};
 use crate::level::Level;
 use crate::solver::Solver;
 
@@ -76,6 +76,9 @@ pub struct Shared {
     pub message: Option<String>,
     /// The panel shows the AI's values, timings and full belief (key `v`).
     pub details: bool,
+    /// The models' parameters, as episode headers record them (those the
+    /// factory builds with).
+    pub model_params: ModelParams,
 }
 
 impl Shared {
@@ -101,7 +104,11 @@ impl Shared {
     pub fn new_game(&mut self, i: usize) -> Result<Game, String> {
         let entry = self.levels.get(i).ok_or_else(|| format!("no level {}", i + 1))?;
         self.selected = i;
-        let record = self.settings.episodes.as_ref().map(|dir| RecordTo { dir: dir.clone(), level_path: entry.path.clone() });
+        let record = self.settings.episodes.as_ref().map(|dir| RecordTo {
+            dir: dir.clone(),
+            level_path: entry.path.clone(),
+            model_params: self.model_params.clone(),
+        });
         let waker = self.waker();
         let seed = self.settings.seed.wrapping_add(self.games);
         self.games += 1;
@@ -134,8 +141,27 @@ pub struct App {
 impl App {
     /// The app on its level picker.
     pub fn new(levels: Vec<LevelEntry>, model: ModelKind, settings: Settings, factory: ModelFactory) -> App {
-        let shared = Shared { levels, selected: 0, model, settings, factory, waker: None, games: 0, message: None, details: false };
+        let shared = Shared {
+            levels,
+            selected: 0,
+            model,
+            settings,
+            factory,
+            waker: None,
+            games: 0,
+            message: None,
+            details: false,
+            model_params: ModelParams::default(),
+        };
         App { shared, stack: vec![Box::new(Picker)], quit: false }
+    }
+
+    /// The app with these model parameters (e.g. `play --deadline-ms`): its
+    /// models built with them, its episodes recording them.
+    pub fn with_model_params(mut self, params: ModelParams) -> App {
+        self.shared.factory = super::robot::registry_factory_with(params.clone());
+        self.shared.model_params = params;
+        self
     }
 
     /// The app on the replay screen of an episode.

@@ -80,7 +80,8 @@ fn io_err(e: std::io::Error) -> String {
 impl Play {
     fn recorded(solver: Arc<Solver>, to: &RecordTo, model: ModelKind, seed: u64) -> Result<Play, String> {
         let start_time = crate::episode::start_time(OffsetDateTime::now_utc());
-        let header = Header::new(solver.level(), to.level_path.clone(), model, ModelParams::default(), HumanSpec::Person, seed, start_time);
+        let header =
+            Header::new(solver.level(), to.level_path.clone(), model, to.model_params.clone(), HumanSpec::Person, seed, start_time);
         RecordingSession::create_in(&to.dir, solver, header).map(|r| Play::Recorded(r, Instant::now())).map_err(io_err)
     }
 
@@ -159,6 +160,8 @@ pub struct RecordTo {
     pub dir: std::path::PathBuf,
     /// The level file, as the header names it.
     pub level_path: Option<String>,
+    /// The models' parameters, as the header records them.
+    pub model_params: ModelParams,
 }
 
 pub struct Game {

@@ -19,11 +19,16 @@ use crate::world::{JointAction, JointState};
 pub type ModelFactory = Arc<dyn Fn(ModelKind, Arc<Solver>, u64) -> Box<dyn AiModel> + Send + Sync>;
 
 /// The registry's models with their documented default parameters, and the
-/// wall clock for `mcts`'s time budget (the core has none of its own).
+/// wall clock for their deadline and `mcts`'s time budget (the core has
+/// none of its own).
 pub fn registry_factory() -> ModelFactory {
+    registry_factory_with(ModelParams::default())
+}
+
+/// [`registry_factory`] with these parameters (e.g. `play --deadline-ms`).
+pub fn registry_factory_with(params: ModelParams) -> ModelFactory {
     let origin = Instant::now();
-    let params =
-        ModelParams { clock: Some(crate::ai::mcts::Clock::new(move || origin.elapsed().as_micros() as u64)), ..ModelParams::default() };
+    let params = ModelParams { clock: Some(crate::ai::deadline::Clock::new(move || origin.elapsed().as_micros() as u64)), ..params };
     Arc::new(move |kind: ModelKind, solver: Arc<Solver>, seed: u64| kind.build(solver, &params, seed))
 }
 
