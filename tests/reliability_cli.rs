@@ -279,3 +279,36 @@ fn bench_skips_a_level_past_the_solve_budget_and_plays_the_others() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("no levels to benchmark: 0 levels of"), "{}", stderr(&o));
 }
+
+/// An episode of the serpentine cut off after its header: a valid,
+/// incomplete file whose level's T* needs minutes.
+fn serpentine_episode(dir: &std::path::Path) -> PathBuf {
+    let sample = std::fs::read_to_string("assets/sample-02-thesis-example.jsonl").unwrap();
+    let mut header: serde_json::Value = serde_json::from_str(sample.lines().next().unwrap()).unwrap();
+    let level = std::fs::read_to_string(SERPENTINE).unwrap();
+    header["level_hash"] = serde_json::json!(format!("{:016x}", cobot::episode::level_hash(&level)));
+    header["level"] = serde_json::json!(level);
+    let file = dir.join("serpentine.jsonl");
+    std::fs::write(&file, format!("{header}\n")).unwrap();
+    file
+}
+
+#[test]
+fn an_episode_whose_t_star_is_past_the_budget_is_not_scored() {
+    let dir = scratch("episode-budget");
+    let file = serpentine_episode(&dir);
+    let o = cobot(&["replay", file.to_str().unwrap(), "--check", "--solve-memory", "1"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains(
+            "every recorded state matches, but its score cannot be checked: T* not found within the solve budget (10 s, 1 MB): T* ≥ "
+        ),
+        "{err}"
+    );
+    let o = cobot(&["episodes", dir.to_str().unwrap(), "--solve-memory", "1"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(2), "{out}");
+    assert!(out.contains("serpentine.jsonl") && out.contains("its score cannot be checked: T* not found within the solve budget"), "{out}");
+}

@@ -7,7 +7,7 @@ use cobot::ai::deadline::{DEFAULT_DEADLINE_MS, valid_deadline_ms};
 use cobot::ai::{ModelKind, ModelParams};
 use cobot::episode::{Header, HumanSpec, RecordingSession, default_dir, start_time};
 use cobot::human::{HumanKind, HumanParams};
-use cobot::solver::{Budget, Par, Solve, Solver};
+use cobot::solver::{Budget, Solve, Solver};
 use std::time::Instant;
 
 use super::{CliError, CliResult};
@@ -203,21 +203,19 @@ impl BudgetArgs {
         solver.par_within(&exact, &upper)
     }
 
-    /// T* of a level (read from `file`) when the exact solve fits this
-    /// budget; past it, the bad-input error that names the file, the
-    /// budget and the bounds proved.
-    pub fn joint_optimum(&self, solver: &Solver, file: &Path) -> Result<u32, CliError> {
+    /// T* when the exact solve fits this budget; past it, the sentence
+    /// that says so with the budget and the bounds proved.
+    pub fn exact(&self, solver: &Solver) -> Result<u32, String> {
         let par = self.solve(solver).par;
-        par.exact().ok_or_else(|| CliError::Input(self.past(file, par)))
+        par.exact().ok_or_else(|| {
+            format!("T* not found within the solve budget ({}): T* {par}; raise --solve-timeout or --solve-memory", self.describe())
+        })
     }
 
-    /// The line that says a level's T* is past this budget.
-    pub fn past(&self, file: &Path, par: Par) -> String {
-        format!(
-            "{}: T* not found within the solve budget ({}): T* {par}; raise --solve-timeout or --solve-memory",
-            file.display(),
-            self.describe()
-        )
+    /// [`BudgetArgs::exact`] for a level read from `file`: past the budget,
+    /// the bad-input error that names the file.
+    pub fn joint_optimum(&self, solver: &Solver, file: &Path) -> Result<u32, CliError> {
+        self.exact(solver).map_err(|why| CliError::Input(format!("{}: {why}", file.display())))
     }
 
     /// What the budget was, for messages: "10 s, 1024 MB".

@@ -16,7 +16,7 @@ use cobot::bench::{
 };
 use cobot::human::{HumanConflict, HumanParams};
 use cobot::level::load_dir;
-use cobot::solver::{Par, Solver};
+use cobot::solver::Solver;
 
 use super::args::{BudgetArgs, parse_range, parse_size};
 use super::text::render;
@@ -269,13 +269,16 @@ fn within_budget(
     budget: &BudgetArgs,
     refuse_short: bool,
 ) -> Result<(Vec<Problem>, usize), CliError> {
-    let pars: Vec<Par> = pool.install(|| set.par_iter().map(|p| budget.solve(&Solver::new(&p.level)).par).collect());
+    let optima: Vec<Result<u32, String>> = pool.install(|| set.par_iter().map(|p| budget.exact(&Solver::new(&p.level))).collect());
     let (mut kept, mut skipped) = (Vec::new(), 0);
-    for ((problem, par), name) in set.into_iter().zip(pars).zip(names) {
-        let Some(t_star) = par.exact() else {
-            skipped += 1;
-            eprintln!("cobot bench: skipped {}", cobot::printable::printable(&budget.past(name, par)));
-            continue;
+    for ((problem, optimum), name) in set.into_iter().zip(optima).zip(names) {
+        let t_star = match optimum {
+            Ok(t) => t,
+            Err(why) => {
+                skipped += 1;
+                eprintln!("cobot bench: skipped {}", cobot::printable::printable(&format!("{}: {why}", name.display())));
+                continue;
+            }
         };
         if let Some(why) = problem.level.too_few_steps(t_star).filter(|_| refuse_short) {
             return Err(CliError::Input(format!("{}: {why}", name.display())));

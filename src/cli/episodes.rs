@@ -3,7 +3,8 @@
 
 use std::path::PathBuf;
 
-use cobot::episode::{Summary, list};
+use cobot::episode::{Summary, list_with};
+use cobot::solver::Solver;
 
 use super::args::episodes_dir;
 use super::text::show_c;
@@ -13,7 +14,8 @@ use super::{CliError, CliResult};
 /// outcome, T, T* and C (C = T*/T; none for a quit episode).
 ///
 /// Files that cannot be read are listed with their error; the exit status is
-/// then 2.
+/// then 2. So is an episode whose level's T* is past the solve budget
+/// (`--solve-timeout`, `--solve-memory`): its score cannot be checked.
 ///
 /// Example: cobot episodes --json
 #[derive(clap::Args, Debug)]
@@ -24,6 +26,8 @@ pub struct Args {
     /// Print one JSON array instead of the table.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub budget: super::args::BudgetArgs,
 }
 
 fn show_outcome(s: &Summary) -> String {
@@ -50,7 +54,9 @@ pub fn run(args: Args) -> CliResult {
     if !dir.is_dir() {
         return Err(CliError::Input(format!("{}: not a directory", dir.display())));
     }
-    let entries = list(&dir).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
+    let budget = args.budget;
+    let entries =
+        list_with(&dir, &mut |level| budget.exact(&Solver::new(level))).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
     let bad = entries.iter().filter(|(_, r)| r.is_err()).count();
     if args.json {
         let items: Vec<serde_json::Value> = entries

@@ -3,8 +3,9 @@
 use std::path::PathBuf;
 
 use cobot::ai::Explanation;
-use cobot::episode::{Completeness, Episode, EventRecord, HumanSpec, check, load};
+use cobot::episode::{Completeness, Episode, EventRecord, HumanSpec, check_against, load};
 use cobot::level::Level;
+use cobot::solver::Solver;
 use cobot::world::step_events;
 
 use super::text::show_c;
@@ -19,7 +20,9 @@ use super::{CliError, CliResult};
 ///
 /// On a terminal the replay screen opens; elsewhere, or with --table, the
 /// step table is printed. With --check, only the check: T, T*, C and the
-/// outcome, or the step where the file and the rules disagree (exit status 2).
+/// outcome, or the step where the file and the rules disagree (exit status 2);
+/// T* is solved within the solve budget (`--solve-timeout`, `--solve-memory`),
+/// and past it the score is not checked (exit status 2).
 ///
 /// Example: cobot replay assets/sample-02-thesis-example.jsonl --check
 #[derive(clap::Args, Debug)]
@@ -35,12 +38,14 @@ pub struct Args {
     /// Replay screen: only ASCII characters (colour stays unless NO_COLOR is set).
     #[arg(long)]
     pub ascii: bool,
+    #[command(flatten)]
+    pub budget: super::args::BudgetArgs,
 }
 
 pub fn run(args: Args) -> CliResult {
     let episode = load(&args.file).map_err(|e| CliError::Input(e.to_string()))?;
     if args.check {
-        return check_episode(&episode);
+        return check_episode(&episode, &args.budget);
     }
     show(&episode, args.table, args.ascii)
 }
@@ -66,8 +71,11 @@ fn human_name(h: &HumanSpec) -> String {
     }
 }
 
-fn check_episode(ep: &Episode) -> CliResult {
-    let r = check(ep).map_err(|e| CliError::Input(e.to_string()))?;
+fn check_episode(ep: &Episode, budget: &super::args::BudgetArgs) -> CliResult {
+    let t_star = budget
+        .exact(&Solver::new(&ep.level))
+        .map_err(|why| CliError::Input(format!("{}: every recorded state matches, but its score cannot be checked: {why}", ep.file)))?;
+    let r = check_against(ep, t_star).map_err(|e| CliError::Input(e.to_string()))?;
     let restarts = if r.attempts > 1 { format!(" in {} attempts", r.attempts) } else { String::new() };
     println!("{}: {} steps{restarts} re-simulated, every recorded state matches", ep.file, r.steps_checked);
     println!(

@@ -10,7 +10,9 @@ use crate::session::Outcome;
 use super::check::{CheckReport, check_against};
 use super::load::{Episode, EpisodeError, load};
 use super::stamp::Timestamp;
-use crate::solver::Solver;
+use crate::level::Level;
+use crate::solver::{Budget, Solver};
+use crate::world::JointState;
 
 /// One episode in a listing.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -84,19 +86,42 @@ pub fn best_scores(dir: &Path) -> HashMap<u64, f64> {
 /// Every `*.jsonl` file of `dir`, loaded and checked ([`check_against`]:
 /// a footer whose T\* or C is not the rules' makes the file invalid): the
 /// episodes newest first, then the files that failed, by name. Each level
-/// is solved once, however many episodes it has.
+/// is solved once, however many episodes it has, within the default
+/// memory cap ([`bounded_optimum`]).
 pub fn list(dir: &Path) -> std::io::Result<Vec<(PathBuf, Result<Summary, EpisodeError>)>> {
+    list_with(dir, &mut bounded_optimum)
+}
+
+/// A level's T\* within [`Budget::DEFAULT_MEMORY`] of states (the core has
+/// no clock, so no time limit), or why it is not known: an episode whose
+/// score cannot be checked is listed as such, never with its footer's word.
+pub fn bounded_optimum(level: &Level) -> Result<u32, String> {
+    let budget = Budget::memory(Budget::DEFAULT_MEMORY);
+    match Solver::new(level).plan_within(&JointState::start(level), &budget) {
+        Ok((plan, _)) => Ok(plan.cost()),
+        Err(out) => Err(format!("T* not found within the solve budget ({} MB): T* ≥ {}", Budget::DEFAULT_MEMORY >> 20, out.lower)),
+    }
+}
+
+/// [`list`] with the level's T\* from `optimum`: the binary's solve budget.
+/// An episode whose level has no T\* is an error that says why.
+pub fn list_with(
+    dir: &Path,
+    optimum: &mut dyn FnMut(&Level) -> Result<u32, String>,
+) -> std::io::Result<Vec<(PathBuf, Result<Summary, EpisodeError>)>> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.is_file() && p.extension().is_some_and(|e| e == "jsonl"))
         .collect();
     paths.sort();
-    let mut optima: HashMap<u64, u32> = HashMap::new();
+    let mut optima: HashMap<u64, Result<u32, String>> = HashMap::new();
     let mut out: Vec<(PathBuf, Result<Summary, EpisodeError>)> = paths
         .into_iter()
         .map(|p| {
             let s = load(&p).and_then(|ep| {
-                let t_star = *optima.entry(ep.header.level_hash).or_insert_with(|| Solver::new(&ep.level).joint_optimum().cost());
+                let t_star = optima.entry(ep.header.level_hash).or_insert_with(|| optimum(&ep.level)).clone().map_err(|why| {
+                    EpisodeError { file: ep.file.clone(), line: None, message: format!("its score cannot be checked: {why}") }
+                })?;
                 check_against(&ep, t_star).map(|report| Summary::of(&ep, &report))
             });
             (p, s)
