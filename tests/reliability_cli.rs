@@ -312,3 +312,89 @@ fn an_episode_whose_t_star_is_past_the_budget_is_not_scored() {
     assert_eq!(o.status.code(), Some(2), "{out}");
     assert!(out.contains("serpentine.jsonl") && out.contains("its score cannot be checked: T* not found within the solve budget"), "{out}");
 }
+
+/// `cobot ARGS` as a user without root's rights: as root through
+/// `runuser -u nobody` (root reads and writes everything), else as is.
+/// `None`, with the reason printed, when root cannot become nobody.
+fn unprivileged(args: &[&str]) -> Option<Command> {
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    if unsafe { libc::geteuid() } != 0 {
+        return Some(cobot_cmd(args));
+    }
+    let bin = env!("CARGO_BIN_EXE_cobot");
+    let works = Command::new("runuser").args(["-u", "nobody", "--", bin, "--version"]).output().is_ok_and(|o| o.status.success());
+    if !works {
+        eprintln!("skipped: running as root, and `runuser -u nobody` cannot run {bin}");
+        return None;
+    }
+    let mut c = Command::new("runuser");
+    c.args(["-u", "nobody", "--", bin]).args(args).current_dir(env!("CARGO_MANIFEST_DIR"));
+    Some(c)
+}
+
+fn chmod(path: &std::path::Path, mode: u32) {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(path, std::fs::Permissions::from_mode(mode)).unwrap();
+}
+
+/// One line on stderr, status 2, nothing on stdout.
+fn assert_one_line_input_error(what: &str, o: &Output) -> String {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "{what}: {err}");
+    assert_eq!(err.lines().count(), 1, "{what}: {err}");
+    assert!(!err.contains("panicked"), "{what}: {err}");
+    err
+}
+
+#[test]
+fn a_place_that_cannot_be_written_or_read_is_said_before_anything_is_lost() {
+    let dir = scratch("permissions");
+    let (ro, episodes, levels) = (dir.join("ro"), dir.join("episodes"), dir.join("levels"));
+    std::fs::create_dir_all(&ro).unwrap();
+    let o = cobot(&["sim", "01-first-salad", "--record", "--episodes", episodes.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let recorded = std::fs::read_dir(&episodes).unwrap().next().unwrap().unwrap().path();
+    std::fs::copy(&recorded, episodes.join("unreadable.jsonl")).unwrap();
+    std::fs::create_dir_all(&levels).unwrap();
+    std::fs::copy("levels/02-thesis-example.toml", levels.join("02.toml")).unwrap();
+    std::fs::copy("levels/01-first-salad.toml", levels.join("01.toml")).unwrap();
+    for d in [&dir, &episodes, &levels] {
+        chmod(d, 0o755);
+    }
+    chmod(&ro, 0o555);
+    chmod(&episodes.join("unreadable.jsonl"), 0o000);
+    chmod(&levels.join("01.toml"), 0o000);
+    chmod(&recorded, 0o644);
+    chmod(&levels.join("02.toml"), 0o644);
+    let run = |args: &[&str]| unprivileged(args).map(|mut c| c.output().expect("runs"));
+    let ro_s = ro.to_str().unwrap();
+
+    let Some(o) = run(&["sim", "01-first-salad", "--record", "--episodes", ro_s]) else { return };
+    let err = assert_one_line_input_error("sim --record into ro", &o);
+    assert!(err.contains("cannot record the episode: ") && err.contains("Permission denied"), "{err}");
+    assert!(err.contains("record elsewhere (--episodes DIR or --record FILE), or leave out --record"), "{err}");
+    assert!(o.stdout.is_empty(), "nothing is played before the recording can start");
+    let o = run(&["sim", "01-first-salad", "--record", &format!("{ro_s}/x.jsonl")]).unwrap();
+    assert_one_line_input_error("sim --record FILE in ro", &o);
+    let o = run(&["gen", "--items", "2", "--out", &format!("{ro_s}/x.toml")]).unwrap();
+    let err = assert_one_line_input_error("gen --out into ro", &o);
+    assert!(err.contains("x.toml: cannot write: Permission denied"), "{err}");
+    let o = run(&["fit", episodes.to_str().unwrap(), "--out", &format!("{ro_s}/p.toml")]).unwrap();
+    let err = assert_one_line_input_error("fit --out into ro", &o);
+    assert!(err.contains("p.toml: cannot write the profile: Permission denied"), "{err}");
+    assert_eq!(std::fs::read_dir(&ro).unwrap().count(), 0, "nothing was written into ro");
+
+    // A file that cannot be read is listed as such; the others still are.
+    let o = run(&["episodes", episodes.to_str().unwrap()]).unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(2), "{out}");
+    assert!(out.contains("First salad") && out.contains("unreadable.jsonl: cannot read: Permission denied"), "{out}");
+    let o = run(&["levels", levels.to_str().unwrap()]).unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(2), "{out}");
+    assert!(out.contains("The thesis's example") && out.contains("01.toml: cannot read: Permission denied"), "{out}");
+    let o = run(&["replay", episodes.join("unreadable.jsonl").to_str().unwrap(), "--check"]).unwrap();
+    let err = assert_one_line_input_error("replay of an unreadable file", &o);
+    assert!(err.contains("cannot read: Permission denied"), "{err}");
+    chmod(&ro, 0o755);
+}

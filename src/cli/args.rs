@@ -136,7 +136,20 @@ impl RecordArgs {
             Some(Some(file)) => RecordingSession::create(file, solver, header),
             Some(None) => RecordingSession::create_in(&episodes_dir(self.episodes.as_deref())?, solver, header),
         };
-        rec.map(Some).map_err(record_error)
+        rec.map(Some).map_err(open_error)
+    }
+}
+
+/// A recording that cannot start (the place cannot be written): bad input,
+/// said before anything is played, with the way out.
+fn open_error(e: std::io::Error) -> CliError {
+    match e.kind() {
+        std::io::ErrorKind::PermissionDenied | std::io::ErrorKind::NotADirectory | std::io::ErrorKind::ReadOnlyFilesystem => {
+            CliError::Input(format!(
+                "cannot record the episode: {e}; record elsewhere (--episodes DIR or --record FILE), or leave out --record"
+            ))
+        }
+        _ => record_error(e),
     }
 }
 

@@ -56,6 +56,21 @@ fn keep(ep: &Episode, participant: Option<&str>) -> bool {
 }
 
 pub fn run(args: Args) -> CliResult {
+    // The profile's place first, so that a fit is never computed only to
+    // find that it cannot be written; the empty file goes if the fit fails.
+    let file =
+        std::fs::OpenOptions::new().write(true).create_new(true).open(&args.out).map_err(|e| {
+            CliError::Input(format!("{}: cannot write the profile: {e} (profiles are never overwritten)", args.out.display()))
+        })?;
+    let result = fit_into(&args, file);
+    if result.is_err() {
+        let _ = std::fs::remove_file(&args.out);
+    }
+    result
+}
+
+/// Fits the profile and writes it into `file`, the new file `args.out`.
+fn fit_into(args: &Args, mut file: std::fs::File) -> CliResult {
     let started = Instant::now();
     let mut paths = Vec::new();
     for p in &args.inputs {
@@ -73,11 +88,6 @@ pub fn run(args: Args) -> CliResult {
     }
     let f = fit(&data);
     let text = profile_toml(&f);
-    let mut file = std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&args.out)
-        .map_err(|e| CliError::Other(format!("{}: {e} (profiles are never overwritten)", args.out.display())))?;
     std::io::Write::write_all(&mut file, text.as_bytes()).map_err(|e| CliError::Other(format!("{}: {e}", args.out.display())))?;
     println!("fitted on {} human actions in {} episodes ({:.2} s)", f.steps, f.episodes, started.elapsed().as_secs_f64());
     println!("{:<8} {:>8}  {:<20} {:>8}", "", "value", "95% CI", "default");

@@ -61,7 +61,7 @@ pub fn run(args: Args) -> CliResult {
                 .write(true)
                 .create_new(true)
                 .open(&path)
-                .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
+                .map_err(|e| CliError::Input(format!("{}: cannot write: {e}", path.display())))?;
             f.write_all(text.as_bytes())?;
             eprintln!("wrote {}", path.display());
         }
