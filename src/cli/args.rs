@@ -7,7 +7,7 @@ use cobot::ai::deadline::{DEFAULT_DEADLINE_MS, valid_deadline_ms};
 use cobot::ai::{ModelKind, ModelParams};
 use cobot::episode::{Header, HumanSpec, RecordingSession, default_dir, start_time};
 use cobot::human::{HumanKind, HumanParams};
-use cobot::solver::{Budget, Solve, Solver};
+use cobot::solver::{Budget, Par, Solve, Solver};
 use std::time::Instant;
 
 use super::{CliError, CliResult};
@@ -193,6 +193,13 @@ pub struct BudgetArgs {
     pub solve_memory: u64,
 }
 
+impl Default for BudgetArgs {
+    /// The documented defaults: 10 s, 1024 MB.
+    fn default() -> BudgetArgs {
+        BudgetArgs { solve_timeout: Budget::DEFAULT_TIMEOUT_S, solve_memory: (Budget::DEFAULT_MEMORY >> 20) as u64 }
+    }
+}
+
 /// The upper-bound search's time, at most.
 const UPPER_SECONDS: f64 = 0.5;
 
@@ -208,8 +215,20 @@ impl BudgetArgs {
     /// Par of the solver's level, the best plan found and the states
     /// expanded, within this budget on the wall clock.
     pub fn solve(&self, solver: &Solver) -> Solve {
+        self.solve_until(solver, &|| false)
+    }
+
+    /// [`BudgetArgs::solve`] that ends early, with the bounds proved so far,
+    /// once `stop` says so (the game's par of a level the player left).
+    pub fn solve_until(&self, solver: &Solver, stop: &dyn Fn() -> bool) -> Solve {
+        if stop() {
+            let lower = solver.heuristic(&cobot::JointState::start(solver.level()));
+            return Solve { par: Par::Bounds { lower, upper: None }, plan: None, expanded: 0 };
+        }
         let started = Instant::now();
-        let clock = move || started.elapsed().as_micros() as u64;
+        // Once stopped the clock jumps past any limit of a search under way
+        // (a search measures from its own first reading).
+        let clock = move || started.elapsed().as_micros() as u64 + if stop() { 1 << 50 } else { 0 };
         let memory = Budget::memory((self.solve_memory as usize).saturating_mul(1 << 20));
         let exact = memory.with_time((self.solve_timeout * 1e6) as u64, &clock);
         let upper = memory.with_time((self.solve_timeout.min(UPPER_SECONDS) * 1e6) as u64, &clock);

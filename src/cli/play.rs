@@ -2,15 +2,20 @@
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Duration;
 
 use cobot::ai::ModelKind;
 use cobot::level::Level;
 use cobot::shipped;
+use cobot::solver::Solver;
+use cobot::solver::cache::ParCache;
 use cobot::tui::bench::{self, Stats};
+use cobot::tui::par::{ParWorker, SolveFn};
 use cobot::tui::robot::{registry_factory, registry_factory_with};
 use cobot::tui::{App, LevelEntry, Pace, Settings, Theme};
 
+use super::args::BudgetArgs;
 use super::terminal::start_logging;
 use super::{CliError, CliResult};
 
@@ -36,6 +41,10 @@ pub struct Args {
     pub collisions: super::CollisionsArg,
     #[command(flatten)]
     pub deadline: super::args::DeadlineArg,
+    /// The budget of each level's par, solved on a worker thread while the
+    /// level is played (an exact par is cached in $XDG_CACHE_HOME/cobot).
+    #[command(flatten)]
+    pub budget: BudgetArgs,
     /// Advance the world every MS milliseconds, your last key (or Wait) being
     /// your action, instead of one step per key.
     #[arg(long, value_name = "MS", value_parser = clap::value_parser!(u64).range(20..=60_000))]
@@ -86,7 +95,7 @@ fn picker_levels(arg: Option<&Path>, collisions: super::CollisionsArg) -> Result
         }
     }
     let levels = levels.into_iter().map(|(l, p)| Ok((collisions.apply(l)?, p))).collect::<Result<Vec<_>, CliError>>()?;
-    let entries = levels.iter().map(|(l, p)| LevelEntry::new(l, p.clone())).collect();
+    let entries = levels.iter().map(|(l, p)| LevelEntry::pending(l, p.clone())).collect();
     Ok((entries, selected))
 }
 
@@ -128,8 +137,12 @@ pub fn run(args: Args) -> CliResult {
     let model = args.model.unwrap_or(ModelKind::Joint);
     let mut params = cobot::ai::ModelParams::default();
     args.deadline.apply(&mut params);
+    let budget = args.budget;
+    let solve: SolveFn = Arc::new(move |solver: &Solver, stop: &dyn Fn() -> bool| budget.solve_until(solver, stop));
     if args.bench_render {
         let entry = &levels[selected.unwrap_or(0)];
+        let _worker = ParWorker::spawn(vec![(entry.solver.clone(), entry.par.clone())], 0, solve, ParCache::platform());
+        entry.par.wait(false);
         return run_bench(entry, args.model, args.bench_keys, params);
     }
     let episodes = if args.no_record {
@@ -156,6 +169,7 @@ pub fn run(args: Args) -> CliResult {
     if let Some(i) = selected {
         app.select(i);
     }
+    app.solve_pars(solve, ParCache::platform());
     let start = if args.level.is_some() || args.model.is_some() { Some(selected.unwrap_or(0)) } else { None };
     cobot::tui::run(app, start).map_err(|e| CliError::Other(format!("{e:#}")))
 }

@@ -17,6 +17,7 @@
 //! cost of a plan from a weighted A* (an upper bound).
 
 mod bound;
+pub mod cache;
 mod packed;
 mod search;
 

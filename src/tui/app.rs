@@ -14,10 +14,12 @@ use ratatui::widgets::{Paragraph, Widget};
 
 use crate::ai::{ModelKind, ModelParams};
 use crate::level::Level;
-use crate::solver::Solver;
+use crate::solver::cache::ParCache;
+use crate::solver::{Par, Solver};
 
 use super::game::{Game, Pace, RecordTo};
 use super::keys;
+use super::par::{ParCell, ParWorker, SolveFn};
 use super::robot::{ModelFactory, Waker};
 use super::screen::{Screen, Transition};
 use super::screens::play::{self, PlayOptions};
@@ -29,8 +31,9 @@ use super::view::{self, render_too_small};
 #[derive(Clone)]
 pub struct LevelEntry {
     pub solver: Arc<Solver>,
-    /// T*, the joint optimum.
-    pub par: u32,
+    /// Par: T*, the joint optimum, or its bounds; filled in by the par
+    /// thread ([`super::par`]) when the entry is made pending.
+    pub par: ParCell,
     /// Its file (`levels/01-first-salad.toml` for a shipped one), for the episode header.
     pub path: Option<String>,
     /// The player's best C on it so far.
@@ -38,14 +41,23 @@ pub struct LevelEntry {
 }
 
 impl LevelEntry {
-    /// Solves the level for its T*.
+    /// Solves the level for its T* at once, with no budget (tests, benchmarks).
     pub fn new(level: &Level, path: Option<String>) -> LevelEntry {
         let solver = Arc::new(Solver::new(level));
-        let par = solver.joint_optimum().cost();
+        let par = solver.joint_optimum().cost().into();
         LevelEntry { solver, par, path, best_c: None }
+    }
+
+    /// The level with its par still to find ([`App::solve_pars`]).
+    pub fn pending(level: &Level, path: Option<String>) -> LevelEntry {
+        LevelEntry { solver: Arc::new(Solver::new(level)), par: ParCell::pending(), path, best_c: None }
     }
     pub fn level(&self) -> &Level {
         self.solver.level()
+    }
+    /// Why the level cannot be scored ([`Level::too_few_steps`]), once T* is known.
+    pub fn too_few_steps(&self) -> Option<String> {
+        self.par.get().and_then(Par::exact).and_then(|t| self.level().too_few_steps(t))
     }
 }
 
@@ -79,6 +91,8 @@ pub struct Shared {
     /// The models' parameters, as episode headers record them (those the
     /// factory builds with).
     pub model_params: ModelParams,
+    /// The thread that finds the pending pars.
+    pars: Option<ParWorker>,
 }
 
 impl Shared {
@@ -104,6 +118,9 @@ impl Shared {
     pub fn new_game(&mut self, i: usize) -> Result<Game, String> {
         let entry = self.levels.get(i).ok_or_else(|| format!("no level {}", i + 1))?;
         self.selected = i;
+        if let Some(w) = &self.pars {
+            w.prioritise(i);
+        }
         let record = self.settings.episodes.as_ref().map(|dir| RecordTo {
             dir: dir.clone(),
             level_path: entry.path.clone(),
@@ -112,8 +129,16 @@ impl Shared {
         let waker = self.waker();
         let seed = self.settings.seed.wrapping_add(self.games);
         self.games += 1;
-        let game =
-            Game::new(entry.solver.clone(), entry.par, self.model, self.factory.clone(), seed, self.settings.pace, record.as_ref(), waker)?;
+        let game = Game::new(
+            entry.solver.clone(),
+            entry.par.clone(),
+            self.model,
+            self.factory.clone(),
+            seed,
+            self.settings.pace,
+            record.as_ref(),
+            waker,
+        )?;
         tracing::info!(level = entry.level().name, model = self.model.name(), seed, "game starts");
         Ok(game)
     }
@@ -152,6 +177,7 @@ impl App {
             message: None,
             details: false,
             model_params: ModelParams::default(),
+            pars: None,
         };
         App { shared, stack: vec![Box::new(Picker)], quit: false }
     }
@@ -185,9 +211,23 @@ impl App {
         app
     }
 
-    /// Called whenever the robot has answered, to wake the event loop.
+    /// Called whenever the robot has answered or a par is known, to wake the event loop.
     pub fn set_waker(&mut self, waker: Arc<dyn Fn() + Send + Sync>) {
+        if let Some(w) = &self.shared.pars {
+            w.set_waker(waker.clone());
+        }
         self.shared.waker = Some(waker);
+    }
+
+    /// Finds the pending pars of the levels on a worker thread, the
+    /// selected level first, each by `solve` unless `cache` holds it.
+    pub fn solve_pars(&mut self, solve: SolveFn, cache: Option<ParCache>) {
+        let levels = self.shared.levels.iter().map(|e| (e.solver.clone(), e.par.clone())).collect();
+        let worker = ParWorker::spawn(levels, self.shared.selected, solve, cache);
+        if let Some(w) = &self.shared.waker {
+            worker.set_waker(w.clone());
+        }
+        self.shared.pars = Some(worker);
     }
 
     pub fn shared(&self) -> &Shared {

@@ -12,9 +12,10 @@ use time::OffsetDateTime;
 use crate::ai::{Decision, Explanation, ModelKind, ModelParams};
 use crate::episode::{Header, HumanSpec, RecordingSession, StepTiming};
 use crate::session::{Outcome, Session};
-use crate::solver::Solver;
+use crate::solver::{Par, Solver};
 use crate::world::{Action, JointAction, JointState};
 
+use super::par::ParCell;
 use super::robot::{Answer, ModelFactory, Robot, Waker};
 
 /// What the robot had in mind at one step of the episode.
@@ -135,15 +136,20 @@ impl Play {
 
     /// Ends the episode (as quit when it is not over) and writes its footer;
     /// returns the file it is in.
-    fn finish(&mut self, t_star: u32) -> Result<Option<String>, String> {
+    /// The footer's T* waits for par (the level being played is solved
+    /// first, within its budget; a game left early stops the solve at the
+    /// bounds it has). Bounds write the lower bound: a C never above the
+    /// true one.
+    fn finish(&mut self, par: &ParCell) -> Result<Option<String>, String> {
         let mut session = self.session().clone();
         session.quit();
         match std::mem::replace(self, Play::Plain(session.clone())) {
             Play::Plain(_) => Ok(None),
             Play::Recorded(r, _) => {
                 let path = r.path().display().to_string();
+                let left_early = session.outcome() == Some(Outcome::Quit);
                 *self = Play::Finished { session, path: path.clone() };
-                r.finish_with(t_star).map(|_| Some(path)).map_err(io_err)
+                r.finish_with(par.wait(left_early).lower()).map(|_| Some(path)).map_err(io_err)
             }
             Play::Finished { session, path } => {
                 *self = Play::Finished { session, path: path.clone() };
@@ -166,7 +172,8 @@ pub struct RecordTo {
 
 pub struct Game {
     solver: Arc<Solver>,
-    par: u32,
+    /// Par, perhaps still being solved on the par thread.
+    par: ParCell,
     play: Play,
     model: ModelKind,
     seed: u64,
@@ -188,12 +195,13 @@ pub struct Game {
 }
 
 impl Game {
-    /// A new game at the level's start; `par` is its T*. With `record`, the
-    /// episode is written to a new file there as it is played.
+    /// A new game at the level's start; `par` is its T* (or its bounds),
+    /// known or still being solved. With `record`, the episode is written
+    /// to a new file there as it is played.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         solver: Arc<Solver>,
-        par: u32,
+        par: impl Into<ParCell>,
         model: ModelKind,
         factory: ModelFactory,
         seed: u64,
@@ -205,7 +213,7 @@ impl Game {
             None => Play::Plain(Session::new(solver.clone(), true)),
             Some(r) => Play::recorded(solver.clone(), r, model, seed)?,
         };
-        Ok(Game::from_play(solver, par, play, model, factory, seed, pace, waker))
+        Ok(Game::from_play(solver, par.into(), play, model, factory, seed, pace, waker))
     }
 
     /// A game recorded into an episode the caller has begun (a study's
@@ -213,20 +221,20 @@ impl Game {
     pub fn with_recording(
         recording: RecordingSession,
         seed: u64,
-        par: u32,
+        par: impl Into<ParCell>,
         factory: ModelFactory,
         pace: Pace,
         waker: Option<Waker>,
     ) -> Game {
         let solver = recording.solver().clone();
         let model = recording.model();
-        Game::from_play(solver, par, Play::Recorded(recording, Instant::now()), model, factory, seed, pace, waker)
+        Game::from_play(solver, par.into(), Play::Recorded(recording, Instant::now()), model, factory, seed, pace, waker)
     }
 
     #[allow(clippy::too_many_arguments)]
     fn from_play(
         solver: Arc<Solver>,
-        par: u32,
+        par: ParCell,
         play: Play,
         model: ModelKind,
         factory: ModelFactory,
@@ -267,8 +275,9 @@ impl Game {
     pub fn state(&self) -> &JointState {
         self.session().state()
     }
-    pub fn par(&self) -> u32 {
-        self.par
+    /// Par, once the par thread has found it.
+    pub fn par(&self) -> Option<Par> {
+        self.par.get()
     }
     pub fn model(&self) -> ModelKind {
         self.model
@@ -434,7 +443,7 @@ impl Game {
             return;
         }
         self.finished = true;
-        match self.play.finish(self.par) {
+        match self.play.finish(&self.par) {
             Ok(path) => self.recorded = path,
             Err(e) => self.note_error(Err(e)),
         }

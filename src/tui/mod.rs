@@ -13,6 +13,7 @@ pub mod feedback;
 pub mod game;
 pub mod keys;
 pub mod panel;
+pub mod par;
 pub mod robot;
 pub mod screen;
 pub mod screens;
@@ -85,8 +86,11 @@ fn forward_signals(tx: std::sync::mpsc::Sender<Wake>) -> std::io::Result<()> {
 fn install_panic_hook() {
     let previous = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
-        if std::thread::current().name() == Some(robot::THREAD_NAME) {
+        let name = std::thread::current().name().map(str::to_string);
+        if name.as_deref() == Some(robot::THREAD_NAME) {
             tracing::error!("the robot's model panicked: {info}");
+        } else if name.as_deref() == Some(par::THREAD_NAME) {
+            tracing::error!("the solve of par panicked: {info}");
         } else {
             previous(info);
         }

@@ -9,6 +9,7 @@ use ratatui::widgets::{Paragraph, Widget};
 
 use crate::agent::SubGoal;
 use crate::ai::{Explanation, ModelKind};
+use crate::solver::Par;
 use crate::world::{Action, Agent, Events};
 
 use super::feedback::{self, noop_mark};
@@ -284,10 +285,11 @@ impl Widget for Panel<'_, '_> {
         let t = scene.t();
         let mut lines = para(&level.description, width, ratatui::style::Style::new());
         let sep = theme.sep().trim().to_string();
+        let par = super::par::show(scene.par, theme);
         let mut score =
-            vec![vec![Span::styled(format!("steps {t}"), theme.title())], vec![Span::raw(format!("{sep} best possible {}", scene.par))]];
-        if t as u32 > scene.par {
-            score.push(vec![Span::styled(format!("{sep} +{}", t as u32 - scene.par), theme.bad())]);
+            vec![vec![Span::styled(format!("steps {t}"), theme.title())], vec![Span::raw(format!("{sep} best possible {par}"))]];
+        if let Some(over) = scene.par.and_then(Par::exact).and_then(|u| (t as u32).checked_sub(u)).filter(|&o| o > 0) {
+            score.push(vec![Span::styled(format!("{sep} +{over}"), theme.bad())]);
         }
         score.push(vec![Span::raw(format!("{sep} delivered {}/{}", state.delivered.count_ones(), level.n_items()))]);
         lines.extend(flow_tight(score, width));

@@ -10,6 +10,7 @@ use ratatui::widgets::{Clear, Paragraph, Widget, Wrap};
 use crate::agent::SubGoal;
 use crate::ai::{Explanation, ModelKind};
 use crate::level::Level;
+use crate::solver::Par;
 use crate::world::{Action, Events, ItemId, JointAction, JointState};
 
 use super::board::{self, Board, SMALLEST};
@@ -48,7 +49,8 @@ pub struct Scene<'a> {
     pub events: &'a [Events],
     /// Model switches and restarts, at the steps taken before them.
     pub notes: &'a [(usize, Note)],
-    pub par: u32,
+    /// Par, `None` while it is being solved.
+    pub par: Option<Par>,
     pub model: ModelKind,
     /// Blinded: the robot is shown under this label, with no model name,
     /// belief or predictions.

@@ -5,15 +5,18 @@ use ratatui::buffer::Buffer;
 use ratatui::crossterm::event::KeyCode::{Backspace, Char, Enter, Esc};
 use ratatui::crossterm::event::KeyEvent;
 use ratatui::layout::Rect;
+use ratatui::style::Style;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Clear, Paragraph, Widget, Wrap};
 
 use crate::session::Outcome;
+use crate::solver::Par;
 
 use super::super::app::Shared;
 use super::super::feedback;
 use super::super::game::Game;
 use super::super::keys::{self, Binding, bind, lookup};
+use super::super::par;
 use super::super::screen::{Screen, Transition};
 use super::super::theme::Theme;
 use super::super::view::{self, centered};
@@ -94,6 +97,43 @@ impl Screen for End {
     }
 }
 
+/// The par and score lines of the card, and C (for the stars): T*/T, or
+/// with bounds the proved L/T, which the true C is never below; nothing
+/// while par is still being solved (the card is drawn again when it is in).
+fn score_lines(par: Option<Par>, t: usize, success: bool, style: Style, theme: &Theme) -> (Option<f64>, Vec<Line<'static>>) {
+    let ratio = |x: u32| (success && t > 0).then(|| x as f64 / t as f64);
+    let show = |c: Option<f64>| c.map_or("- (not finished)".to_string(), |c| format!("{c:.2}"));
+    let shown = par::show(par, theme);
+    match par {
+        None => (None, vec![Line::raw(format!("par T* = {shown}   C = T*/T = {}", if success { &shown } else { "- (not finished)" }))]),
+        Some(Par::Exact(t_star)) => (
+            ratio(t_star),
+            vec![
+                Line::from(vec![
+                    Span::raw(format!("par T* = {shown}   ")),
+                    Span::styled(format!("C = T*/T = {}", show(ratio(t_star))), style),
+                ]),
+                Line::raw(format!("An ideal partner (joint AI with a joint human) takes T = T* = {t_star}: C = 1.00.")),
+            ],
+        ),
+        Some(Par::Bounds { lower, upper }) => {
+            let c = ratio(lower);
+            let cmp = if theme.ascii { ">=" } else { "≥" };
+            let mut lines = vec![Line::from(vec![
+                Span::raw(format!("par T* {shown}   ")),
+                Span::styled(c.map_or_else(|| "C = - (not finished)".to_string(), |c| format!("C = T*/T {cmp} {c:.2}")), style),
+            ])];
+            let plan = match (upper, ratio(upper.unwrap_or(0))) {
+                (Some(u), Some(r)) => format!("; the best plan found takes {u} steps (vs yours: {u}/T = {r:.2})"),
+                (Some(u), None) => format!("; the best plan found takes {u} steps"),
+                (None, _) => String::new(),
+            };
+            lines.push(Line::raw(format!("T* was not found within the solve budget: C is scored against its lower bound {lower}{plan}.")));
+            (c, lines)
+        }
+    }
+}
+
 /// The card over the kitchen.
 struct EndCard<'a> {
     game: &'a Game,
@@ -113,20 +153,15 @@ impl Widget for EndCard<'_> {
             Outcome::Quit => (" Left early ", theme.dim()),
         };
         let done = g.state().delivered.count_ones();
-        let c = (outcome == Outcome::Success && t > 0).then(|| g.par() as f64 / t as f64);
+        let (c, score) = score_lines(g.par(), t, outcome == Outcome::Success, style, theme);
         let partner = match &options.blind {
             Some(label) => label.clone(),
             None => format!("{} ({})", g.model().name(), g.model().thesis_name()),
         };
-        let mut lines = vec![
-            Line::raw(format!("{done} of {} items delivered in T = {t} steps.", level.n_items())),
-            Line::from(vec![
-                Span::raw(format!("par T* = {}   ", g.par())),
-                Span::styled(format!("C = T*/T = {}", c.map_or("- (not finished)".into(), |c| format!("{c:.2}"))), style),
-            ]),
-            Line::raw(format!("AI partner at the end: {partner}")),
-            Line::raw(format!("An ideal partner (joint AI with a joint human) takes T = T* = {}: C = 1.00.", g.par())),
-        ];
+        let mut lines = vec![Line::raw(format!("{done} of {} items delivered in T = {t} steps.", level.n_items()))];
+        lines.push(score[0].clone());
+        lines.push(Line::raw(format!("AI partner at the end: {partner}")));
+        lines.extend(score.into_iter().skip(1));
         if let Some(c) = c {
             // Stars: 3 within 5% of the best possible team, 2 within 25%, else 1.
             let stars = if c >= 0.95 {

@@ -12,6 +12,7 @@ use crate::ai::ModelKind;
 
 use super::super::app::Shared;
 use super::super::keys::{self, Binding, MODEL_HINT, bind, lookup};
+use super::super::par;
 use super::super::screen::{Screen, Transition};
 use super::super::view::{self, model_line};
 use super::help::{self, Help};
@@ -116,7 +117,7 @@ impl Widget for PickerView<'_> {
         let mut about = view::wrap_words(&model_line_text(app.model), text_w, usize::MAX).len();
         if let Some(e) = app.levels.get(app.selected) {
             about += view::wrap_words(&e.level().description, text_w, usize::MAX).len();
-            about += e.level().too_few_steps(e.par).map_or(0, |w| view::wrap_words(&w, text_w, usize::MAX).len());
+            about += e.too_few_steps().map_or(0, |w| view::wrap_words(&w, text_w, usize::MAX).len());
         }
         about += usize::from(app.message.is_some());
         let [list, partner] = Layout::vertical([Constraint::Fill(1), Constraint::Length(about as u16 + 2)]).areas(area);
@@ -140,7 +141,7 @@ impl Widget for PickerView<'_> {
                 name,
                 format!("{}x{}", l.width, l.height),
                 l.n_items(),
-                if e.level().too_few_steps(e.par).is_some() { format!("!{}", e.par) } else { e.par.to_string() },
+                format!("{}{}", if e.too_few_steps().is_some() { "!" } else { "" }, par::show_short(e.par.get(), theme)),
                 fmt_c(e.best_c)
             );
             let style = if i == app.selected { theme.selected() } else { Style::new() };
@@ -157,10 +158,10 @@ impl Widget for PickerView<'_> {
         let mut lines = vec![model_line(app.model, theme)];
         if let Some(e) = app.levels.get(app.selected) {
             lines.extend(view::wrap_words(&e.level().description, text_w, usize::MAX).into_iter().map(Line::raw));
-            if let Some(why) = e.level().too_few_steps(e.par) {
+            if let Some(why) = e.too_few_steps() {
                 lines.push(Line::styled(format!("warning: {why}"), theme.bad()));
             }
-            if let Some(why) = e.level().too_few_steps(e.par) {
+            if let Some(why) = e.too_few_steps() {
                 lines.push(Line::styled(format!("warning: {why}"), theme.bad()));
             }
         }

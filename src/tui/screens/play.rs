@@ -143,8 +143,9 @@ impl Play {
     fn after_step(&mut self, app: &mut Shared) -> Transition {
         let Some(outcome) = self.game.as_ref().and_then(|g| g.outcome()) else { return Transition::Stay };
         let Some(game) = self.game.take() else { return Transition::Stay };
-        if outcome == crate::session::Outcome::Success {
-            app.note_score(game.par() as f64 / game.session().t().max(1) as f64);
+        // With bounds the best C kept is the proved L/T, never above the true C.
+        if let Some(par) = game.par().filter(|_| outcome == crate::session::Outcome::Success) {
+            app.note_score(par.lower() as f64 / game.session().t().max(1) as f64);
         }
         Transition::Replace(Box::new(End::new(game, self.options.clone())))
     }

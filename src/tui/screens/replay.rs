@@ -287,7 +287,7 @@ impl Replay {
             actions: self.actions.get(a).map_or(&[][..], |x| &x[..t]),
             events: self.events.get(a).map_or(&[][..], |x| &x[..t]),
             notes: self.notes.get(a).map_or(&[][..], |x| &x[..]),
-            par: self.par,
+            par: Some(crate::solver::Par::Exact(self.par)),
             model,
             blind: None,
             thought,
