@@ -220,3 +220,152 @@ fn sigterm_restores_the_terminal_and_records_a_quit() {
     drop(tmux);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A 2 x 1 study (two partners, one kitchen) run as a participant would in
+/// a real terminal: killed with SIGKILL in the middle of trial 2 and run
+/// again, which resumes at trial 2; then the questions, the free text and
+/// the thank-you page. Checks the blinding on the real screen and the files
+/// written: the answers, the torn episode kept beside the replayed one,
+/// every episode replaying to its recorded states, and the report's rows.
+#[test]
+fn a_two_by_one_study_in_tmux_survives_a_kill() {
+    let Some(tmux) = shell("study") else { return };
+    let dir = temp_dir("study");
+    let protocol = dir.join("study.toml");
+    std::fs::write(&protocol, STUDY_2X1).unwrap();
+    let data = dir.join("data");
+    let t = Duration::from_secs(30);
+    let run = |tmux: &Tmux| {
+        let _ = tmux.cmd(&["kill-session", "-t", "game"]);
+        let line = format!(
+            "sh -c 'echo $$ > {pid}; exec {BIN} study run {protocol} --participant P2 --dir {data}'; echo COBOT-EXIT=$?; sleep 600",
+            pid = dir.join("pid").display(),
+            protocol = protocol.display(),
+            data = data.display()
+        );
+        let out = tmux.cmd(&["new-session", "-d", "-s", "game", "-x", "80", "-y", "24", &format!("env TERM=xterm-256color {line}")]);
+        assert!(out.status.success(), "tmux new-session: {}", String::from_utf8_lossy(&out.stderr));
+    };
+    run(&tmux);
+    tmux.wait_for("the instructions", t, |s| s.contains("Cook with two partners.") && s.contains("Press Enter to begin"));
+    tmux.send(&["Enter"]);
+    // P2 meets Partner B first (row 2 of the Williams square for two conditions).
+    tmux.wait_for("trial 1's page", t, |s| s.contains("Trial 1 of 2") && s.contains("Your partner in this kitchen: Partner B."));
+    tmux.send(&["Enter"]);
+    play_study_trial(&tmux, "Partner B");
+    answer(&tmux, "Trial 1 of 2", &["Right", "Left", "Left"], "[5]");
+    tmux.wait_for("trial 2's page", t, |s| s.contains("Trial 2 of 2") && s.contains("Partner A."));
+    tmux.send(&["Enter"]);
+    tmux.wait_for("trial 2's kitchen", t, |s| s.contains("steps 0 ·"));
+    tmux.send(&["Up"]);
+    tmux.wait_for("one step of trial 2", t, |s| s.contains("steps 1 ·"));
+    let pid: i32 = std::fs::read_to_string(dir.join("pid")).unwrap().trim().parse().unwrap();
+    // SAFETY: a plain kill(2) of the study we started.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGKILL) }, 0);
+    tmux.wait_for("the kill", t, |s| s.contains("COBOT-EXIT=137"));
+
+    run(&tmux);
+    tmux.wait_for("the resume note", t, |s| s.contains("resuming at trial 2 of 2"));
+    tmux.send(&["Enter"]);
+    tmux.wait_for("trial 2's page again", t, |s| s.contains("Trial 2 of 2") && s.contains("Partner A."));
+    tmux.send(&["Enter"]);
+    play_study_trial(&tmux, "Partner A");
+    answer(&tmux, "Trial 2 of 2", &["3"], "[3]");
+    answer(&tmux, "End of the session", &["4"], "[4]");
+    tmux.wait_for("the free-text question", t, |s| s.contains("Anything else?"));
+    tmux.send(&["-l", "B was quickerr"]);
+    tmux.send(&["BSpace"]);
+    tmux.wait_for("the typed text", t, |s| s.contains("B was quicker_"));
+    tmux.send(&["Enter"]);
+    tmux.wait_for("the thank-you page", t, |s| s.contains("Thank you for taking part!"));
+    tmux.send(&["Enter"]);
+    tmux.wait_for("the exit", t, |s| s.contains("COBOT-EXIT="));
+    assert!(tmux.screen().contains("COBOT-EXIT=0"), "{}", tmux.screen());
+
+    let pdir = data.join("P2");
+    for f in ["trial-01.jsonl", "trial-02.jsonl", "trial-02-2.jsonl"] {
+        let check = Command::new(BIN).arg("replay").arg(pdir.join(f)).arg("--check").output().unwrap();
+        assert!(check.status.success(), "replay {f} --check: {}", String::from_utf8_lossy(&check.stderr));
+    }
+    let session = std::fs::read_to_string(pdir.join("session.jsonl")).unwrap();
+    assert!(session.contains(r#"{"kind":"torn","trial":2,"file":"trial-02.jsonl"}"#), "{session}");
+    assert!(session.contains(r#""kind":"resume""#) && session.contains(r#""kind":"finished""#), "{session}");
+    let out = Command::new(BIN).args(["study", "report"]).arg(&data).args(["--csv", "-"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = String::from_utf8(out.stdout).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 3, "a header and two trials:\n{csv}");
+    let col = |name: &str| rows[0].iter().position(|c| *c == name).unwrap_or_else(|| panic!("no column {name}:\n{csv}"));
+    let cells = |r: &[&str]| ["trial", "condition", "model", "outcome", "smooth", "fun", "comments"].map(|c| r[col(c)].to_string());
+    assert_eq!(cells(&rows[1]), ["1", "Partner B", "joint", "success", "5", "4", "B was quicker"]);
+    assert_eq!(cells(&rows[2]), ["2", "Partner A", "goal", "success", "3", "4", "B was quicker"]);
+    drop(tmux);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+const STUDY_2X1: &str = r#"name = "Two partners"
+version = "1"
+instructions = "Cook with two partners."
+levels = ["01-first-salad"]
+
+[[condition]]
+label = "Partner A"
+model = "goal"
+
+[[condition]]
+label = "Partner B"
+model = "joint"
+
+[[question]]
+id = "smooth"
+text = "How smooth was cooperation with your partner?"
+scale = [1, 7]
+anchors = ["not smooth at all", "very smooth"]
+
+[[end_question]]
+id = "fun"
+text = "Playing the game was fun."
+scale = [1, 5]
+anchors = ["no", "yes"]
+
+[free_text]
+id = "comments"
+text = "Anything else?"
+"#;
+
+/// Plays first-salad's human part (the tomato; the robot takes the lettuce),
+/// then waits until the kitchen is done and the questions come, checking
+/// on every screen that the partner is named only by its label.
+fn play_study_trial(tmux: &Tmux, label: &str) {
+    let t = Duration::from_secs(30);
+    let first = tmux.wait_for("the study's kitchen", t, |s| s.contains("steps 0 ·"));
+    assert!(first.contains(&format!("AI partner: {label}")), "{first}");
+    let keys = ["Up", "Left", "Space", "Down", "Down", "Down", "Left", "Space", "Right"];
+    for step in 1..=40 {
+        tmux.send(&[keys.get(step - 1).copied().unwrap_or(".")]);
+        let want = format!("steps {step} ·");
+        let s = tmux.wait_for(&want, t, |s| s.contains(&want) || s.contains("How smooth"));
+        for word in ["joint", "Joint", "Goal-Predicting", "Best Shared-Reward", "guesses", "plans the best", "belief", "AI 3", "AI 4"] {
+            assert!(!s.contains(word), "the study's screen shows \"{word}\":\n{s}");
+        }
+        if s.contains("How smooth") {
+            return;
+        }
+    }
+    panic!("the kitchen did not end in 40 steps:\n{}", tmux.screen());
+}
+
+/// Answers the rating question on the page titled `title` with `keys`,
+/// checks the point marked, and confirms; Enter before any choice does nothing.
+fn answer(tmux: &Tmux, title: &str, keys: &[&str], marked: &str) {
+    let t = Duration::from_secs(30);
+    tmux.wait_for(title, t, |s| s.contains(title) && s.contains("Choose with a digit key or the arrows."));
+    tmux.send(&["Enter"]);
+    for k in keys {
+        tmux.send(&[k]);
+    }
+    let s = tmux.wait_for(marked, t, |s| s.contains(marked) && s.contains("Press Enter to confirm."));
+    assert!(s.contains(title), "Enter without a choice stayed on the question:\n{s}");
+    tmux.send(&["Enter"]);
+    tmux.wait_for("the next page", t, |s| !s.contains(marked));
+}
