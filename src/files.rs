@@ -28,6 +28,15 @@ pub fn read_capped(path: &Path, max: u64, what: &str) -> io::Result<Vec<u8>> {
     Ok(bytes)
 }
 
+/// The text of a regular UTF-8 file of at most `max` bytes (a byte order
+/// mark dropped); `what` names the kind of file in the errors.
+pub fn read_text_capped(path: &Path, max: u64, what: &str) -> io::Result<String> {
+    let bytes = read_capped(path, max, what)?;
+    let text = String::from_utf8(bytes)
+        .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, format!("is not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))?;
+    Ok(text.strip_prefix('\u{feff}').map(str::to_string).unwrap_or(text))
+}
+
 /// `1 MB`, `64 KB`, `12 bytes`.
 pub fn size(bytes: u64) -> String {
     match bytes {

@@ -253,6 +253,14 @@ fn round(x: f64) -> f64 {
     (x * 1e4).round() / 1e4
 }
 
+/// The largest profile file read (a profile is three numbers and comments).
+pub const MAX_PROFILE_BYTES: u64 = 64 << 10;
+
+/// A profile file's text: a regular file of at most [`MAX_PROFILE_BYTES`].
+pub fn read_profile_text(path: &std::path::Path) -> std::io::Result<String> {
+    crate::files::read_text_capped(path, MAX_PROFILE_BYTES, "a profile file")
+}
+
 /// Reads a profile file (top-level `beta`, `switch`, `idle`; missing keys
 /// take the defaults).
 pub fn read_profile(text: &str, file: &str) -> Result<HumanParams, String> {

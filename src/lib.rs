@@ -28,5 +28,10 @@ pub mod tui;
 pub mod world;
 
 pub use level::{Level, LevelError};
+
+/// The code version every episode and study row records: the package
+/// version and, when the build knew it, the git commit (`0.1.0+g1a2b3c4d5e6f`;
+/// see `build.rs`).
+pub const VERSION: &str = env!("COBOT_VERSION");
 pub use solver::{Plan, Solver, joint_optimum, solo_optimum};
 pub use world::{Action, Agent, AgentState, JointAction, JointState, Pos, step};

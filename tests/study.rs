@@ -255,7 +255,8 @@ fn the_report_of_a_hand_made_study_has_the_known_answers() {
         "study,version,cobot,participant,trial,position,condition,model,level,outcome,T,T*,C,fluent,contributed,trust,understood,committed,smooth,fun"
     );
     assert!(lines.iter().all(|l| !l.split(',').any(str::is_empty)), "{csv}");
-    assert!(lines[1].starts_with(&format!("t,1,{},P1,1,1,Partner A,goal,", env!("CARGO_PKG_VERSION"))), "{}", lines[1]);
+    assert!(lines[1].starts_with(&format!("t,1,{},P1,1,1,Partner A,goal,", cobot::VERSION)), "{}", lines[1]);
+    assert!(cobot::VERSION.starts_with(env!("CARGO_PKG_VERSION")), "{}", cobot::VERSION);
     let summary = summarise(&data);
     let a = &summary.conditions[0];
     assert_eq!((a.condition.as_str(), a.n), ("Partner A", 8));
@@ -306,4 +307,64 @@ fn make_the_report_benchmark_study() {
         s.free_text("none", T0).unwrap();
         s.finish(T0).unwrap();
     }
+}
+
+fn mkfifo(path: &Path) {
+    let c = std::ffi::CString::new(path.to_str().unwrap()).unwrap();
+    // SAFETY: mkfifo with a valid NUL-terminated path.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+}
+
+fn cobot(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_cobot")).args(args).output().unwrap()
+}
+
+/// Protocols, answers files and profiles are read as levels and episodes
+/// are: regular files only (a FIFO would block), within a size cap.
+#[test]
+fn protocols_answers_and_profiles_are_read_within_caps() {
+    let dir = tempdir();
+    let fifo = dir.join("fifo.toml");
+    mkfifo(&fifo);
+    let err = Protocol::load(&fifo).unwrap_err().to_string();
+    assert!(err.ends_with("fifo.toml: is not a regular file (a FIFO, a socket or a device)"), "{err}");
+    let big = dir.join("big.toml");
+    std::fs::write(&big, format!("{BASE}#{}\n", "x".repeat(1 << 20))).unwrap();
+    let err = Protocol::load(&big).unwrap_err().to_string();
+    assert!(err.ends_with("big.toml: is larger than 1 MB, the limit for a protocol file"), "{err}");
+    let err = Protocol::load(&dir.join("none.toml")).unwrap_err().to_string();
+    assert!(err.contains("none.toml: cannot read:"), "{err}");
+    let err = Protocol::load(&dir).unwrap_err().to_string();
+    assert!(err.contains("is a directory"), "{err}");
+
+    // A study directory whose protocol copy or answers file is a FIFO.
+    let study = dir.join("study");
+    std::fs::create_dir_all(study.join("P1")).unwrap();
+    mkfifo(&study.join("protocol.toml"));
+    let out = cobot(&["study", "report", study.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("protocol.toml: is not a regular file"), "{out:?}");
+    std::fs::remove_file(study.join("protocol.toml")).unwrap();
+    std::fs::write(study.join("protocol.toml"), BASE).unwrap();
+    mkfifo(&study.join("P1").join(SESSION_FILE));
+    let err = ParticipantSession::open(&study, parse(BASE).unwrap(), "P1", T0).err().unwrap().to_string();
+    assert!(err.contains("is not a regular file"), "{err}");
+    std::fs::remove_file(study.join("P1").join(SESSION_FILE)).unwrap();
+    std::fs::remove_file(study.join("P1").join("lock")).unwrap();
+    mkfifo(&study.join("P1").join("lock"));
+    let err = ParticipantSession::open(&study, parse(BASE).unwrap(), "P1", T0).err().unwrap().to_string();
+    assert!(err.contains("lock: is not a regular file"), "{err}");
+
+    let profile = dir.join("me.toml");
+    mkfifo(&profile);
+    let human = format!("profile:{}", profile.display());
+    let out = cobot(&["sim", "02-thesis-example", "--human", &human]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("me.toml: is not a regular file"), "{out:?}");
+    std::fs::remove_file(&profile).unwrap();
+    std::fs::write(&profile, format!("beta = 2\n#{}\n", "x".repeat(64 << 10))).unwrap();
+    let out = cobot(&["sim", "02-thesis-example", "--human", &human]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is larger than 64 KB, the limit for a profile file"), "{out:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }

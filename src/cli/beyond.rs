@@ -75,7 +75,7 @@ impl HumanChoice {
 }
 
 fn read_profile_file(p: &std::path::Path) -> Result<HumanParams, super::CliError> {
-    let text = std::fs::read_to_string(p).map_err(|e| super::CliError::Input(format!("{}: {e}", p.display())))?;
+    let text = cobot::fit::read_profile_text(p).map_err(|e| super::CliError::Input(format!("{}: {e}", p.display())))?;
     cobot::fit::read_profile(&text, &p.display().to_string()).map_err(super::CliError::Input)
 }
 

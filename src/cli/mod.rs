@@ -108,7 +108,7 @@ fn output_failed(e: &std::io::Error) -> ! {
 /// exactly, simulate and benchmark the AI models of the thesis, and check
 /// recorded episodes.
 #[derive(Parser, Debug)]
-#[command(name = "cobot", version, about, long_about)]
+#[command(name = "cobot", version = cobot::VERSION, about, long_about)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,

@@ -97,7 +97,7 @@ impl Header {
     ) -> Header {
         Header {
             format: FORMAT_VERSION,
-            cobot: env!("CARGO_PKG_VERSION").to_string(),
+            cobot: crate::VERSION.to_string(),
             start_time,
             seed,
             model,

@@ -382,7 +382,7 @@ fn parse_header(v: serde_json::Value) -> Result<Header, String> {
             let by = v.get("cobot").and_then(|c| c.as_str()).map(|c| format!(" {c}")).unwrap_or_default();
             return Err(format!(
                 "written by a newer cobot{by} (episode format {f}); this cobot {} reads format {FORMAT_VERSION}: upgrade cobot",
-                env!("CARGO_PKG_VERSION")
+                crate::VERSION
             ));
         }
         Some(0) => return Err("episode format 0 does not exist".into()),

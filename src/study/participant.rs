@@ -26,6 +26,9 @@ pub const PROTOCOL_FILE: &str = "protocol.toml";
 /// A participant's answers and progress.
 pub const SESSION_FILE: &str = "session.jsonl";
 const LOCK_FILE: &str = "lock";
+/// The largest answers file read: far above a session's (a line per
+/// answer, about 100 bytes), far below what would exhaust memory.
+pub const MAX_SESSION_BYTES: u64 = 16 << 20;
 /// The condition label of practice episodes.
 pub const PRACTICE: &str = "practice";
 
@@ -143,7 +146,7 @@ impl Progress {
     /// is skipped; any other bad line is an error naming it.
     pub fn read(path: &Path) -> io::Result<Progress> {
         let mut p = Progress::default();
-        let text = match std::fs::read_to_string(path) {
+        let text = match crate::files::read_text_capped(path, MAX_SESSION_BYTES, "an answers file") {
             Ok(t) => t,
             Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(p),
             Err(e) => return Err(io::Error::new(e.kind(), format!("{}: {e}", path.display()))),
@@ -200,7 +203,7 @@ pub fn prepare_dir(dir: &Path, protocol: &Protocol) -> io::Result<()> {
         }
     }
     let path = dir.join(PROTOCOL_FILE);
-    match std::fs::read_to_string(&path) {
+    match super::protocol::read_protocol_text(&path) {
         Ok(text) if text == protocol.source => Ok(()),
         Ok(_) => Err(io::Error::new(
             io::ErrorKind::InvalidInput,
@@ -220,7 +223,7 @@ pub fn prepare_dir(dir: &Path, protocol: &Protocol) -> io::Result<()> {
 /// Cuts a line torn by a crash off the end of the answers file, so that the
 /// next line starts on a line of its own.
 fn drop_torn_tail(log: &File, path: &Path) -> io::Result<()> {
-    let bytes = std::fs::read(path).map_err(|e| at(path, e))?;
+    let bytes = crate::files::read_capped(path, MAX_SESSION_BYTES, "an answers file").map_err(|e| at(path, e))?;
     let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
     if whole < bytes.len() {
         log.set_len(whole as u64).map_err(|e| at(path, e))?;
@@ -237,6 +240,11 @@ impl ParticipantSession {
         let pdir = dir.join(participant);
         std::fs::create_dir_all(&pdir).map_err(|e| at(&pdir, e))?;
         let lock_path = pdir.join(LOCK_FILE);
+        if let Ok(meta) = std::fs::metadata(&lock_path)
+            && !meta.is_file()
+        {
+            return Err(io::Error::new(io::ErrorKind::InvalidInput, format!("{}: is not a regular file", lock_path.display())));
+        }
         let lock = OpenOptions::new().create(true).truncate(false).write(true).open(&lock_path).map_err(|e| at(&lock_path, e))?;
         if lock.try_lock().is_err() {
             return Err(io::Error::new(

@@ -21,6 +21,9 @@ pub type ProtocolError = LevelError;
 /// need none).
 pub const COPIED_LEVELS: &str = "levels";
 
+/// The largest protocol file read (as for a level file).
+pub const MAX_PROTOCOL_BYTES: u64 = 1 << 20;
+
 /// The most points a scale may have (each answer is one digit key).
 pub const MAX_SCALE_POINTS: i64 = 10;
 
@@ -200,16 +203,13 @@ impl Src<'_> {
 }
 
 impl Protocol {
-    /// Reads and validates a protocol file; level files it names are read
-    /// relative to its directory.
+    /// Reads and validates a protocol file (a regular file of at most
+    /// [`MAX_PROTOCOL_BYTES`]); level files it names are read relative to
+    /// its directory.
     pub fn load(path: &Path) -> Result<Protocol, ProtocolError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| LevelError {
-            file: file.clone(),
-            line: None,
-            col: None,
-            message: format!("cannot read: {e}"),
-        })?;
+        let text =
+            read_protocol_text(path).map_err(|e| LevelError { file: file.clone(), line: None, col: None, message: e.to_string() })?;
         Protocol::parse(&text, &file, path.parent().unwrap_or(Path::new(".")))
     }
 
@@ -281,6 +281,14 @@ impl Protocol {
     pub fn condition(&self, label: &str) -> Option<&Condition> {
         self.conditions.iter().find(|c| c.label == label)
     }
+}
+
+/// A protocol file's text, within the caps; a missing file keeps its error kind.
+pub fn read_protocol_text(path: &Path) -> std::io::Result<String> {
+    crate::files::read_text_capped(path, MAX_PROTOCOL_BYTES, "a protocol file").map_err(|e| match e.kind() {
+        std::io::ErrorKind::InvalidInput | std::io::ErrorKind::InvalidData => e,
+        kind => std::io::Error::new(kind, format!("cannot read: {e}")),
+    })
 }
 
 fn model_kind(src: &Src, name: &Spanned<String>) -> Result<ModelKind, ProtocolError> {

@@ -57,7 +57,7 @@ impl StudyData {
     /// answers file and the episode each finished trial names.
     pub fn read(dir: &Path) -> Result<StudyData, String> {
         let ppath = dir.join(PROTOCOL_FILE);
-        let text = std::fs::read_to_string(&ppath)
+        let text = super::protocol::read_protocol_text(&ppath)
             .map_err(|e| format!("{}: {e} (not a study directory made by `cobot study run`?)", ppath.display()))?;
         let protocol = Protocol::parse(&text, &ppath.display().to_string(), dir).map_err(|e| e.to_string())?;
         let mut ids: Vec<String> = std::fs::read_dir(dir)
