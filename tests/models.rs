@@ -259,3 +259,30 @@ fn replan_predicts_by_least_commitment_unless_told_to_use_the_first_plan() {
     let mode = lc.iter().fold((Action::Wait, 0.0), |b, &(a, p)| if p > b.1 { (a, p) } else { b }).0;
     assert_eq!(d.explanation.predicted_action, Some(mode));
 }
+
+#[test]
+fn joint_takes_over_the_item_its_plan_gave_a_partner_who_waits() {
+    // Robot and human are as far from the carrot: the joint plan gives it to
+    // the human, the `goal` human leaves it to the robot, and both used to
+    // wait until max_steps. The last three are the failures of `cobot bench
+    // --per-n 300` (seeds 15063478033673310263, 1383818118529485399,
+    // 7612562080118821124 of `cobot gen --items N`).
+    let maps = [
+        ".....\n.....\n.....\n...H.\n..RGc",
+        ".....\nR....\n.....\nHb...\n...Gc",
+        "H....\nG..R.\nl.c..\n.....\ng...b",
+        "cG.HR\n.....\n...b.\n.....\n.....",
+    ];
+    for map in maps {
+        let level = level_of(map);
+        let solver = Arc::new(Solver::new(&level));
+        for resolve_conflicts in [false, true] {
+            let model = ModelParams { resolve_conflicts, ..params() };
+            let mut sim = Sim::build(solver.clone(), ModelKind::Joint, HumanKind::Goal, &model, &HumanParams::default(), 0);
+            sim.run(&mut untimed);
+            let s = sim.session();
+            assert_eq!(s.outcome(), Some(Outcome::Success), "{map:?}, resolve_conflicts {resolve_conflicts}: {:?}", s.actions());
+            assert!(s.t() <= 2 * solver.joint_optimum().cost() as usize + 2, "{map:?}: {} steps", s.t());
+        }
+    }
+}

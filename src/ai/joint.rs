@@ -25,11 +25,11 @@
 //! the step before (a plan follower pushing on); an adaptive robot, which
 //! changes its action after a collision, gives way first.
 
-use crate::agent::solo::{Detour, appraise, collided_last_step, subgoal_cost, toward};
+use crate::agent::solo::{Detour, SoloState, appraise, collided_last_step, subgoal_cost, toward};
 use crate::agent::{Context, SubGoal};
 use crate::ai::{AiModel, Decision, Explanation, ModelKind};
 use crate::solver::Solver;
-use crate::world::{Action, Agent, Event, JointAction, JointState, step, step_events};
+use crate::world::{Action, Agent, AgentState, Event, JointAction, JointState, step, step_events};
 
 pub struct JointFollower {
     me: Agent,
@@ -41,11 +41,23 @@ pub struct JointFollower {
     next_goal: [Vec<Option<SubGoal>>; 2],
     cursor: usize,
     detour: Option<Detour>,
+    /// The item the plan gave a partner who waits instead (see
+    /// [`JointFollower::stalled_partners_item`]): walked to until someone
+    /// picks it up.
+    takeover: Option<SubGoal>,
 }
 
 impl JointFollower {
     pub fn new(me: Agent) -> JointFollower {
-        JointFollower { me, plan: Vec::new(), states: Vec::new(), next_goal: [Vec::new(), Vec::new()], cursor: 0, detour: None }
+        JointFollower {
+            me,
+            plan: Vec::new(),
+            states: Vec::new(),
+            next_goal: [Vec::new(), Vec::new()],
+            cursor: 0,
+            detour: None,
+            takeover: None,
+        }
     }
 
     /// The plan both sides of a joint team compute from `state` and the
@@ -130,6 +142,45 @@ impl JointFollower {
         best.map_or(Action::Wait, |(_, a)| a)
     }
 
+    /// `agent`'s next sub-goal along the last plan.
+    fn planned_subgoal(&self, agent: Agent) -> Option<SubGoal> {
+        self.cursor.checked_sub(1).and_then(|i| self.next_goal[agent.index()].get(i).copied().flatten())
+    }
+
+    /// With nothing left for itself in the plan, the item the plan gave the
+    /// partner. Back in a state already seen, the partner is not doing it
+    /// (a `goal` human who waits for this agent to take it), and every
+    /// replan would have the two wait for each other until `max_steps`.
+    fn stalled_partners_item(&self) -> Option<SubGoal> {
+        let theirs = self.planned_subgoal(self.me.other());
+        if self.planned_subgoal(self.me).is_some() { None } else { theirs.filter(|g| matches!(g, SubGoal::Item(_))) }
+    }
+
+    /// The next step toward the item taken over, until it leaves the floor
+    /// (or a collision says the partner is moving after all).
+    fn takeover_step(&mut self, ctx: &Context) -> Option<Decision> {
+        let g = self.takeover.take()?;
+        let state = ctx.state();
+        let open = matches!(g, SubGoal::Item(k) if state.floor & (1 << k) != 0);
+        if !open || collided_last_step(ctx) {
+            return None;
+        }
+        let me = state.agent(self.me)?;
+        let on_it =
+            matches!(g, SubGoal::Item(k) if state.agent(self.me.other()).map(|o| o.pos) == Some(ctx.solver.level().items[k as usize].pos));
+        let action = if on_it {
+            // The partner stands on it, so only the partner can take it: a
+            // step away from it shows this agent is not coming for it.
+            let cost = |a: &AgentState| subgoal_cost(ctx.solver, a, g);
+            let solo = SoloState { agent: *me, floor: state.floor };
+            Action::ALL.into_iter().find(|&a| cost(&solo.step(ctx.solver, a).agent) > cost(me)).unwrap_or(Action::Wait)
+        } else {
+            self.takeover = Some(g);
+            toward(ctx.solver, me, state.floor, g)
+        };
+        Some(Decision { action, explanation: Explanation { target: Some(g), ..Explanation::default() } })
+    }
+
     fn detour_step(&self, ctx: &Context) -> Option<Decision> {
         let d = self.detour?;
         let action = d.step(ctx, self.me)?;
@@ -151,6 +202,9 @@ impl JointFollower {
             }
             self.detour = None;
         }
+        if let Some(d) = self.takeover_step(ctx) {
+            return d;
+        }
         let on_plan = self.states.get(self.cursor) == Some(state);
         if !on_plan {
             // The robot gives way at once; the human only to a robot that
@@ -163,7 +217,7 @@ impl JointFollower {
             };
             let collided = collided_last_step(ctx);
             let stalled = yields && state.agent(self.me.other()).is_some() && collided;
-            let target = self.cursor.checked_sub(1).and_then(|i| self.next_goal[self.me.index()].get(i).copied().flatten());
+            let target = self.planned_subgoal(self.me);
             if stalled && let Some(d) = Detour::start(ctx, self.me, target) {
                 self.detour = Some(d);
                 self.states.clear();
@@ -173,17 +227,23 @@ impl JointFollower {
                 }
                 self.detour = None;
             }
-            let mine = self.cursor.checked_sub(1).and_then(|i| self.next_goal[self.me.index()].get(i).copied().flatten());
             if !collided
                 && ctx.states[..ctx.t()].contains(state)
-                && let Some(g) = mine
+                && let Some(g) = self.planned_subgoal(self.me).or_else(|| self.stalled_partners_item())
             {
                 // Back in a state already seen: the two of us are swapping
-                // sub-goals back and forth. Go on with its own for a step.
-                let me = state.agent(self.me).expect("present");
-                let action = toward(solver, me, state.floor, g);
+                // sub-goals back and forth (go on with its own for a step), or
+                // waiting for each other (take the partner's item over).
                 self.states.clear();
                 self.plan.clear();
+                if self.planned_subgoal(self.me).is_none() {
+                    self.takeover = Some(g);
+                    if let Some(d) = self.takeover_step(ctx) {
+                        return d;
+                    }
+                }
+                let me = state.agent(self.me).expect("present");
+                let action = toward(solver, me, state.floor, g);
                 return Decision { action, explanation: Explanation { target: Some(g), ..Explanation::default() } };
             }
             if stalled {
