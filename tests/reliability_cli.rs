@@ -47,6 +47,34 @@ fn a_closed_pipe_ends_the_command_silently() {
     assert_ne!(o.status.code(), Some(101), "no panic");
 }
 
+/// `cobot ARGS` started with its stdout closed (`>&-`), through the shell.
+fn with_stdout_closed(args: &[&str]) -> Output {
+    let mut c = Command::new("sh");
+    c.args(["-c", "exec \"$0\" \"$@\" >&-", env!("CARGO_BIN_EXE_cobot")]).args(args).current_dir(env!("CARGO_MANIFEST_DIR"));
+    c.output().expect("sh runs")
+}
+
+#[test]
+fn output_that_cannot_be_written_leaves_the_recorded_episode_whole() {
+    // std opens /dev/null on a closed stdout before main: the output goes
+    // nowhere, and never into the episode file.
+    let dir = scratch("closed-stdout");
+    let o = with_stdout_closed(&["sim", "01-first-salad", "--record", "--episodes", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // A full stdout: the episode was finished before anything was printed.
+    let o = cobot_cmd(&["sim", "01-first-salad", "--record", "--episodes", dir.to_str().unwrap(), "--seed", "1"])
+        .stdout(File::create("/dev/full").unwrap())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).ends_with("cobot: cannot write the output: No space left on device (os error 28)\n"), "{}", stderr(&o));
+    for file in std::fs::read_dir(&dir).unwrap() {
+        let o = cobot(&["replay", file.unwrap().path().to_str().unwrap(), "--check"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(String::from_utf8_lossy(&o.stdout).contains("outcome success"));
+    }
+}
+
 const EVIL: &str = "\\u001b]0;pwned\\u0007\\u001b[2J\\u009b31m";
 
 /// A level whose name, description and legend carry escape sequences.
@@ -167,11 +195,17 @@ fn only_regular_files_of_sane_size_are_read() {
     let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
     // SAFETY: mkfifo with a valid NUL-terminated path.
     assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    let empty = dir.join("empty");
+    std::fs::create_dir(&empty).unwrap();
     for (args, expect) in [
         (vec!["solve", fifo.to_str().unwrap()], "fifo.toml: is not a regular file (a FIFO, a socket or a device)"),
         (vec!["solve", "/dev/zero"], "/dev/zero: is not a regular file"),
         (vec!["replay", fifo.to_str().unwrap(), "--check"], "fifo.toml: is not a regular file"),
         (vec!["replay", "/dev/zero", "--check"], "/dev/zero: is not a regular file"),
+        (vec!["sim", "01-first-salad", "--human", &format!("profile:{}", fifo.display())], "fifo.toml: cannot read: is not a regular file"),
+        (vec!["sim", "01-first-salad", "--human", "profile:/dev/zero"], "/dev/zero: cannot read: is not a regular file"),
+        (vec!["sim", "01-first-salad", "--model", "bayes", "--human-model", "/dev/zero"], "/dev/zero: cannot read: is not a regular file"),
+        (vec!["solver-bench", "--per-n", "1", "--levels", empty.to_str().unwrap()], "empty: no *.toml level files"),
     ] {
         let o = cobot(&args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));

@@ -128,17 +128,25 @@ pub fn run(args: Args) -> CliResult {
     match recording {
         None => {
             let session = Session::new(solver, human.present());
-            play_out(&args, &level, Sim::build_on(session, ai, human, &model_params, &human_params, seed), joint_optimum).map(drop)
+            let (_, text) = play_out(&args, &level, Sim::build_on(session, ai, human, &model_params, &human_params, seed), joint_optimum)?;
+            print!("{text}");
+            Ok(())
         }
         Some(rec) => {
-            let sim = play_out(&args, &level, Sim::build_on(rec, ai, human, &model_params, &human_params, seed), joint_optimum)?;
-            finish_recording(sim.into_inner(), joint_optimum)
+            let (sim, text) = play_out(&args, &level, Sim::build_on(rec, ai, human, &model_params, &human_params, seed), joint_optimum)?;
+            finish_recording(sim.into_inner(), joint_optimum)?;
+            print!("{text}");
+            Ok(())
         }
     }
 }
 
-/// Plays the episode to its end and prints it.
-fn play_out<S: Stepper>(args: &Args, level: &Level, mut sim: Sim<S>, joint_optimum: u32) -> Result<Sim<S>, CliError> {
+/// Plays the episode to its end and writes what `sim` prints into a
+/// string: a recording is finished before anything is printed, so that an
+/// output that cannot be written leaves the episode whole.
+fn play_out<S: Stepper>(args: &Args, level: &Level, mut sim: Sim<S>, joint_optimum: u32) -> Result<(Sim<S>, String), CliError> {
+    use std::fmt::Write;
+    let mut text = String::new();
     let mut rows = Vec::new();
     while let Some(played) = sim.try_step(&mut wall_clock).map_err(record_error)? {
         rows.push(row(level, &played, args.human.kind.present()));
@@ -163,10 +171,11 @@ fn play_out<S: Stepper>(args: &Args, level: &Level, mut sim: Sim<S>, joint_optim
             decisions: sim.decisions(),
             decision_times,
         };
-        println!("{}", serde_json::to_string(&out).expect("serializes"));
-        return Ok(sim);
+        let _ = writeln!(text, "{}", serde_json::to_string(&out).expect("serializes"));
+        return Ok((sim, text));
     }
-    println!(
+    let _ = writeln!(
+        text,
         "{} ({}x{}, {} items): AI {} ({}) with human {}, seed {}, collisions {}",
         level.name,
         level.width,
@@ -178,18 +187,19 @@ fn play_out<S: Stepper>(args: &Args, level: &Level, mut sim: Sim<S>, joint_optim
         args.seed,
         level.collisions
     );
-    println!();
-    println!("{:<6} {:<9} {:<9} {:<12} {:<18} events", "T", "robot", "human", "robot heads", "robot predicts");
-    println!("{}", "-".repeat(72));
+    text.push('\n');
+    let _ = writeln!(text, "{:<6} {:<9} {:<9} {:<12} {:<18} events", "T", "robot", "human", "robot heads", "robot predicts");
+    let _ = writeln!(text, "{}", "-".repeat(72));
     for r in &rows {
-        println!("{r}");
+        let _ = writeln!(text, "{r}");
     }
-    println!();
+    text.push('\n');
     let result = if summary.success { "success".to_string() } else { format!("failure: out of steps ({})", level.max_steps) };
-    println!("T = {}   T* = {}   C = {:.3}   {result}", summary.steps, summary.joint_optimum, summary.score);
-    println!(
+    let _ = writeln!(text, "T = {}   T* = {}   C = {:.3}   {result}", summary.steps, summary.joint_optimum, summary.score);
+    let _ = writeln!(
+        text,
         "AI decisions: {:.3} ms in total, median {:.1} µs, p99 {:.1} µs",
         decision_times.total_ms, decision_times.p50_us, decision_times.p99_us
     );
-    Ok(sim)
+    Ok((sim, text))
 }

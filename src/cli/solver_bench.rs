@@ -128,11 +128,13 @@ fn print_set(args: &Args, levels: &[(usize, Level)]) {
 /// The larger levels of a directory, or of the shipped ones.
 fn large_levels(dir: Option<&PathBuf>) -> Result<Vec<(String, Level)>, CliError> {
     let all: Vec<(String, Level)> = match dir {
-        Some(dir) => load_dir(dir)
-            .map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?
-            .into_iter()
-            .filter_map(|(p, l)| Some((p.file_name()?.to_string_lossy().into_owned(), l.ok()?)))
-            .collect(),
+        Some(dir) => {
+            let entries = load_dir(dir).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
+            if entries.is_empty() {
+                return Err(CliError::Input(format!("{}: no *.toml level files", dir.display())));
+            }
+            entries.into_iter().filter_map(|(p, l)| Some((p.file_name()?.to_string_lossy().into_owned(), l.ok()?))).collect()
+        }
         None => cobot::shipped::LEVELS.iter().filter_map(|s| Some((s.file.to_string(), cobot::shipped::load(s).ok()?))).collect(),
     };
     Ok(all.into_iter().filter(|(_, l)| l.cells() > 25).collect())
