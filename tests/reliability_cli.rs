@@ -202,9 +202,9 @@ fn only_regular_files_of_sane_size_are_read() {
         (vec!["solve", "/dev/zero"], "/dev/zero: is not a regular file"),
         (vec!["replay", fifo.to_str().unwrap(), "--check"], "fifo.toml: is not a regular file"),
         (vec!["replay", "/dev/zero", "--check"], "/dev/zero: is not a regular file"),
-        (vec!["sim", "01-first-salad", "--human", &format!("profile:{}", fifo.display())], "fifo.toml: cannot read: is not a regular file"),
-        (vec!["sim", "01-first-salad", "--human", "profile:/dev/zero"], "/dev/zero: cannot read: is not a regular file"),
-        (vec!["sim", "01-first-salad", "--model", "bayes", "--human-model", "/dev/zero"], "/dev/zero: cannot read: is not a regular file"),
+        (vec!["sim", "01-first-salad", "--human", &format!("profile:{}", fifo.display())], "fifo.toml: is not a regular file"),
+        (vec!["sim", "01-first-salad", "--human", "profile:/dev/zero"], "/dev/zero: is not a regular file"),
+        (vec!["sim", "01-first-salad", "--model", "bayes", "--human-model", "/dev/zero"], "/dev/zero: is not a regular file"),
         (vec!["solver-bench", "--per-n", "1", "--levels", empty.to_str().unwrap()], "empty: no *.toml level files"),
     ] {
         let o = cobot(&args);
