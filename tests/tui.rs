@@ -248,6 +248,7 @@ fn end_screen_after_an_optimal_episode() {
     assert!(file.starts_with(dir.to_str().unwrap()), "{file}");
     let s = screen(&app, 80, 24);
     assert!(s.contains("C = T*/T = 1.00"), "{s}");
+    assert!(s.contains("new best!"), "the first success on a level is a new best:\n{s}");
     assert!(s.contains("02-thesis-example-"), "the end screen names the file:\n{s}");
     // The file's name carries the start time: blank it for the snapshot.
     let name = PathBuf::from(&file).file_name().unwrap().to_string_lossy().into_owned();
@@ -281,7 +282,7 @@ fn end_screen_after_an_optimal_episode() {
     press(&mut app, key(KeyCode::Char('q')));
     assert!(app.should_quit());
     let files = std::fs::read_dir(&dir).unwrap().count();
-    assert_eq!(files, 2, "the retry was recorded too (as quit)");
+    assert_eq!(files, 1, "a retry left before its first step leaves no file");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -393,27 +394,79 @@ fn a_panicking_model_is_shown_not_fatal() {
     assert_eq!(app.game().unwrap().session().t(), 1, "another model takes over");
 }
 
-#[test]
-fn realtime_advances_on_ticks_with_the_last_key() {
-    let mut app = App::new(
-        vec![entry("02-thesis-example")],
-        ModelKind::Joint,
-        Settings { pace: Pace::Realtime(Duration::from_millis(100)), ..settings(Theme::default(), None) },
-        factory(None),
-    );
+/// A realtime game (a step every 100 ms) on a level, started.
+fn realtime_app(stem: &str, episodes: Option<PathBuf>) -> App {
+    let pace = Pace::Realtime(Duration::from_millis(100));
+    let mut app = App::new(vec![entry(stem)], ModelKind::Joint, Settings { pace, ..settings(Theme::default(), episodes) }, factory(None));
     app.start(0);
     settle(&mut app);
-    assert_eq!(app.tick_period(), Some(Duration::from_millis(100)));
+    app
+}
+
+/// The realtime countdown: three ticks of a second before the clock runs.
+fn count_down(app: &mut App) {
+    for left in (1..=3).rev() {
+        assert_eq!(app.tick_period(), Some(Duration::from_secs(1)), "the countdown ticks each second");
+        let s = screen(app, 100, 32);
+        assert!(s.contains("get ready") && s.lines().any(|l| l.split_whitespace().any(|w| w == left.to_string())), "{s}");
+        app.tick();
+    }
+}
+
+#[test]
+fn realtime_counts_down_then_plays_a_queue_of_keys_one_per_tick() {
+    let mut app = realtime_app("02-thesis-example", None);
+    assert!(screen(&app, 100, 32).contains("get ready"), "{}", screen(&app, 100, 32));
+    // Keys typed during the countdown are kept.
     press(&mut app, key(KeyCode::Down));
     press(&mut app, key(KeyCode::Right));
+    count_down(&mut app);
+    assert_eq!(app.tick_period(), Some(Duration::from_millis(100)));
     assert_eq!(app.game().unwrap().session().t(), 0, "keys alone do not step in realtime");
+    assert!(screen(&app, 100, 32).contains("next: Down, Right"), "{}", screen(&app, 100, 32));
+    app.tick();
+    settle(&mut app);
     app.tick();
     settle(&mut app);
     app.tick();
     let g = app.game().unwrap();
-    assert_eq!(g.session().t(), 2);
-    assert_eq!(g.session().actions()[0].human, Action::Right, "the last key counts");
-    assert_eq!(g.session().actions()[1].human, Action::Wait, "no key: Wait");
+    assert_eq!(g.session().t(), 3);
+    let human: Vec<Action> = g.session().actions().iter().map(|ja| ja.human).collect();
+    assert_eq!(human, vec![Action::Down, Action::Right, Action::Wait], "two quick keys are two steps; then no key: Wait");
+}
+
+#[test]
+fn realtime_keeps_three_keys_and_the_newest_replaces_the_last() {
+    let mut app = realtime_app("07-garden-salad", None);
+    for k in [KeyCode::Left, KeyCode::Left, KeyCode::Up, KeyCode::Down] {
+        press(&mut app, key(k));
+    }
+    let queued: Vec<Action> = app.game().unwrap().queued_keys().collect();
+    assert_eq!(queued, vec![Action::Left, Action::Left, Action::Down]);
+}
+
+#[test]
+fn p_pauses_the_clock_and_the_keys_then_counts_down_again() {
+    let dir = temp_dir("pause");
+    let mut app = realtime_app("02-thesis-example", Some(dir.clone()));
+    count_down(&mut app);
+    press(&mut app, key(KeyCode::Right));
+    app.tick();
+    settle(&mut app);
+    press(&mut app, key(KeyCode::Char('p')));
+    assert_eq!(app.tick_period(), None, "paused: no clock");
+    assert!(screen(&app, 100, 32).contains("Paused"));
+    press(&mut app, key(KeyCode::Left));
+    assert_eq!(app.game().unwrap().queued_keys().count(), 0, "keys are not taken while paused");
+    press(&mut app, key(KeyCode::Char('p')));
+    count_down(&mut app);
+    app.tick();
+    assert_eq!(app.game().unwrap().session().t(), 2);
+    let file = app.game().unwrap().recorded().unwrap().to_string();
+    press(&mut app, key(KeyCode::Char('q')));
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(text.contains("\"pause\"") && text.contains("\"resume\""), "the pause is recorded:\n{text}");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -534,7 +587,7 @@ fn next_and_previous_level_keys() {
     settle(&mut app);
     press(&mut app, key(KeyCode::Char('n')));
     assert_eq!(app.game().unwrap().solver().level().name, "The thesis's example");
-    press(&mut app, key(KeyCode::Char('p')));
+    press(&mut app, key(KeyCode::Char('N')));
     assert_eq!(app.game().unwrap().solver().level().name, "First salad");
 }
 
@@ -592,14 +645,10 @@ fn a_blinded_game_hides_the_model_and_its_keys() {
 #[test]
 fn a_played_episode_records_each_steps_time_and_realtime_ticks_without_a_key_as_idle() {
     let dir = temp_dir("timing");
-    let mut app = App::new(
-        vec![entry("02-thesis-example")],
-        ModelKind::Joint,
-        Settings { pace: Pace::Realtime(Duration::from_millis(100)), ..settings(Theme::default(), Some(dir.clone())) },
-        factory(None),
-    );
-    app.start(0);
-    settle(&mut app);
+    let mut app = realtime_app("02-thesis-example", Some(dir.clone()));
+    for _ in 0..3 {
+        app.tick();
+    }
     press(&mut app, key(KeyCode::Right));
     app.tick();
     settle(&mut app);
@@ -617,5 +666,231 @@ fn a_played_episode_records_each_steps_time_and_realtime_ticks_without_a_key_as_
     assert_eq!(steps[2].human, Action::Wait, "a chosen Wait is not idle");
     let ms: Vec<u64> = steps.iter().map(|s| s.ms.expect("every played step has its time")).collect();
     assert!(ms.windows(2).all(|w| w[0] <= w[1]), "times only grow: {ms:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// At T=0 the `bayes` panel says which item the robot goes for, and the
+/// robot's first step goes toward it (02, 03 and 04, where it once named
+/// one item and walked to another).
+#[test]
+fn at_the_start_the_bayes_panel_names_the_item_the_robot_walks_to() {
+    use cobot::tui::robot::registry_factory;
+    for stem in ["02-thesis-example", "03-split-the-work", "04-human-corner"] {
+        let mut app = App::new(vec![entry(stem)], ModelKind::Bayes, settings(Theme::default(), None), registry_factory());
+        app.start(0);
+        settle(&mut app);
+        let g = app.game().unwrap();
+        let level = g.solver().level();
+        let (_, e, _) = g.explanation().expect("the first decision is explained");
+        let Some(SubGoal::Item(i)) = e.target else { panic!("{stem}: the robot names an item at T=0, got {:?}", e.target) };
+        let robot = g.state().robot.unwrap().pos;
+        let item = level.items[i as usize].pos;
+        let dist = level.distances(item, None);
+        let action = g.robot_next().expect("decided");
+        let next = step(level, g.state(), JointAction::new(action, Action::Wait)).robot.unwrap().pos;
+        let (d0, d1) = (dist[level.index(robot)], dist[level.index(next)]);
+        assert!(
+            d1 < d0 || (robot == item && action == Action::Interact),
+            "{stem}: the robot names the {} but plays {action:?} ({d0} -> {d1} steps from it)",
+            level.item_name(i)
+        );
+        let s = screen(&app, 120, 40).replace('\n', " ");
+        let said = format!("fetch the {}", level.item_name(i));
+        assert!(
+            s.split_whitespace().collect::<Vec<_>>().join(" ").contains(&said),
+            "{stem}: the panel says {said:?}:\n{}",
+            screen(&app, 120, 40)
+        );
+    }
+}
+
+/// Every key the footer of a screen shows does something: pressing it on
+/// a fresh screen changes what is drawn, or leaves the screen.
+#[test]
+fn every_key_the_footer_shows_does_something() {
+    use cobot::tui::screens::end::EndInput;
+    use cobot::tui::screens::picker::PickerInput;
+    use cobot::tui::screens::play::PlayInput;
+    use cobot::tui::screens::replay::ReplayInput;
+    let fresh_play = || {
+        let mut app = app_on(&["01-first-salad", "02-thesis-example"], Theme::default(), None);
+        app.start(0);
+        settle(&mut app);
+        app
+    };
+    let changes = |mut app: App, k: KeyCode, what: &str| {
+        let before = screen(&app, 100, 32);
+        press(&mut app, key(k));
+        assert!(app.should_quit() || screen(&app, 100, 32) != before, "{what}: {k:?} does nothing:\n{before}");
+    };
+    // Each hint once, by its first key (as the footer shows it).
+    fn shown<I>(rows: Vec<&'static cobot::tui::keys::Binding<I>>) -> Vec<&'static cobot::tui::keys::Binding<I>> {
+        let mut seen = Vec::new();
+        rows.into_iter()
+            .filter(|b| {
+                b.hint.is_some_and(|h| {
+                    !seen.contains(&h) && {
+                        seen.push(h);
+                        true
+                    }
+                })
+            })
+            .collect()
+    }
+    for b in shown(PlayInput::bindings().collect()) {
+        changes(fresh_play(), b.keys[0], "play");
+    }
+    for b in shown(PickerInput::bindings().iter().collect()) {
+        let app = app_on(&["01-first-salad", "02-thesis-example"], Theme::default(), None);
+        changes(app, b.keys[0], "picker");
+    }
+    let ended = || {
+        let mut app = app_on(&["01-first-salad", "02-thesis-example"], Theme::default(), None);
+        app.start(0);
+        settle(&mut app);
+        for ja in plan_of("01-first-salad").steps {
+            press(&mut app, key_of(ja.human));
+        }
+        assert!(screen(&app, 100, 32).contains("Level complete"));
+        app
+    };
+    for b in shown(EndInput::bindings().iter().collect()) {
+        changes(ended(), b.keys[0], "end");
+    }
+    for b in shown(ReplayInput::bindings().iter().collect()) {
+        let mut app = App::replay(test_replay(None), Theme::default());
+        // From the middle, so that back and forward both move.
+        for _ in 0..3 {
+            app.handle_key(&key(KeyCode::Right));
+        }
+        changes(app, b.keys[0], "replay");
+    }
+}
+
+/// Plays a fixed script (then waits), naming the item at (1,1) as its
+/// target and guessing the person goes for the other: the snapshots at
+/// three sizes show a robot standing on an item and a bump.
+struct Scripted {
+    kind: ModelKind,
+    script: Vec<Action>,
+}
+
+impl AiModel for Scripted {
+    fn kind(&self) -> ModelKind {
+        self.kind
+    }
+    fn decide(&mut self, ctx: &Context) -> Decision {
+        let level = ctx.solver.level();
+        let target = level.item_at(cobot::world::Pos::new(1, 1)).expect("01 has an item at (1,1)");
+        let other = (0..level.n_items() as u8).find(|&i| i != target).unwrap();
+        let explanation = Explanation {
+            predicted_goal: Some(SubGoal::Item(other)),
+            target: Some(SubGoal::Item(target)),
+            belief: vec![(SubGoal::Item(other), 0.6), (SubGoal::Item(target), 0.4)],
+            ..Explanation::default()
+        };
+        Decision { action: self.script.get(ctx.t()).copied().unwrap_or(Action::Wait), explanation }
+    }
+}
+
+fn scripted(script: Vec<Action>) -> ModelFactory {
+    Arc::new(move |kind: ModelKind, _solver: Arc<Solver>, _seed: u64| -> Box<dyn AiModel> {
+        Box::new(Scripted { kind, script: script.clone() })
+    })
+}
+
+const SIZES: [(u16, u16); 3] = [(80, 24), (100, 32), (120, 40)];
+
+/// The play screen of 01 after the robot has stepped onto the lettuce and
+/// the person has bumped into it.
+fn play_on_an_item_after_a_bump() -> App {
+    let mut app = App::new(
+        vec![entry("01-first-salad")],
+        ModelKind::Goal,
+        settings(Theme::default(), None),
+        scripted(vec![Action::Up, Action::Right]),
+    );
+    app.start(0);
+    settle(&mut app);
+    for k in [KeyCode::Left, KeyCode::Left, KeyCode::Left, KeyCode::Up] {
+        press(&mut app, key(k));
+    }
+    app
+}
+
+#[test]
+fn play_screens_at_three_sizes_with_a_cook_on_an_item_and_a_bump() {
+    let app = play_on_an_item_after_a_bump();
+    let g = app.game().unwrap();
+    assert_eq!(g.state().robot.unwrap().pos, cobot::world::Pos::new(1, 1), "the robot stands on the lettuce");
+    for (w, h) in SIZES {
+        let s = screen(&app, w, h);
+        assert!(s.contains("The robot is in the way: you stay"), "{w}x{h}: the bump is said:\n{s}");
+        assert!(s.contains("Rl") || s.contains("lR"), "{w}x{h}: the lettuce shows under the robot:\n{s}");
+        assert!(s.contains("Tutorial 1/4"), "{w}x{h}: 01 is the tutorial:\n{s}");
+        insta::assert_snapshot!(format!("play_{w}x{h}"), s);
+    }
+}
+
+#[test]
+fn end_help_and_replay_screens_at_three_sizes() {
+    let mut app = app_on(&["01-first-salad"], Theme::default(), None);
+    app.start(0);
+    settle(&mut app);
+    for ja in plan_of("01-first-salad").steps {
+        press(&mut app, key_of(ja.human));
+    }
+    let mut help = play_on_an_item_after_a_bump();
+    press(&mut help, key(KeyCode::Char('?')));
+    let mut replay = App::replay(test_replay(None), Theme::default());
+    for _ in 0..5 {
+        replay.handle_key(&key(KeyCode::Right));
+    }
+    for (w, h) in SIZES {
+        let end = screen(&app, w, h);
+        assert!(end.contains("Level complete") && !end.contains("new best"), "{w}x{h}: nothing recorded, no claim:\n{end}");
+        insta::assert_snapshot!(format!("end_{w}x{h}"), end);
+        let s = screen(&help, w, h);
+        assert!(s.contains("One cook per cell") && !s.contains("too small"), "{w}x{h}:\n{s}");
+        insta::assert_snapshot!(format!("help_{w}x{h}"), s);
+        let s = screen(&replay, w, h);
+        assert!(s.contains(" 5/10") && !s.contains("too small"), "{w}x{h}:\n{s}");
+        insta::assert_snapshot!(format!("replay_{w}x{h}"), s);
+    }
+}
+
+#[test]
+fn replay_n_and_p_jump_between_events() {
+    let mut app = App::replay(test_replay(None), Theme::default());
+    let mut seen = vec![app.replay_screen().unwrap().frame().1];
+    loop {
+        app.handle_key(&key(KeyCode::Char('n')));
+        let t = app.replay_screen().unwrap().frame().1;
+        if t == *seen.last().unwrap() {
+            break;
+        }
+        seen.push(t);
+    }
+    assert!(seen.windows(2).all(|w| w[0] < w[1]), "n only goes forward: {seen:?}");
+    assert!(seen.contains(&3), "the model switch at step 3 is an event: {seen:?}");
+    let total = plan_of("02-thesis-example").steps.len();
+    assert!(seen.len() > 2 && seen.len() < total + 1, "n skips the steps where nothing happened: {seen:?}");
+    app.handle_key(&key(KeyCode::Char('p')));
+    assert_eq!(app.replay_screen().unwrap().frame().1, seen[seen.len() - 2], "p goes back one event");
+}
+
+#[test]
+fn a_level_left_before_any_step_leaves_no_episode_file() {
+    let dir = temp_dir("skip");
+    let mut app = app_on(&["01-first-salad", "02-thesis-example", "03-split-the-work"], Theme::default(), Some(dir.clone()));
+    app.start(0);
+    settle(&mut app);
+    press(&mut app, key(KeyCode::Char('n')));
+    press(&mut app, key(KeyCode::Char('n')));
+    press(&mut app, key(KeyCode::Right));
+    press(&mut app, key(KeyCode::Char('q')));
+    let files: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).map(|e| e.file_name()).collect();
+    assert_eq!(files.len(), 1, "only the level with a step is recorded: {files:?}");
+    assert!(files[0].to_string_lossy().starts_with("03-split-the-work-"), "{files:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -109,14 +109,27 @@ fn episode_files(dir: &Path) -> Vec<PathBuf> {
 /// A shell at its prompt in a 100x30 tmux session of its own; `None` (with
 /// a notice) when tmux is missing outside CI.
 fn shell(name: &str) -> Option<Tmux> {
+    shell_sized(name, 100, 30)
+}
+
+fn shell_sized(name: &str, w: u16, h: u16) -> Option<Tmux> {
     if !tmux_available() {
         assert!(!under_ci(), "tmux is not installed, and CI=true: CI must run the end-to-end game tests");
         println!("NOTICE: tmux is not installed; skipping the end-to-end game test {name} (CI installs it)");
         return None;
     }
     let tmux = Tmux { socket: format!("cobot-test-{name}-{}", std::process::id()) };
-    let out =
-        tmux.cmd(&["new-session", "-d", "-s", "game", "-x", "100", "-y", "30", &format!("env PS1='{PROMPT} ' TERM=xterm-256color sh")]);
+    let out = tmux.cmd(&[
+        "new-session",
+        "-d",
+        "-s",
+        "game",
+        "-x",
+        &w.to_string(),
+        "-y",
+        &h.to_string(),
+        &format!("env PS1='{PROMPT} ' TERM=xterm-256color sh"),
+    ]);
     assert!(out.status.success(), "tmux new-session: {}", String::from_utf8_lossy(&out.stderr));
     tmux.wait_for("the shell prompt", Duration::from_secs(30), |s| s.contains(PROMPT));
     Some(tmux)
@@ -175,7 +188,7 @@ fn play_a_level_to_the_end_in_tmux() {
     assert!(!back.contains("kitchen"), "the game's screen is gone:\n{back}");
     let last = back.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("");
     assert!(last.starts_with(PROMPT), "the prompt is back on the last line, got {last:?}:\n{back}");
-    assert_eq!(episode_files(&episodes).len(), 2, "the retried episode was recorded too");
+    assert_eq!(episode_files(&episodes).len(), 1, "the retry, left before its first step, leaves no file");
     drop(tmux);
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -368,4 +381,59 @@ fn answer(tmux: &Tmux, title: &str, keys: &[&str], marked: &str) {
     assert!(s.contains(title), "Enter without a choice stayed on the question:\n{s}");
     tmux.send(&["Enter"]);
     tmux.wait_for("the next page", t, |s| !s.contains(marked));
+}
+
+/// The status line: the screen's line just above the footer's hints.
+fn status_line(screen: &str) -> String {
+    let lines: Vec<&str> = screen.lines().collect();
+    let footer = lines.iter().position(|l| l.starts_with("arrows/wasd")).expect("the play footer");
+    // It may take two rows.
+    let start = lines[..footer].iter().rposition(|l| l.starts_with('└')).map_or(footer - 1, |i| i + 1);
+    lines[start..footer].iter().map(|l| l.trim()).collect::<Vec<_>>().join(" ")
+}
+
+/// The tutorial level at 80x24, played by a person's keys against the
+/// `static` robot (it follows its plan, so the game is the same each run):
+/// the status line says what each rule did, after a bump into the kitchen's
+/// edge, a pick-up, a bump into the goal the robot stands on, and the delivery.
+#[test]
+fn the_tutorial_at_80x24_says_what_each_rule_did() {
+    let Some(tmux) = shell_sized("tutorial", 80, 24) else { return };
+    let dir = temp_dir("tutorial");
+    let t = Duration::from_secs(30);
+    let line = format!("{BIN} play 01-first-salad --model static --no-record --log '{}'", dir.join("cobot.log").display());
+    tmux.send(&["-l", &line]);
+    tmux.send(&["Enter"]);
+    let s = tmux.wait_for("the play screen", t, |s| s.contains("steps 0 ·"));
+    assert!(s.contains("Tutorial 1/4") && !s.contains("too small"), "{s}");
+    let mut step = 0;
+    let mut key = |k: &str| -> String {
+        tmux.send(&[k]);
+        step += 1;
+        let want = format!("steps {step} ·");
+        let s = tmux.wait_for(&want, t, |s| s.contains(&want));
+        status_line(&s)
+    };
+    let status = key("Right");
+    assert!(status.contains("The edge of the kitchen: you stay"), "a bump into the edge: {status}");
+    key("Left");
+    key("Up");
+    let status = key("Space");
+    assert!(status.contains("You picked up the tomato"), "{status}");
+    for k in ["Down", "Down", "Down"] {
+        key(k);
+    }
+    let status = key("Left");
+    assert!(status.contains("The goal is taken: the robot stands on it"), "a bump into the taken goal: {status}");
+    let status = key("Left");
+    assert!(!status.contains("taken"), "the robot has left the goal: {status}");
+    tmux.send(&["Space"]);
+    let end = tmux.wait_for("the end screen", t, |s| s.contains("Level complete"));
+    let status = status_line(&end.replace("r retry", "arrows/wasd"));
+    assert!(status.contains("You delivered the tomato (2/2)"), "the delivery: {status}\n{end}");
+    assert!(end.contains("C = T*/T = 1.00"), "{end}");
+    tmux.send(&["q"]);
+    tmux.wait_for("the shell", t, |s| s.lines().rev().find(|l| !l.trim().is_empty()).is_some_and(|l| l.starts_with(PROMPT)));
+    drop(tmux);
+    let _ = std::fs::remove_dir_all(&dir);
 }

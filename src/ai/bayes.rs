@@ -528,7 +528,30 @@ pub fn decide_by_expectation(solver: &Solver, state: &JointState, belief: &Belie
         _ => Some(v),
     });
     let action = best.map_or(Action::Wait, |v| v.action);
-    Decision { action, explanation: explain(solver, state, belief, persist, values) }
+    let mut explanation = explain(solver, state, belief, persist, values);
+    explanation.target = served_target(solver, state, belief, action).or(explanation.target);
+    Decision { action, explanation }
+}
+
+/// The target the chosen action serves: the action is an expectation over
+/// every hypothesis, so the most likely one's target can lie behind it (at
+/// T=0 on 02 it named the carrot and stepped away from it). This names the
+/// target of the likeliest hypothesis the action goes toward; `None` when
+/// it goes toward none.
+fn served_target(solver: &Solver, state: &JointState, belief: &Belief, action: Action) -> Option<SubGoal> {
+    let r = state.robot?;
+    let level = solver.level();
+    let next = step(level, state, JointAction::new(action, Action::Wait)).robot?;
+    let toward = |cells: &[Pos]| {
+        let d = |p: Pos| cells.iter().filter_map(|c| solver.dist(p, *c)).min();
+        (action == Action::Interact && cells.contains(&r.pos)) || matches!((d(r.pos), d(next.pos)), (Some(a), Some(b)) if b < a)
+    };
+    let mut hs = hypotheses(belief);
+    hs.sort_by(|a, b| b.1.total_cmp(&a.1));
+    hs.into_iter().filter_map(|(g, _)| robot_target(solver, &r, hypothesis_value(solver, state, Some(g)).robot_items)).find(|t| match t {
+        SubGoal::Item(k) => toward(&[level.items[*k as usize].pos]),
+        SubGoal::Deliver => toward(&level.goals),
+    })
 }
 
 /// The explanation shared by `bayes` and `mcts`: the posterior, the

@@ -171,6 +171,10 @@ pub fn run(args: Args) -> CliResult {
     }
     app.solve_pars(solve, ParCache::platform());
     let start = if args.level.is_some() || args.model.is_some() { Some(selected.unwrap_or(0)) } else { None };
+    // A newcomer starts at the picker: the How to play card opens over it, once.
+    if start.is_none() && cobot::tui::first_run() {
+        app = app.with_welcome();
+    }
     cobot::tui::run(app, start).map_err(|e| CliError::Other(format!("{e:#}")))
 }
 

@@ -161,6 +161,8 @@ pub struct App {
     /// The screens, the one on top last; never empty.
     stack: Vec<Box<dyn Screen>>,
     quit: bool,
+    /// The "How to play" card is still to be shown (a first run).
+    welcome: bool,
 }
 
 impl App {
@@ -179,7 +181,7 @@ impl App {
             model_params: ModelParams::default(),
             pars: None,
         };
-        App { shared, stack: vec![Box::new(Picker)], quit: false }
+        App { shared, stack: vec![Box::new(Picker)], quit: false, welcome: false }
     }
 
     /// The app with these model parameters (e.g. `play --deadline-ms`): its
@@ -209,6 +211,20 @@ impl App {
         let mut app = App::new(levels, model, settings, factory);
         app.stack = vec![screen];
         app
+    }
+
+    /// Shows the "How to play" card over the first screen (see [`App::open_welcome`]): a first run.
+    pub fn with_welcome(mut self) -> App {
+        self.welcome = true;
+        self
+    }
+
+    /// Opens the welcome card over the screen on top, once, if it is due.
+    pub fn open_welcome(&mut self) {
+        if std::mem::take(&mut self.welcome) {
+            let card = super::screens::help::Help::welcome(self.shared.theme());
+            self.apply(Transition::Push(Box::new(card)));
+        }
     }
 
     /// Called whenever the robot has answered or a par is known, to wake the event loop.

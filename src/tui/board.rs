@@ -4,7 +4,7 @@
 //! it carries shows beside it, and the AI's two marks have a slot each.
 //!
 //! Without colour (`NO_COLOR`) every distinction is a shape: goal cells in
-//! brackets, walls filled, cooks as letters, marks as `›x` and `x‹`.
+//! brackets, walls filled, cooks as letters, marks as `›x` and `x‹` (`?x` and `x*` under `--ascii`, whose arrows are `<` and `>`).
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -12,7 +12,7 @@ use ratatui::style::Style;
 use ratatui::widgets::Widget;
 
 use crate::level::Level;
-use crate::world::{Action, Agent, ItemId, JointState, Pos};
+use crate::world::{Action, Agent, AgentState, ItemId, JointState, Pos};
 
 use super::feedback::Tone;
 use super::theme::Theme;
@@ -91,23 +91,36 @@ impl Board<'_> {
             (letter, base.patch(t.item(letter)))
         };
         let bracket = |c: char, base: Style| if goal { (c, base.patch(t.goal_mark())) } else { (' ', base) };
-        let cook = Agent::BOTH.into_iter().find_map(|a| state.agent(a).filter(|s| s.pos == p).map(|s| (a, *s)));
-        if let Some((agent, s)) = cook {
-            let base = t.cook_cell(agent);
-            let letter = match agent {
-                Agent::Robot => 'R',
-                Agent::Human => 'H',
+        let cooks: Vec<(Agent, AgentState)> =
+            Agent::BOTH.into_iter().filter_map(|a| state.agent(a).filter(|s| s.pos == p).map(|s| (a, *s))).collect();
+        let letter = |agent: Agent| match agent {
+            Agent::Robot => 'R',
+            Agent::Human => 'H',
+        };
+        if let [(a, _), (b, _)] = cooks[..] {
+            // Both cooks on one cell (collisions = "none"): each letter on its own square, what lies
+            // under them between; what they carry goes on the row below when the cell has one.
+            let mid = match item_here {
+                Some(i) => item(i, floor_style),
+                None if goal => ('G', floor_style.patch(t.goal_mark())),
+                None => (' ', floor_style),
             };
+            let side = |agent: Agent| (letter(agent), t.cook_cell(agent).patch(t.cook_letter()));
+            return ([side(a), mid, side(b)], floor_style);
+        }
+        if let Some(&(agent, s)) = cooks.first() {
+            let base = t.cook_cell(agent);
             // On a cook's square item letters are drawn in the cook's letter style: readable on its colour.
             let on_cook = |i: ItemId| (level.items[i as usize].letter, base.patch(t.cook_letter()));
             let left = item_here.map_or_else(|| bracket('[', base), on_cook);
             let arrow = (agent == Agent::Robot).then_some(self.robot_next).flatten().filter(|a| *a != Action::Wait);
             let right = match (s.holding, arrow) {
                 (Some(i), _) => on_cook(i),
-                (None, Some(a)) if self.cell.h == 1 => (self.arrow(a), base),
+                // At 3x1 the arrow takes the right slot only when it is free: never a goal's bracket.
+                (None, Some(a)) if self.cell.h == 1 && !goal => (self.arrow(a), base),
                 _ => bracket(']', base),
             };
-            return ([left, (letter, base.patch(t.cook_letter())), right], base);
+            return ([left, (letter(agent), base.patch(t.cook_letter())), right], base);
         }
         if let Some(i) = item_here {
             let h = if self.human_mark == Some(i) { (t.human_mark_glyph(), floor_style.patch(t.human())) } else { (' ', floor_style) };
@@ -165,11 +178,23 @@ impl Board<'_> {
             let g = if w > 3 && (g.0 == '[' || g.0 == ']') && (i == 0 || i == 2) { (' ', base) } else { g };
             put(buf, x, mid, g);
         }
+        let robot_here = self.state.robot.filter(|r| r.pos == p);
         if h > 1
             && let Some(a) = self.robot_next.filter(|a| *a != Action::Wait)
-            && self.state.robot.is_some_and(|r| r.pos == p)
+            && robot_here.is_some()
         {
             put(buf, cx, mid + 1, (self.arrow(a), base.patch(self.theme.cook_letter())));
+        }
+        // Two cooks on one cell: each one's item under its letter.
+        if h > 1
+            && let (Some(r), Some(hu)) = (robot_here, self.state.human.filter(|s| s.pos == p))
+        {
+            for (x, held) in [(cx - 1, r.holding), (cx + 1, hu.holding)] {
+                if let Some(i) = held {
+                    let letter = self.level.items[i as usize].letter;
+                    put(buf, x, mid + 1, (letter, base.patch(self.theme.item(letter))));
+                }
+            }
         }
     }
 }
@@ -187,5 +212,56 @@ impl Widget for Board<'_> {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(board: Board, y: u16) -> String {
+        let (w, h) = board_size(board.level, board.cell);
+        let area = Rect::new(0, 0, w, h);
+        let mut buf = Buffer::empty(area);
+        board.render(area, &mut buf);
+        (0..w).map(|x| buf[(x, y)].symbol().to_string()).collect()
+    }
+
+    fn board<'a>(level: &'a Level, state: &'a JointState, next: Option<Action>, theme: &'a Theme, cell: CellSize) -> Board<'a> {
+        Board { level, state, human_mark: None, robot_mark: None, robot_next: next, highlights: &[], theme, cell }
+    }
+
+    #[test]
+    fn at_3x1_the_robots_arrow_never_takes_a_goals_bracket() {
+        let level = Level::parse("name = \"x\"\nmap = \"\"\"\nGR.H\n..a.\n\"\"\"\n", "x").unwrap();
+        let theme = Theme { ascii: true, color: false };
+        let mut state = JointState::start(&level);
+        assert_eq!(row(board(&level, &state, Some(Action::Left), &theme, SMALLEST), 0), "[G] R< .  H ");
+        state.robot = Some(AgentState { pos: Pos::new(0, 0), holding: None });
+        assert_eq!(row(board(&level, &state, Some(Action::Right), &theme, SMALLEST), 0), "[R] .  .  H ");
+    }
+
+    #[test]
+    fn ascii_marks_are_not_arrows() {
+        let theme = Theme { ascii: true, color: false };
+        for c in [theme.human_mark_glyph(), theme.robot_mark_glyph()] {
+            assert!(!['<', '>', '^', 'v', '!'].contains(&c), "{c}");
+        }
+    }
+
+    #[test]
+    fn two_cooks_on_one_cell_are_both_drawn() {
+        let level = Level::parse("name = \"x\"\ncollisions = \"none\"\nmap = \"\"\"\nGR.H\n..ab\n\"\"\"\n", "x").unwrap();
+        let theme = Theme { ascii: true, color: false };
+        let mut state = JointState::start(&level);
+        let a = level.item_at(Pos::new(2, 1)).unwrap();
+        let b = level.item_at(Pos::new(3, 1)).unwrap();
+        state.robot = Some(AgentState { pos: Pos::new(2, 0), holding: Some(a) });
+        state.human = Some(AgentState { pos: Pos::new(2, 0), holding: Some(b) });
+        state.floor &= !((1 << a) | (1 << b));
+        assert_eq!(row(board(&level, &state, None, &theme, SMALLEST), 0), "[G] . R H . ");
+        let big = CellSize { w: 5, h: 2 };
+        assert_eq!(row(board(&level, &state, Some(Action::Up), &theme, big), 0), "[ G ]  .   R H   .  ");
+        assert_eq!(row(board(&level, &state, Some(Action::Up), &theme, big), 1), "[   ]      a^b      ");
     }
 }

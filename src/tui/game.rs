@@ -18,6 +18,9 @@ use crate::world::{Action, JointAction, JointState};
 use super::par::ParCell;
 use super::robot::{Answer, ModelFactory, Robot, Waker};
 
+/// Realtime: how many keys wait for the coming ticks.
+pub const REALTIME_KEYS: usize = 3;
+
 /// What the robot had in mind at one step of the episode.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StepInfo {
@@ -134,6 +137,20 @@ impl Play {
         }
     }
 
+    /// Ends a recording in which no step was played, leaving no file: a
+    /// level skipped with n/N or left at once holds nothing to replay.
+    fn discard(&mut self) {
+        let mut session = self.session().clone();
+        session.quit();
+        if let Play::Recorded(r, _) = std::mem::replace(self, Play::Plain(session)) {
+            let path = r.path().to_path_buf();
+            drop(r);
+            if let Err(e) = std::fs::remove_file(&path) {
+                tracing::warn!("removing the empty episode {}: {e}", path.display());
+            }
+        }
+    }
+
     /// Ends the episode (as quit when it is not over) and writes its footer;
     /// returns the file it is in.
     /// The footer's T* waits for par (the level being played is solved
@@ -181,8 +198,9 @@ pub struct Game {
     /// The id of the decision asked for the current state.
     waiting: u64,
     status: RobotStatus,
+    /// Turn-based: the keys typed while the robot thinks. Realtime: the
+    /// keys for the coming ticks, one each, at most [`REALTIME_KEYS`].
     queued: VecDeque<Action>,
-    last_key: Option<Action>,
     pace: Pace,
     steps: Vec<StepInfo>,
     recorded: Option<String>,
@@ -192,6 +210,10 @@ pub struct Game {
     restarts: u32,
     /// Model switches and restarts of the current attempt, at the steps taken before them.
     notes: Vec<(usize, Note)>,
+    /// A step was played in some attempt.
+    stepped: bool,
+    /// The game made its episode file (not a study's trial): with no step it is removed at the end.
+    discard_empty: bool,
 }
 
 impl Game {
@@ -213,7 +235,9 @@ impl Game {
             None => Play::Plain(Session::new(solver.clone(), true)),
             Some(r) => Play::recorded(solver.clone(), r, model, seed)?,
         };
-        Ok(Game::from_play(solver, par.into(), play, model, factory, seed, pace, waker))
+        let mut game = Game::from_play(solver, par.into(), play, model, factory, seed, pace, waker);
+        game.discard_empty = true;
+        Ok(game)
     }
 
     /// A game recorded into an episode the caller has begun (a study's
@@ -255,7 +279,6 @@ impl Game {
             waiting,
             status: RobotStatus::Thinking,
             queued: VecDeque::new(),
-            last_key: None,
             pace,
             steps: Vec::new(),
             recorded: None,
@@ -263,6 +286,8 @@ impl Game {
             finished: false,
             restarts: 0,
             notes: Vec::new(),
+            stepped: false,
+            discard_empty: false,
         }
     }
 
@@ -299,9 +324,9 @@ impl Game {
     pub fn queued(&self) -> usize {
         self.queued.len()
     }
-    /// The human's action for the next realtime tick.
-    pub fn last_key(&self) -> Option<Action> {
-        self.last_key
+    /// The human's actions for the coming steps, in order (realtime: one per tick).
+    pub fn queued_keys(&self) -> impl Iterator<Item = Action> + '_ {
+        self.queued.iter().copied()
     }
     /// The file the episode is recorded to.
     pub fn recorded(&self) -> Option<&str> {
@@ -391,7 +416,14 @@ impl Game {
                 self.queued.push_back(action);
                 self.advance();
             }
-            Pace::Realtime(_) => self.last_key = Some(action),
+            // A key a tick: quick keys are kept for the next ticks, not lost; past
+            // the queue's end the newest replaces the last, so a change of mind counts.
+            Pace::Realtime(_) if self.queued.len() >= REALTIME_KEYS => {
+                if let Some(last) = self.queued.back_mut() {
+                    *last = action;
+                }
+            }
+            Pace::Realtime(_) => self.queued.push_back(action),
         }
     }
 
@@ -402,7 +434,7 @@ impl Game {
             return false;
         }
         // No key in this tick: the human waits, and the file says it was no choice.
-        let (human, idle) = self.last_key.take().map_or((Action::Wait, true), |a| (a, false));
+        let (human, idle) = self.queued.pop_front().map_or((Action::Wait, true), |a| (a, false));
         self.play_step(human, idle);
         true
     }
@@ -425,6 +457,7 @@ impl Game {
         let r = self.play.step(JointAction::new(decision.action, human), &info);
         self.note_error(r);
         self.steps.push(info);
+        self.stepped = true;
         match self.outcome() {
             None => self.ask(),
             Some(_) => self.finish(),
@@ -443,9 +476,21 @@ impl Game {
             return;
         }
         self.finished = true;
+        if self.discard_empty && !self.stepped {
+            self.play.discard();
+            return;
+        }
         match self.play.finish(&self.par) {
             Ok(path) => self.recorded = path,
             Err(e) => self.note_error(Err(e)),
+        }
+    }
+
+    /// The player paused (or went on): recorded, so the steps' times can be read.
+    pub fn set_paused(&mut self, paused: bool) {
+        if let Play::Recorded(r, _) = &mut self.play {
+            let res = if paused { r.pause() } else { r.resume() };
+            self.note_error(res.map_err(io_err));
         }
     }
 
@@ -474,7 +519,6 @@ impl Game {
         self.notes = vec![(0, Note::Restart(self.restarts + 1))];
         self.steps.clear();
         self.queued.clear();
-        self.last_key = None;
         // A fresh model: one with memory must not carry the old attempt over.
         self.robot.use_model(self.model, self.seed);
         self.ask();

@@ -113,7 +113,8 @@ mod tests {
     fn other_play_keys() {
         assert_eq!(PlayInput::from_key_event(&press(Char('r'))), Some(PlayInput::Restart));
         assert_eq!(PlayInput::from_key_event(&press(Char('n'))), Some(PlayInput::NextLevel));
-        assert_eq!(PlayInput::from_key_event(&press(Char('p'))), Some(PlayInput::PrevLevel));
+        assert_eq!(PlayInput::from_key_event(&press(Char('N'))), Some(PlayInput::PrevLevel));
+        assert_eq!(PlayInput::from_key_event(&press(Char('p'))), Some(PlayInput::Pause));
         assert_eq!(PlayInput::from_key_event(&press(Char('?'))), Some(PlayInput::Help));
         assert_eq!(PlayInput::from_key_event(&press(Char('q'))), Some(PlayInput::Quit));
         assert_eq!(PlayInput::from_key_event(&press(Esc)), Some(PlayInput::Quit));
@@ -160,7 +161,17 @@ mod tests {
         assert_eq!(h.iter().filter(|x| x.1 == "model").count(), 1);
         assert_eq!(h.last(), Some(&("q", "quit")));
         let r = hints(ReplayInput::bindings());
-        assert_eq!(r, vec![("space", "play/pause"), ("<- ->", "step"), ("home/end", "first/last"), ("+/-", "speed"), ("q", "quit")]);
+        assert_eq!(
+            r,
+            vec![
+                ("space", "play/pause"),
+                ("<- ->", "step"),
+                ("home/end", "first/last"),
+                ("+/-", "speed"),
+                ("n/p", "events"),
+                ("q", "quit")
+            ]
+        );
     }
 
     #[test]

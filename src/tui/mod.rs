@@ -19,6 +19,7 @@ pub mod screen;
 pub mod screens;
 pub mod study;
 pub mod theme;
+pub mod tutorial;
 pub mod view;
 
 use std::path::{Path, PathBuf};
@@ -41,6 +42,20 @@ pub fn default_log_path() -> Option<PathBuf> {
     let dirs = directories::ProjectDirs::from("", "", "cobot")?;
     let dir = dirs.state_dir().unwrap_or_else(|| dirs.data_local_dir());
     Some(dir.join("cobot.log"))
+}
+
+/// Whether the game runs for the first time for this user: no marker yet in
+/// `$XDG_STATE_HOME/cobot/`. The marker is left, so the next run is not.
+pub fn first_run() -> bool {
+    let Some(dirs) = directories::ProjectDirs::from("", "", "cobot") else { return false };
+    let dir = dirs.state_dir().unwrap_or_else(|| dirs.data_local_dir());
+    let marker = dir.join("welcomed");
+    if marker.exists() {
+        return false;
+    }
+    // A marker that cannot be written only means the card shows again next time.
+    let _ = std::fs::create_dir_all(dir).and_then(|()| std::fs::write(&marker, "the How to play card was shown\n"));
+    true
 }
 
 /// Sends `tracing` output to `path` (appending), without colour codes, at
@@ -116,6 +131,7 @@ pub fn run(mut app: App, start: Option<usize>) -> color_eyre::Result<()> {
     if let Some(i) = start {
         app.start(i);
     }
+    app.open_welcome();
     std::thread::Builder::new().name("cobot-input".into()).spawn(move || {
         loop {
             let wake = match event::read() {

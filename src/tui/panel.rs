@@ -283,7 +283,8 @@ impl Widget for Panel<'_, '_> {
         let width = inner.width as usize;
         let state = scene.state();
         let t = scene.t();
-        let mut lines = para(&level.description, width, ratatui::style::Style::new());
+        let mut lines = scene.tutorial.as_deref().map_or_else(Vec::new, |t| para(t, width, theme.key()));
+        lines.extend(para(&level.description, width, ratatui::style::Style::new()));
         let sep = theme.sep().trim().to_string();
         let par = super::par::show(scene.par, theme);
         let mut score =

@@ -87,11 +87,13 @@ impl Theme {
     }
     /// The mark left of an item the AI thinks the person goes for.
     pub fn human_mark_glyph(&self) -> char {
-        if self.ascii { '>' } else { '›' }
+        // Not '>': that is the robot's arrow to the right under --ascii.
+        if self.ascii { '?' } else { '›' }
     }
     /// The mark right of the robot's target item.
     pub fn robot_mark_glyph(&self) -> char {
-        if self.ascii { '<' } else { '‹' }
+        // Not '<': that is the robot's arrow to the left under --ascii.
+        if self.ascii { '*' } else { '‹' }
     }
     pub fn item(&self, letter: char) -> Style {
         let c = match letter {

@@ -4,6 +4,7 @@
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::Style;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Clear, Paragraph, Widget, Wrap};
 
@@ -64,6 +65,8 @@ pub struct Scene<'a> {
     pub human: &'a str,
     /// One line under the score: turn-based, realtime, replay…
     pub mode: String,
+    /// The tutorial's prompt, on the tutorial level.
+    pub tutorial: Option<String>,
 }
 
 impl Scene<'_> {
@@ -187,21 +190,20 @@ fn render_board(scene: &Scene, theme: &Theme, area: Rect, buf: &mut Buffer) {
     .render(inner, buf);
 }
 
-/// The status line: what the last step did, in plain words.
-fn render_status(scene: &Scene, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let line = match scene.status() {
+/// The status line: what the last step did, in plain words, and its style.
+fn status_text(scene: &Scene, theme: &Theme) -> (String, Style) {
+    match scene.status() {
         Some(s) if !s.text.is_empty() => {
             let style = match s.tone {
                 Tone::Bad => theme.bad(),
                 Tone::Good => theme.good(),
                 Tone::Plain => theme.title(),
             };
-            Line::styled(format!(" {}", s.text), style)
+            (s.text, style)
         }
-        Some(_) => Line::raw(""),
-        None => Line::styled(" Move with the arrow keys; Space picks up and delivers; ? explains the game.", theme.dim()),
-    };
-    Paragraph::new(line).render(area, buf);
+        Some(_) => (String::new(), Style::new()),
+        None => ("Move with the arrow keys; Space picks up and delivers; ? explains the game.".into(), theme.dim()),
+    }
 }
 
 /// The board's box with cells of `cell`.
@@ -222,9 +224,14 @@ pub fn needed_size(level: &Level) -> (u16, u16) {
 /// terminal too narrow for both puts the panel under the board, or leaves
 /// it out.
 pub fn render_scene(scene: &Scene, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let [body, status] = Layout::vertical([Constraint::Fill(1), Constraint::Length(STATUS_H)]).areas(area);
-    render_status(scene, theme, status, buf);
     let level = scene.level;
+    // The status takes a second row when it needs one and the terminal has it to spare.
+    let (text, style) = status_text(scene, theme);
+    let spare = area.height > needed_size(level).1 - FOOTER_H;
+    let rows = if spare { 2 } else { STATUS_H as usize };
+    let lines = wrap_words(&text, area.width.saturating_sub(1) as usize, rows);
+    let [body, status] = Layout::vertical([Constraint::Fill(1), Constraint::Length(lines.len().max(1) as u16)]).areas(area);
+    Paragraph::new(lines.into_iter().map(|l| Line::styled(format!(" {l}"), style)).collect::<Vec<_>>()).render(status, buf);
     let beside = body.width.saturating_sub(PANEL_MIN_W);
     let (small_w, _) = box_size(level, SMALLEST);
     if small_w <= beside {
@@ -285,6 +292,18 @@ pub fn render_too_small(need: (u16, u16), theme: &Theme, area: Rect, buf: &mut B
         Line::raw("enlarge the window, or press q to quit"),
     ];
     Paragraph::new(lines).wrap(Wrap { trim: true }).render(area, buf);
+}
+
+/// A small card in the middle of `area`: a big word (the countdown's
+/// second, "Paused") over a line that says why.
+pub fn render_card(big: &str, small: &str, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let width = (small.chars().count() as u16 + 4).min(area.width).min(44);
+    let lines = wrap_words(small, width.saturating_sub(2) as usize, 3);
+    let rect = centered(area, width, lines.len() as u16 + 3);
+    Clear.render(rect, buf);
+    let mut text = vec![Line::styled(big.to_string(), theme.title()).centered()];
+    text.extend(lines.into_iter().map(|l| Line::raw(l).centered()));
+    Paragraph::new(text).block(theme.block().border_style(theme.key())).render(rect, buf);
 }
 
 /// A centred rectangle of at most `w`×`h` inside `area`.

@@ -53,12 +53,20 @@ impl EndInput {
 pub struct End {
     game: Box<Game>,
     options: PlayOptions,
+    /// The player's best C on the level before this episode (`Some(None)`:
+    /// none yet); `None` when unknown (nothing is recorded).
+    best_before: Option<Option<f64>>,
 }
 
 impl End {
     /// The end screen of a game that is over.
     pub fn new(game: Box<Game>, options: PlayOptions) -> End {
-        End { game, options }
+        End { game, options, best_before: None }
+    }
+    /// The best C before this episode, to say "new best" or show the record.
+    pub fn with_best_before(mut self, best: Option<Option<f64>>) -> End {
+        self.best_before = best;
+        self
     }
 }
 
@@ -81,7 +89,8 @@ impl Screen for End {
     fn draw(&self, app: &Shared, area: Rect, buf: &mut Buffer) {
         render_game(&self.game, &self.options, app.details, app.theme(), area, buf);
         if let Some(outcome) = self.game.outcome() {
-            EndCard { game: &self.game, outcome, options: &self.options, theme: app.theme() }.render(area, buf);
+            EndCard { game: &self.game, outcome, options: &self.options, best_before: self.best_before, theme: app.theme() }
+                .render(area, buf);
         }
     }
 
@@ -139,12 +148,13 @@ struct EndCard<'a> {
     game: &'a Game,
     outcome: Outcome,
     options: &'a PlayOptions,
+    best_before: Option<Option<f64>>,
     theme: &'a Theme,
 }
 
 impl Widget for EndCard<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
-        let EndCard { game: g, outcome, options, theme } = self;
+        let EndCard { game: g, outcome, options, best_before, theme } = self;
         let level = g.solver().level();
         let t = g.session().t();
         let (title, style) = match outcome {
@@ -172,7 +182,17 @@ impl Widget for EndCard<'_> {
                 1
             };
             let (on, off) = if theme.ascii { ("*", ".") } else { ("★", "☆") };
-            lines.insert(0, Line::styled(format!("{}{}  team score C = {c:.2}", on.repeat(stars), off.repeat(3 - stars)), style));
+            let mut top = vec![Span::styled(format!("{}{}  team score C = {c:.2}", on.repeat(stars), off.repeat(3 - stars)), style)];
+            match best_before {
+                // Scores are shown to two places: a gain that does not show there is no new best.
+                Some(Some(b)) if (c * 100.0).round() <= (b * 100.0).round() => {
+                    top.push(Span::styled(format!("  (your best: {b:.2})"), theme.dim()))
+                }
+                Some(Some(b)) => top.push(Span::styled(format!("  new best! (was {b:.2})"), theme.good())),
+                Some(None) => top.push(Span::styled("  new best!", theme.good())),
+                None => {}
+            }
+            lines.insert(0, Line::from(top));
         }
         let s = g.session();
         let pm = feedback::post_mortem(level, s.states(), s.actions(), s.events());

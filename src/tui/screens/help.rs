@@ -118,11 +118,26 @@ pub struct Help {
     page: usize,
     /// Shown while the game under the help waits (realtime).
     note: Option<String>,
+    /// The card of the first run: titled as a welcome, one page.
+    welcome: bool,
 }
 
 impl Help {
     pub fn new(pages: Vec<Page>) -> Help {
-        Help { pages, page: 0, note: None }
+        Help { pages, page: 0, note: None, welcome: false }
+    }
+    /// The "How to play" card shown on the first run, over the picker.
+    pub fn welcome(theme: &Theme) -> Help {
+        let mut lines = how_to_play(theme);
+        lines.push(Line::raw(""));
+        lines.push(Line::from(vec![
+            Span::raw("Level 1 is a guided tutorial. Press "),
+            Span::styled("Enter", theme.key()),
+            Span::raw(" to choose a level; "),
+            Span::styled("?", theme.key()),
+            Span::raw(" shows this card again."),
+        ]));
+        Help { welcome: true, ..Help::new(vec![Page { title: "How to play", lines }]) }
     }
     /// The standard help: how to play, `keys`, and the AI partners when `models`.
     pub fn standard(keys: Vec<Line<'static>>, models: bool, theme: &Theme) -> Help {
@@ -169,7 +184,11 @@ impl Screen for Help {
             .enumerate()
             .map(|(i, p)| if i == self.page { format!("[{}]", p.title) } else { p.title.to_string() })
             .collect();
-        let mut title = format!(" Help {}: {} ", self.page + 1, tabs.join(" "));
+        let mut title = if self.welcome {
+            " Welcome to cobot: how to play ".to_string()
+        } else {
+            format!(" Help {}: {} ", self.page + 1, tabs.join(" "))
+        };
         if let Some(n) = &self.note {
             title = format!("{title}- {n} ");
         }
@@ -180,6 +199,10 @@ impl Screen for Help {
             .render(rect, buf);
     }
     fn hints(&self, _app: &Shared) -> Vec<(&'static str, &'static str)> {
+        if self.welcome {
+            // One page: no page keys; Enter (or Esc, Space, ?) closes the card.
+            return vec![("enter", "choose a level")];
+        }
         keys::hints(&HELP)
     }
     fn overlay(&self) -> bool {

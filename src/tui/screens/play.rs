@@ -16,6 +16,7 @@ use super::super::game::{Game, Pace, RobotStatus};
 use super::super::keys::{self, Binding, MODEL_HINT, bind, lookup};
 use super::super::screen::{Screen, Transition};
 use super::super::theme::Theme;
+use super::super::tutorial;
 use super::super::view::{self, Scene, Thought, render_scene};
 use super::end::End;
 use super::help::{self, Help};
@@ -33,6 +34,8 @@ pub enum PlayInput {
     /// Show or hide the AI's values, timings and full belief.
     Details,
     Restart,
+    /// Stop the clock (realtime) and the keys; again to go on.
+    Pause,
     NextLevel,
     PrevLevel,
     Help,
@@ -41,7 +44,7 @@ pub enum PlayInput {
 
 const MOVE_HINT: Option<(&str, &str)> = Some(("arrows/wasd/hjkl", "move"));
 
-static PLAY: [Binding<PlayInput>; 20] = [
+static PLAY: [Binding<PlayInput>; 21] = [
     bind(&[Up, Char('w'), Char('k')], "Up w k", "move up", MOVE_HINT, PlayInput::Act(Action::Up)),
     bind(&[Down, Char('s'), Char('j')], "Down s j", "move down", MOVE_HINT, PlayInput::Act(Action::Down)),
     bind(&[Left, Char('a'), Char('h')], "Left a h", "move left", MOVE_HINT, PlayInput::Act(Action::Left)),
@@ -64,8 +67,9 @@ static PLAY: [Binding<PlayInput>; 20] = [
     bind(&[BackTab], "Shift-Tab", "previous AI model", None, PlayInput::PrevModel),
     bind(&[Char('v')], "v", "details: the AI's values, timings and full belief", Some(("v", "details")), PlayInput::Details),
     bind(&[Char('r')], "r", "restart the level", Some(("r", "restart")), PlayInput::Restart),
-    bind(&[Char('n')], "n", "next level", Some(("n/p", "level")), PlayInput::NextLevel),
-    bind(&[Char('p')], "p", "previous level", Some(("n/p", "level")), PlayInput::PrevLevel),
+    bind(&[Char('p')], "p", "pause / go on", Some(("p", "pause")), PlayInput::Pause),
+    bind(&[Char('n')], "n", "next level", Some(("n/N", "level")), PlayInput::NextLevel),
+    bind(&[Char('N')], "N", "previous level", Some(("n/N", "level")), PlayInput::PrevLevel),
     bind(&[Char('?')], "?", "this help", Some(("?", "help")), PlayInput::Help),
     bind(&[Char('q'), Esc], "q Esc", "quit (the episode is already recorded)", Some(("q", "quit")), PlayInput::Quit),
 ];
@@ -98,7 +102,14 @@ pub struct Play {
     /// The game; handed over to the end screen when the episode is over.
     game: Option<Box<Game>>,
     options: PlayOptions,
+    /// Realtime: seconds of the 3-2-1 before the clock runs (at the start,
+    /// after a restart and after a pause).
+    countdown: u8,
+    paused: bool,
 }
+
+/// Realtime: the seconds counted down before the world moves.
+pub const COUNTDOWN: u8 = 3;
 
 /// The play screen of level `i` with the chosen model, or the picker with
 /// the reason when the game cannot start.
@@ -123,7 +134,29 @@ pub fn start_with(app: &mut Shared, i: usize, options: PlayOptions) -> Box<dyn S
 
 impl Play {
     pub fn new(game: Game, options: PlayOptions) -> Play {
-        Play { game: Some(Box::new(game)), options }
+        let countdown = if matches!(game.pace(), Pace::Realtime(_)) { COUNTDOWN } else { 0 };
+        Play { game: Some(Box::new(game)), options, countdown, paused: false }
+    }
+
+    fn realtime(&self) -> bool {
+        self.game.as_ref().is_some_and(|g| matches!(g.pace(), Pace::Realtime(_)))
+    }
+
+    /// The countdown's seconds left (realtime), and whether the game is paused.
+    pub fn countdown(&self) -> u8 {
+        self.countdown
+    }
+    pub fn is_paused(&self) -> bool {
+        self.paused
+    }
+
+    fn toggle_pause(&mut self) {
+        self.paused = !self.paused;
+        let paused = self.paused;
+        self.g().set_paused(paused);
+        if !paused && self.realtime() {
+            self.countdown = COUNTDOWN;
+        }
     }
 
     fn g(&mut self) -> &mut Game {
@@ -143,11 +176,13 @@ impl Play {
     fn after_step(&mut self, app: &mut Shared) -> Transition {
         let Some(outcome) = self.game.as_ref().and_then(|g| g.outcome()) else { return Transition::Stay };
         let Some(game) = self.game.take() else { return Transition::Stay };
+        // Without recorded episodes the player's past is unknown: no "new best" claim.
+        let before = app.settings.episodes.as_ref().map(|_| app.levels.get(app.selected).and_then(|e| e.best_c));
         // With bounds the best C kept is the proved L/T, never above the true C.
         if let Some(par) = game.par().filter(|_| outcome == crate::session::Outcome::Success) {
             app.note_score(par.lower() as f64 / game.session().t().max(1) as f64);
         }
-        Transition::Replace(Box::new(End::new(game, self.options.clone())))
+        Transition::Replace(Box::new(End::new(game, self.options.clone()).with_best_before(before)))
     }
 
     fn help(&self, theme: &Theme) -> Help {
@@ -171,7 +206,9 @@ impl Screen for Play {
             return Transition::Stay;
         };
         match input {
+            PlayInput::Act(_) | PlayInput::Restart if self.paused => {}
             PlayInput::Act(a) => self.g().human_key(a),
+            PlayInput::Pause => self.toggle_pause(),
             PlayInput::Model(i) => {
                 if let Some(k) = ModelKind::PARTNERS.get(i) {
                     self.choose_model(app, *k);
@@ -180,7 +217,12 @@ impl Screen for Play {
             PlayInput::NextModel => self.choose_model(app, app.next_model(1)),
             PlayInput::PrevModel => self.choose_model(app, app.next_model(-1)),
             PlayInput::Details => app.details = !app.details,
-            PlayInput::Restart => self.g().restart(),
+            PlayInput::Restart => {
+                self.g().restart();
+                if self.realtime() {
+                    self.countdown = COUNTDOWN;
+                }
+            }
             PlayInput::NextLevel => return Transition::Replace(start_with(app, app.shift_level(1), self.options.clone())),
             PlayInput::PrevLevel => return Transition::Replace(start_with(app, app.shift_level(-1), self.options.clone())),
             PlayInput::Help => return Transition::Push(Box::new(self.help(app.theme()))),
@@ -191,12 +233,21 @@ impl Screen for Play {
 
     fn tick_period(&self, _app: &Shared) -> Option<Duration> {
         match self.game.as_ref().map(|g| (g.pace(), g.outcome())) {
+            _ if self.paused => None,
+            Some((Pace::Realtime(_), None)) if self.countdown > 0 => Some(Duration::from_secs(1)),
             Some((Pace::Realtime(d), None)) => Some(d),
             _ => None,
         }
     }
 
     fn tick(&mut self, app: &mut Shared) -> Transition {
+        if self.paused {
+            return Transition::Stay;
+        }
+        if self.countdown > 0 {
+            self.countdown -= 1;
+            return Transition::Stay;
+        }
         self.g().tick();
         self.after_step(app)
     }
@@ -213,6 +264,16 @@ impl Screen for Play {
     fn draw(&self, app: &Shared, area: Rect, buf: &mut Buffer) {
         if let Some(g) = &self.game {
             render_game(g, &self.options, app.details, app.theme(), area, buf);
+            let card = if self.paused {
+                Some(("Paused".to_string(), "press p to go on".to_string()))
+            } else if self.countdown > 0 {
+                Some((format!("{}", self.countdown), "get ready: the world moves on its own; keys you press now are kept".to_string()))
+            } else {
+                None
+            };
+            if let Some((big, small)) = card {
+                view::render_card(&big, &small, app.theme(), area, buf);
+            }
         }
     }
 
@@ -251,15 +312,21 @@ pub fn render_game(g: &Game, options: &PlayOptions, details: bool, theme: &Theme
         _ => Thought::None,
     };
     let mut mode = match g.pace() {
+        Pace::TurnBased if g.queued() > 0 => format!("({} keys waiting)", g.queued()),
         Pace::TurnBased => String::new(),
         Pace::Realtime(d) => {
-            let next = g.last_key().map_or("Wait".to_string(), |a| a.name().to_string());
-            format!("realtime: a step every {} ms, next: {next}", d.as_millis())
+            let next: Vec<&str> = g.queued_keys().map(|a| a.name()).collect();
+            let next = if next.is_empty() { "Wait".to_string() } else { next.join(", ") };
+            // The tick: a mark that flips at every step, so the clock is seen to run.
+            let beat = match (session.t().is_multiple_of(2), theme.ascii) {
+                (true, false) => "●",
+                (false, false) => "○",
+                (true, true) => "*",
+                (false, true) => "o",
+            };
+            format!("{beat} realtime: a step every {} ms; next: {next}", d.as_millis())
         }
     };
-    if g.queued() > 0 {
-        mode.push_str(&format!(" ({} keys waiting)", g.queued()));
-    }
     if let Some(e) = g.record_error() {
         // The recorder's message starts with what happened: it reads even when cut.
         mode = e.to_string();
@@ -278,6 +345,21 @@ pub fn render_game(g: &Game, options: &PlayOptions, details: bool, theme: &Theme
         details,
         human: "you",
         mode,
+        tutorial: tutorial_line(g, options),
     };
     render_scene(&scene, theme, area, buf);
+}
+
+/// "Tutorial 2/4: …" on the tutorial level while it is played (never blinded).
+fn tutorial_line(g: &Game, options: &PlayOptions) -> Option<String> {
+    let level = g.solver().level();
+    if options.blind.is_some() || g.outcome().is_some() || !tutorial::is_tutorial(level) {
+        return None;
+    }
+    let s = g.session();
+    let (stage, text) = tutorial::prompt(level, s.states(), s.events());
+    Some(match stage {
+        Some(k) => format!("Tutorial {k}/{}: {text}", tutorial::STAGES),
+        None => format!("Tutorial: {text}"),
+    })
 }

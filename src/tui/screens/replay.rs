@@ -33,12 +33,16 @@ pub enum ReplayInput {
     Last,
     Faster,
     Slower,
+    /// To the next (previous) step where something happened: a pick-up, a
+    /// delivery, a bump, a model switch, a restart.
+    NextEvent,
+    PrevEvent,
     Quit,
 }
 
 use ratatui::crossterm::event::KeyCode::{Char, End, Esc, Home, Left, Right};
 
-static REPLAY: [Binding<ReplayInput>; 8] = [
+static REPLAY: [Binding<ReplayInput>; 10] = [
     bind(&[Char(' ')], "Space", "play / pause", Some(("space", "play/pause")), ReplayInput::PlayPause),
     bind(&[Left, Char('h')], "Left h", "one step back", Some(("<- ->", "step")), ReplayInput::Back),
     bind(&[Right, Char('l')], "Right l", "one step forward", Some(("<- ->", "step")), ReplayInput::Forward),
@@ -46,6 +50,8 @@ static REPLAY: [Binding<ReplayInput>; 8] = [
     bind(&[End, Char('G')], "End G", "last step", Some(("home/end", "first/last")), ReplayInput::Last),
     bind(&[Char('+'), Char('=')], "+", "faster", Some(("+/-", "speed")), ReplayInput::Faster),
     bind(&[Char('-')], "-", "slower", Some(("+/-", "speed")), ReplayInput::Slower),
+    bind(&[Char('n')], "n", "next event (pick-up, delivery, bump, switch)", Some(("n/p", "events")), ReplayInput::NextEvent),
+    bind(&[Char('p')], "p", "previous event", Some(("n/p", "events")), ReplayInput::PrevEvent),
     bind(&[Char('q'), Esc], "q Esc", "quit", Some(("q", "quit")), ReplayInput::Quit),
 ];
 
@@ -56,6 +62,67 @@ impl ReplayInput {
     pub fn bindings() -> &'static [Binding<ReplayInput>] {
         &REPLAY
     }
+}
+
+/// The timeline's rows: its box, the bar and two lines of events.
+const TIMELINE_H: u16 = 5;
+
+/// The frames (indices into `frames`) right after a step in which
+/// something happened: an item picked up or delivered, a bump, a model
+/// switch; and each restart's first frame.
+fn event_frames(level: &Level, attempts: &[ReplayAttempt], events: &[Vec<Events>], frames: &[(usize, usize)]) -> Vec<usize> {
+    use super::super::feedback::{Blocked, CookOutcome, explain};
+    let bumped = |o: CookOutcome| matches!(o, CookOutcome::Blocked { by: Blocked::SameCell | Blocked::Swap, .. });
+    let happened = |a: usize, t: usize| {
+        let Some(att) = attempts.get(a) else { return false };
+        if t == 0 {
+            return a > 0;
+        }
+        let ev = events.get(a).and_then(|e| e.get(t - 1)).copied().unwrap_or_default();
+        let f = explain(level, &att.states[t - 1], att.steps[t - 1].action, &att.states[t], &ev);
+        ev.iter().next().is_some() || bumped(f.robot) || bumped(f.human) || att.switches.iter().any(|s| s.0 == t)
+    };
+    frames.iter().enumerate().filter(|(_, (a, t))| happened(*a, *t)).map(|(i, _)| i).collect()
+}
+
+/// Spans packed into at most `rows` lines of `width`, breaking between
+/// spans (a span longer than a line is cut); what does not fit ends the
+/// last line with `…` (`...` under `--ascii`).
+fn wrap_spans(spans: Vec<Span<'static>>, width: usize, rows: usize, theme: &Theme) -> Vec<Line<'static>> {
+    let more = if theme.ascii { "..." } else { "…" };
+    let mut lines: Vec<Vec<Span<'static>>> = vec![Vec::new()];
+    let mut used = 0;
+    let mut cut = false;
+    for span in spans {
+        let len = span.content.chars().count();
+        if used > 0 && used + len > width {
+            if lines.len() == rows.max(1) {
+                cut = true;
+                break;
+            }
+            lines.push(Vec::new());
+            used = 0;
+        }
+        let text: String = span.content.chars().take(width).collect();
+        cut |= text.chars().count() < len;
+        used += text.chars().count();
+        let line = lines.last_mut().expect("one line at least");
+        // A span that starts a line drops its leading spaces.
+        let text = if line.is_empty() { text.trim_start().to_string() } else { text };
+        line.push(Span::styled(text, span.style));
+    }
+    if cut && let Some(last) = lines.last_mut() {
+        let mut keep = width.saturating_sub(more.chars().count());
+        for span in last.iter_mut() {
+            let n = span.content.chars().count();
+            if n > keep {
+                span.content = span.content.chars().take(keep).collect::<String>().into();
+            }
+            keep = keep.saturating_sub(n);
+        }
+        last.push(Span::raw(more));
+    }
+    lines.into_iter().map(Line::from).collect()
 }
 
 /// Replay speeds, in steps per second.
@@ -98,6 +165,8 @@ pub struct Replay {
     human: String,
     /// Every frame as (attempt, steps taken).
     frames: Vec<(usize, usize)>,
+    /// The frames right after something happened, in order (for n/p).
+    marks: Vec<usize>,
     pos: usize,
     playing: bool,
     speed: usize,
@@ -115,9 +184,9 @@ impl Replay {
         note: Option<String>,
     ) -> Replay {
         let par = par.unwrap_or_else(|| Solver::new(&level).joint_optimum().cost());
-        let events =
+        let events: Vec<Vec<Events>> =
             attempts.iter().map(|a| a.steps.iter().zip(&a.states).map(|(s, st)| step_events(&level, st, s.action).1).collect()).collect();
-        let frames = attempts.iter().enumerate().flat_map(|(i, a)| (0..=a.steps.len()).map(move |t| (i, t))).collect();
+        let frames: Vec<(usize, usize)> = attempts.iter().enumerate().flat_map(|(i, a)| (0..=a.steps.len()).map(move |t| (i, t))).collect();
         let actions = attempts.iter().map(|a| a.steps.iter().map(|s| s.action).collect()).collect();
         let notes = attempts
             .iter()
@@ -127,7 +196,9 @@ impl Replay {
                 restart.into_iter().chain(a.switches.iter().map(|&(t, from, to)| (t, Note::ModelSwitch { from, to }))).collect()
             })
             .collect();
+        let marks = event_frames(&level, &attempts, &events, &frames);
         Replay {
+            marks,
             level,
             par,
             file,
@@ -245,6 +316,14 @@ impl Replay {
             }
             ReplayInput::Faster => self.speed = (self.speed + 1).min(SPEEDS.len() - 1),
             ReplayInput::Slower => self.speed = self.speed.saturating_sub(1),
+            ReplayInput::NextEvent => {
+                self.playing = false;
+                self.pos = self.marks.iter().copied().find(|&m| m > self.pos).unwrap_or(self.last());
+            }
+            ReplayInput::PrevEvent => {
+                self.playing = false;
+                self.pos = self.marks.iter().copied().rev().find(|&m| m < self.pos).unwrap_or(0);
+            }
             ReplayInput::Quit => {}
         }
     }
@@ -295,8 +374,9 @@ impl Replay {
             details: true,
             human: &self.human,
             mode,
+            tutorial: None,
         };
-        let [main, timeline] = Layout::vertical([Constraint::Fill(1), Constraint::Length(4)]).areas(area);
+        let [main, timeline] = Layout::vertical([Constraint::Fill(1), Constraint::Length(TIMELINE_H)]).areas(area);
         render_scene(&scene, theme, main, buf);
         self.render_timeline(attempt, a, t, theme, timeline, buf);
     }
@@ -350,7 +430,9 @@ impl Replay {
                 info.push(Span::styled(format!("  ends: {end}"), theme.dim()));
             }
         }
-        Paragraph::new(vec![Line::from(spans), Line::from(info)]).render(inner, buf);
+        let mut lines = vec![Line::from(spans)];
+        lines.extend(wrap_spans(info, inner.width as usize, inner.height.saturating_sub(1) as usize, theme));
+        Paragraph::new(lines).render(inner, buf);
     }
 }
 
@@ -374,7 +456,7 @@ impl Screen for Replay {
     }
     fn size(&self, _app: &Shared) -> (u16, u16) {
         let (w, h) = view::needed_size(self.level());
-        (w, h + 3)
+        (w, h + TIMELINE_H - 1)
     }
     fn draw(&self, app: &Shared, area: Rect, buf: &mut Buffer) {
         self.render(app.theme(), area, buf);
