@@ -193,6 +193,26 @@ fn a_session_resumes_after_a_crash_where_it_stopped() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A condition's `deadline_ms` is its model's decision deadline, as
+/// `--deadline-ms` sets it, and goes into the episode header; without it the
+/// default holds.
+#[test]
+fn a_conditions_deadline_reaches_its_model() {
+    let dir = tempdir();
+    let p = parse(&BASE.replace("model = \"joint\"", "model = \"joint\"\ndeadline_ms = 40")).unwrap();
+    assert_eq!(p.conditions[1].params.deadline_ms, 40.0);
+    assert_eq!(p.conditions[0].params.deadline_ms, cobot::ai::deadline::DEFAULT_DEADLINE_MS);
+    let s = ParticipantSession::open(&dir, p, "P1", T0).unwrap();
+    for (i, t) in s.trials.iter().enumerate() {
+        let h = s.trial_header(i, HumanSpec::Person, T0);
+        let want = if t.condition == 1 { 40.0 } else { 16.0 };
+        assert_eq!(h.model_params.deadline_ms, want, "trial {}", t.trial);
+    }
+    let err = parse(&BASE.replace("model = \"joint\"", "model = \"joint\"\ndeadline_ms = 0")).unwrap_err();
+    assert!(err.starts_with("s.toml:12:15: deadline_ms must be between 1 and 60000, found 0"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn a_directory_of_another_protocol_is_refused() {
     let dir = tempdir();

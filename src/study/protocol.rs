@@ -52,9 +52,8 @@ pub struct Condition {
     /// What the participant sees, e.g. "Partner A".
     pub label: String,
     pub model: ModelKind,
+    /// The model's parameters, the decision deadline (`deadline_ms`) among them.
     pub params: ModelParams,
-    /// The robot's decision deadline, for the models that take one.
-    pub deadline_ms: Option<u64>,
     /// The world advances every this many milliseconds; turn-based without.
     pub realtime_ms: Option<u64>,
 }
@@ -374,13 +373,10 @@ fn conditions(src: &Src, raw: Option<&Spanned<Vec<Spanned<RawCondition>>>>) -> R
                 return Err(src.at(v.span(), format!("{key} must be between 1 and 60000, found {}", v.get_ref())));
             }
         }
-        out.push(Condition {
-            label: label.to_string(),
-            model,
-            params,
-            deadline_ms: c.deadline_ms.as_ref().map(|v| *v.get_ref()),
-            realtime_ms: c.realtime_ms.as_ref().map(|v| *v.get_ref()),
-        });
+        if let Some(ms) = &c.deadline_ms {
+            params.deadline_ms = *ms.get_ref() as f64;
+        }
+        out.push(Condition { label: label.to_string(), model, params, realtime_ms: c.realtime_ms.as_ref().map(|v| *v.get_ref()) });
     }
     Ok(out)
 }
