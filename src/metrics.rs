@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::agent::SubGoal;
 use crate::ai::Explanation;
+use crate::episode::Episode;
 use crate::level::Level;
 use crate::world::{Agent, JointAction, JointState, move_target};
 
@@ -182,6 +183,20 @@ impl Measures {
             m.f_del_ms = functional_delays(states, ms);
         }
         m
+    }
+
+    /// The measures of a recorded episode: every attempt, pooled (what
+    /// `cobot analyze` and `cobot study report` show).
+    pub fn of_episode(ep: &Episode) -> Measures {
+        let mut total = Measures::default();
+        for a in &ep.attempts {
+            let actions: Vec<_> = a.steps.iter().map(|s| s.action()).collect();
+            let explanations: Vec<_> = a.steps.iter().map(|s| s.explanation.clone()).collect();
+            let ms: Option<Vec<u64>> = a.steps.iter().map(|s| s.ms).collect();
+            let trace = Trace { level: &ep.level, states: &a.states, actions: &actions, explanations: &explanations, ms: ms.as_deref() };
+            total.pool(&Measures::of(&trace));
+        }
+        total
     }
 
     /// Pools another trace's measures into these.

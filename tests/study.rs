@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use cobot::episode::{Footer, HumanSpec, RecordingSession};
+use cobot::episode::{Footer, HumanSpec, RecordingSession, StepTiming};
 use cobot::human::{HumanKind, HumanParams};
 use cobot::sim::{Sim, untimed};
 use cobot::solver::Solver;
@@ -235,8 +235,11 @@ pub fn play_trial(s: &mut ParticipantSession, i: usize, human: HumanKind) -> Foo
     let c = s.protocol.conditions[t.condition].clone();
     let mut rec = RecordingSession::create(&path, solver.clone(), header).unwrap();
     let mut sim = Sim::build(solver, c.model, human, &c.params, &params, seed);
+    // As a person plays it: a step every 400 ms of the trial's clock.
+    let mut ms = 0;
     while let Some(p) = sim.step(&mut untimed) {
-        rec.step(p.action, &p.decision.explanation, 0).unwrap();
+        ms += 400;
+        rec.step_timed(p.action, &p.decision.explanation, 0, StepTiming { ms: Some(ms), idle: false }).unwrap();
     }
     let footer = rec.finish().unwrap();
     s.end_trial(i, footer.outcome, T0).unwrap();
@@ -272,11 +275,22 @@ fn the_report_of_a_hand_made_study_has_the_known_answers() {
     assert_eq!(lines.len(), 17);
     assert_eq!(
         lines[0],
-        "study,version,cobot,participant,trial,position,condition,model,level,outcome,T,T*,C,fluent,contributed,trust,understood,committed,smooth,fun"
+        "study,version,cobot,participant,trial,position,condition,model,level,outcome,T,T*,C,h_idle,r_idle,c_act,f_del_ms,collision_rate,fluent,contributed,trust,understood,committed,smooth,fun"
     );
     assert!(lines.iter().all(|l| !l.split(',').any(str::is_empty)), "{csv}");
     assert!(lines[1].starts_with(&format!("t,1,{},P1,1,1,Partner A,goal,", cobot::VERSION)), "{}", lines[1]);
     assert!(cobot::VERSION.starts_with(env!("CARGO_PKG_VERSION")), "{}", cobot::VERSION);
+    // The fluency columns are `cobot analyze`'s figures of the trial's episode.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_cobot"))
+        .args(["analyze", "--json"])
+        .arg(dir.join("P1").join("trial-01.jsonl"))
+        .output()
+        .unwrap();
+    let analyzed: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for (i, col) in cobot::study::report::FLUENCY_COLUMNS.iter().enumerate() {
+        let want = analyzed[col].as_f64().unwrap_or_else(|| panic!("analyze gives {col}: {analyzed}"));
+        assert!((data.rows[0].fluency[i].unwrap() - want).abs() < 1e-12, "{col}: {:?} vs {analyzed}", data.rows[0].fluency);
+    }
     let summary = summarise(&data);
     let a = &summary.conditions[0];
     assert_eq!((a.condition.as_str(), a.n), ("Partner A", 8));

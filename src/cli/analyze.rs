@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use cobot::episode::{Episode, load};
-use cobot::metrics::{Measures, Trace};
+use cobot::metrics::Measures;
 
 use super::{CliError, CliResult};
 
@@ -90,19 +90,6 @@ impl Row {
 const COLUMNS: [&str; 9] =
     ["steps", "h_idle", "r_idle", "c_act", "f_del_ms", "collision_rate", "action_accuracy", "goal_accuracy", "belief_on_actual"];
 
-/// The measures of an episode: every attempt, pooled.
-pub fn measures(ep: &Episode) -> Measures {
-    let mut total = Measures::default();
-    for a in &ep.attempts {
-        let actions: Vec<_> = a.steps.iter().map(|s| s.action()).collect();
-        let explanations: Vec<_> = a.steps.iter().map(|s| s.explanation.clone()).collect();
-        let ms: Option<Vec<u64>> = a.steps.iter().map(|s| s.ms).collect();
-        let trace = Trace { level: &ep.level, states: &a.states, actions: &actions, explanations: &explanations, ms: ms.as_deref() };
-        total.pool(&Measures::of(&trace));
-    }
-    total
-}
-
 /// The episode files of the arguments: files as given, directories' `*.jsonl` sorted.
 fn files(paths: &[PathBuf]) -> Result<Vec<PathBuf>, CliError> {
     let mut out = Vec::new();
@@ -134,7 +121,9 @@ pub fn run(args: Args) -> CliResult {
     let episodes = load_all(&args.paths)?;
     let rows: Vec<(String, Row)> = episodes
         .iter()
-        .map(|ep| (format!("{} + {}", ep.header.model.name(), ep.header.human.name()), Row::new(ep.file.clone(), &measures(ep))))
+        .map(|ep| {
+            (format!("{} + {}", ep.header.model.name(), ep.header.human.name()), Row::new(ep.file.clone(), &Measures::of_episode(ep)))
+        })
         .collect();
     if args.json {
         let rows: Vec<&Row> = rows.iter().map(|(_, r)| r).collect();
@@ -153,7 +142,7 @@ pub fn run(args: Args) -> CliResult {
     }
     let mut groups: BTreeMap<String, Measures> = BTreeMap::new();
     for (ep, (g, _)) in episodes.iter().zip(&rows) {
-        groups.entry(g.clone()).or_default().pool(&measures(ep));
+        groups.entry(g.clone()).or_default().pool(&Measures::of_episode(ep));
     }
     let header: Vec<String> = std::iter::once("episode".to_string()).chain(COLUMNS.iter().map(|c| c.to_string())).collect();
     let mut cells: Vec<Vec<String>> = rows.iter().map(|(_, r)| std::iter::once(r.file.clone()).chain(r.cells()).collect()).collect();

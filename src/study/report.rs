@@ -10,6 +10,7 @@ use super::design::{check_participant, schedule};
 use super::participant::{PROTOCOL_FILE, Progress, SESSION_FILE};
 use super::protocol::{Design, Protocol};
 use crate::episode;
+use crate::metrics::Measures;
 use crate::stats::{self, Estimate, PairedTest};
 
 /// One trial of one participant: the tidy table's row.
@@ -33,10 +34,22 @@ pub struct Row {
     pub t_star: u32,
     #[serde(rename = "C")]
     pub c: f64,
+    /// Hoffman's objective fluency measures and the collision rate, as
+    /// `cobot analyze` computes them ([`Measures::of_episode`]), in
+    /// [`FLUENCY_COLUMNS`] order; `None` where undefined (e.g. no functional
+    /// delay when no sub-goal was followed by the partner's activity).
+    pub fluency: [Option<f64>; 5],
     /// Per-trial questions, then end-of-session questions, by id.
     pub answers: BTreeMap<String, Option<i64>>,
     /// The free-text answer of the participant, if any.
     pub text: Option<String>,
+}
+
+/// The fluency columns of the tidy table (definitions in assets/METRICS.md).
+pub const FLUENCY_COLUMNS: [&str; 5] = ["h_idle", "r_idle", "c_act", "f_del_ms", "collision_rate"];
+
+fn fluency(m: &Measures) -> [Option<f64>; 5] {
+    [m.h_idle, m.r_idle, m.c_act, m.f_del_ms, m.collision_rate].map(|r| r.value())
 }
 
 /// A study directory, read.
@@ -109,6 +122,7 @@ impl StudyData {
                     t: footer.t,
                     t_star: footer.t_star,
                     c: footer.c.unwrap_or(0.0),
+                    fluency: fluency(&Measures::of_episode(&ep)),
                     answers,
                     text: progress.text.clone(),
                 });
@@ -130,6 +144,7 @@ impl StudyData {
             ["study", "version", "cobot", "participant", "trial", "position", "condition", "model", "level", "outcome", "T", "T*", "C"]
                 .map(String::from)
                 .to_vec();
+        header.extend(FLUENCY_COLUMNS.map(String::from));
         header.extend(self.question_ids());
         if let Some(f) = &self.protocol.free_text {
             header.push(f.id.clone());
@@ -151,6 +166,7 @@ impl StudyData {
                 r.t_star.to_string(),
                 format!("{:.6}", r.c),
             ];
+            rec.extend(r.fluency.iter().map(|v| v.map_or(String::new(), |v| format!("{v:.6}"))));
             rec.extend(self.question_ids().iter().map(|id| r.answers.get(id).copied().flatten().map_or(String::new(), |v| v.to_string())));
             if self.protocol.free_text.is_some() {
                 rec.push(r.text.clone().unwrap_or_default());
