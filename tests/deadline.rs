@@ -2,8 +2,18 @@
 //! episode header, and the deadline kept on an injected clock.
 
 use std::process::{Command, Output};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 
+use cobot::agent::Context;
+use cobot::ai::deadline::{Clock, Fallback};
+use cobot::ai::joint::JointFollower;
+use cobot::ai::{Decision, ModelKind, ModelParams};
 use cobot::episode::Episode;
+use cobot::human::{HumanKind, HumanParams};
+use cobot::sim::{Sim, Summary, untimed};
+use cobot::solver::Solver;
+use cobot::world::{Agent, JointState};
 use serde_json::Value;
 
 fn cobot(args: &[&str]) -> Output {
@@ -56,4 +66,77 @@ fn episodes_written_before_the_deadline_load_with_the_default() {
     assert!(!text.lines().next().unwrap().contains("deadline_ms"), "the sample predates the deadline");
     let episode: Episode = cobot::episode::load(&path).unwrap();
     assert_eq!(episode.header.model_params.deadline_ms, cobot::ai::deadline::DEFAULT_DEADLINE_MS);
+}
+
+/// A clock on which every reading advances the time by `step` µs: it
+/// counts work, not time, so a test on it never depends on the machine.
+fn ticking(step: u64) -> Clock {
+    let now = Arc::new(AtomicU64::new(0));
+    Clock::new(move || now.fetch_add(step, Ordering::Relaxed))
+}
+
+fn solver(level: &str) -> Arc<Solver> {
+    Arc::new(Solver::new(&cobot::shipped::load(cobot::shipped::find(level).unwrap()).unwrap()))
+}
+
+/// `joint` with the greedy human on `level`, the robot on `clock` (if any).
+fn play_joint(solver: &Arc<Solver>, clock: Option<Clock>) -> (Vec<Decision>, Summary) {
+    let params = ModelParams { clock, ..ModelParams::default() };
+    let mut sim = Sim::build(solver.clone(), ModelKind::Joint, HumanKind::Greedy, &params, &HumanParams::default(), 3);
+    sim.run(&mut untimed);
+    (sim.decisions().to_vec(), sim.summary(solver.joint_optimum().cost()))
+}
+
+#[test]
+fn a_clock_that_never_runs_out_changes_no_decision_of_joint() {
+    for level in ["06-narrow-corridor", "12-big-kitchen", "16-two-doors"] {
+        let s = solver(level);
+        let (without, _) = play_joint(&s, None);
+        let (with, _) = play_joint(&s, Some(ticking(0)));
+        assert_eq!(with, without, "{level}");
+        assert!(with.iter().all(|d| d.explanation.fallback.is_none()), "{level}");
+    }
+}
+
+#[test]
+fn past_the_deadline_joint_falls_back_and_says_so() {
+    // Every reading jumps a second: no search finishes, so every new plan
+    // is a step toward the robot's own next item; the team still finishes.
+    let s = solver("07-garden-salad");
+    let (decisions, summary) = play_joint(&s, Some(ticking(1_000_000)));
+    assert_eq!(decisions[0].explanation.fallback, Some(Fallback::Solo), "{:?}", decisions[0]);
+    assert!(decisions.iter().all(|d| d.explanation.fallback != Some(Fallback::Bounded)));
+    assert!(summary.success, "{summary:?}");
+}
+
+#[test]
+fn a_replan_too_long_for_the_deadline_gives_way_to_a_bounded_plan() {
+    // One microsecond a reading, a deadline of 50: the exact search from
+    // 13-banquet's start (5169 states expanded, the clock read every 16)
+    // runs out of its 25 readings; the weighted one needs 5 of the rest.
+    let s = solver("13-banquet");
+    let mut joint = JointFollower::new(Agent::Robot).with_deadline(ticking(1), 0.05);
+    let states = [JointState::start(s.level())];
+    let ctx = Context { solver: &s, states: &states, actions: &[] };
+    let d = joint.decide(&ctx);
+    assert_eq!(d.explanation.fallback, Some(Fallback::Bounded), "{d:?}");
+    let params = ModelParams { clock: Some(ticking(1)), deadline_ms: 0.05, ..ModelParams::default() };
+    let mut sim = Sim::build(s.clone(), ModelKind::Joint, HumanKind::Joint, &params, &HumanParams::default(), 3);
+    sim.run(&mut untimed);
+    assert_eq!(sim.decisions()[0], d);
+    assert!(sim.summary(s.joint_optimum().cost()).success);
+}
+
+#[test]
+fn the_episode_file_marks_the_fallback() {
+    let dir = scratch("fallback");
+    let file = dir.join("e.jsonl");
+    // A deadline of a microsecond leaves no search any time at all.
+    let o = cobot(&["sim", "07-garden-salad", "--model", "joint", "--deadline-ms", "0.001", "--record", file.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&file).unwrap();
+    let first_step: Value = serde_json::from_str(text.lines().nth(1).unwrap()).unwrap();
+    assert_eq!(first_step["explanation"]["fallback"].as_str(), Some("solo"), "{first_step}");
+    let o = cobot(&["replay", file.to_str().unwrap(), "--check"]);
+    assert!(o.status.success(), "{}", stderr(&o));
 }

@@ -54,7 +54,7 @@ impl AiModel for PlanFollower {
             target: floor.last().map(|&i| SubGoal::Item(i)).filter(|_| floor.len() > 1),
             belief,
             action_values: Vec::new(),
-            giving_way: None,
+            ..Explanation::default()
         };
         Decision { action: ja.robot, explanation }
     }

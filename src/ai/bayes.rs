@@ -576,7 +576,15 @@ pub fn explain(
     });
     let hypothesis = if belief.idle() > 0.5 { Some(Hypothesis::Idle) } else { predicted_goal.map(Hypothesis::Goal) };
     let target = state.robot.and_then(|r| robot_target(solver, &r, hypothesis_value(solver, state, hypothesis).robot_items));
-    Explanation { predicted_action, predicted_goal, target, belief: belief.probs().to_vec(), action_values, giving_way: None }
+    Explanation {
+        predicted_action,
+        predicted_goal,
+        target,
+        belief: belief.probs().to_vec(),
+        action_values,
+        giving_way: None,
+        fallback: None,
+    }
 }
 
 #[cfg(test)]

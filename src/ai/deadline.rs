@@ -9,6 +9,7 @@
 //! falls back ([`super::joint`]). Without a clock a model runs as it
 //! always did, to the end of its search.
 
+use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::sync::Arc;
 
@@ -44,6 +45,35 @@ impl fmt::Debug for Clock {
 impl PartialEq for Clock {
     fn eq(&self, other: &Clock) -> bool {
         Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+/// How a decision fell back when its exact computation did not fit the
+/// deadline (the explanation and the episode file say so).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Fallback {
+    /// `joint`: the exact replan did not finish in time; it plays a plan
+    /// at most [`FALLBACK_WEIGHT`] times the optimum (weighted A*).
+    Bounded,
+    /// `joint`: no plan in time at all; one step toward the robot's own
+    /// next sub-goal.
+    Solo,
+}
+
+/// The bound of `joint`'s fallback plan: at most 1.5 times the optimum.
+/// Measured from the start of 13-banquet: 52 steps for T* = 50 in 0.5 ms
+/// (the exact search: 118 ms); of the 16x3 long counter, 115 for T* = 113
+/// in 1.1 ms (exact: 24 ms).
+pub const FALLBACK_WEIGHT: f64 = 1.5;
+
+impl Fallback {
+    /// What the game's panel says.
+    pub fn describe(self) -> String {
+        match self {
+            Fallback::Bounded => format!("short of time: a plan at most {FALLBACK_WEIGHT}x the best"),
+            Fallback::Solo => "short of time: no plan yet, heads for its own next item".into(),
+        }
     }
 }
 

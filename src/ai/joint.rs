@@ -20,16 +20,109 @@
 //! already seen off the plan (it and an adapting partner keep swapping
 //! sub-goals), it walks on toward its own sub-goal for a step.
 //!
+//! **Within a deadline** (the robot, given a clock: [`super::deadline`]),
+//! every exact search it runs has until half the deadline. Work is kept
+//! between steps: each plan found by the start state it was searched from,
+//! and the optimal cost-to-go of every state along it (a suffix of an
+//! optimal plan is optimal), so a state met again costs no search; and an
+//! alternative first action whose admissible bound already exceeds the
+//! optimum is not searched at all. Neither changes a decision: with a
+//! clock that never runs out it plays as without one. When the exact
+//! replan does not finish in time it falls back to a plan at most
+//! [`FALLBACK_WEIGHT`] times the optimum ([`Solver::plan_bounded`], until
+//! 80% of the deadline), and without even that, to one step toward its own
+//! next sub-goal; the explanation's `fallback` says which. While it plays
+//! a fallback plan it tries the exact replan again at every step.
+//!
 //! The same type plays the `joint` simulated human (the ideal partner). It
 //! gives way only to a robot that walked into it with the action it played
 //! the step before (a plan follower pushing on); an adaptive robot, which
 //! changes its action after a collision, gives way first.
 
+use rustc_hash::FxHashMap;
+
 use crate::agent::solo::{Detour, SoloState, appraise, collided_last_step, subgoal_cost, toward};
 use crate::agent::{Context, SubGoal};
+use crate::ai::deadline::{Clock, Deadline, FALLBACK_WEIGHT, Fallback};
 use crate::ai::{AiModel, Decision, Explanation, ModelKind};
 use crate::solver::Solver;
 use crate::world::{Action, Agent, AgentState, Event, JointAction, JointState, step, step_events};
+
+/// The share of the deadline the exact searches of a decision may use.
+const EXACT_SHARE: f64 = 0.5;
+/// The share by which the fallback plan must be found; the rest is left
+/// for the conflict rules and the answer.
+const BOUNDED_SHARE: f64 = 0.8;
+/// States a search within a deadline may keep (64 bytes each: 256 MB);
+/// its time runs out long before.
+const DEADLINE_STATES: usize = 1 << 22;
+/// Solved states kept between steps before the table starts afresh.
+const SOLVED_CAP: usize = 1 << 16;
+
+/// Exact work kept between steps.
+#[derive(Default)]
+struct Solved {
+    /// [`Solver::plan_from`]'s plan, by the state it was searched from.
+    plans: FxHashMap<JointState, Vec<JointAction>>,
+    /// The optimal cost-to-go of every state along those plans.
+    costs: FxHashMap<JointState, u32>,
+}
+
+impl Solved {
+    fn insert(&mut self, solver: &Solver, start: &JointState, plan: &[JointAction]) {
+        if self.costs.len() > SOLVED_CAP {
+            self.plans.clear();
+            self.costs.clear();
+        }
+        let mut s = *start;
+        self.costs.insert(s, plan.len() as u32);
+        for (i, ja) in plan.iter().enumerate() {
+            s = step(solver.level(), &s, *ja);
+            self.costs.insert(s, (plan.len() - i - 1) as u32);
+        }
+        self.plans.insert(*start, plan.to_vec());
+    }
+}
+
+/// One decision's exact searches: the table of solved states first, then a
+/// search until [`EXACT_SHARE`] of the deadline, if there is one.
+struct Exact<'a> {
+    solver: &'a Solver,
+    solved: &'a mut Solved,
+    deadline: Option<Deadline<'a>>,
+}
+
+impl Exact<'_> {
+    /// An optimal plan from `s` ([`Solver::plan_from`]'s), or `None` when the
+    /// search does not finish in time.
+    fn plan(&mut self, s: &JointState) -> Option<Vec<JointAction>> {
+        if let Some(p) = self.solved.plans.get(s) {
+            return Some(p.clone());
+        }
+        let plan = match self.deadline {
+            None => self.solver.plan_from(s).steps,
+            Some(d) => self.solver.plan_within(s, &d.budget(DEADLINE_STATES, EXACT_SHARE)).ok()?.0.steps,
+        };
+        self.solved.insert(self.solver, s, &plan);
+        Some(plan)
+    }
+
+    /// The optimal cost from `s`, or `Err` with a proved lower bound on it
+    /// when the search does not finish in time.
+    fn cost(&mut self, s: &JointState) -> Result<u32, u32> {
+        if let Some(&c) = self.solved.costs.get(s) {
+            return Ok(c);
+        }
+        let Some(d) = self.deadline else { return Ok(self.plan(s).expect("no deadline, no time out").len() as u32) };
+        match self.solver.plan_within(s, &d.budget(DEADLINE_STATES, EXACT_SHARE)) {
+            Ok((plan, _)) => {
+                self.solved.insert(self.solver, s, &plan.steps);
+                Ok(plan.cost())
+            }
+            Err(out) => Err(out.lower),
+        }
+    }
+}
 
 pub struct JointFollower {
     me: Agent,
@@ -45,6 +138,12 @@ pub struct JointFollower {
     /// [`JointFollower::stalled_partners_item`]): walked to until someone
     /// picks it up.
     takeover: Option<SubGoal>,
+    /// The clock and the deadline of a decision in milliseconds; without
+    /// them every replan is exact, however long it takes.
+    deadline: Option<(Clock, f64)>,
+    solved: Solved,
+    /// Why the plan being followed is not an exact one.
+    fallback: Option<Fallback>,
 }
 
 impl JointFollower {
@@ -57,7 +156,15 @@ impl JointFollower {
             cursor: 0,
             detour: None,
             takeover: None,
+            deadline: None,
+            solved: Solved::default(),
+            fallback: None,
         }
+    }
+
+    /// The same agent deciding within `deadline_ms` on `clock`.
+    pub fn with_deadline(self, clock: Clock, deadline_ms: f64) -> JointFollower {
+        JointFollower { deadline: Some((clock, deadline_ms)), ..self }
     }
 
     /// The plan both sides of a joint team compute from `state` and the
@@ -69,10 +176,14 @@ impl JointFollower {
     /// its slack on whatever moves the search happens to return: it dithers
     /// when its partner keeps leaving the plan, and swaps items back and
     /// forth with a partner who adapts to it.
-    fn canonical_plan(solver: &Solver, state: &JointState, keep: Option<SubGoal>) -> Vec<JointAction> {
-        let base = solver.plan_from(state).steps;
-        let Some(&first) = base.first() else { return base };
-        let Some(robot) = state.robot else { return base };
+    ///
+    /// `None` when the search for the plan does not finish in time; the
+    /// alternatives that do not are left out.
+    fn canonical_plan(exact: &mut Exact, state: &JointState, keep: Option<SubGoal>) -> Option<Vec<JointAction>> {
+        let solver = exact.solver;
+        let base = exact.plan(state)?;
+        let Some(&first) = base.first() else { return Some(base) };
+        let Some(robot) = state.robot else { return Some(base) };
         let keep = keep.filter(|g| match g {
             SubGoal::Item(k) => state.floor & (1 << k) != 0 || robot.holding == Some(*k),
             SubGoal::Deliver => robot.holding.is_some(),
@@ -89,19 +200,52 @@ impl JointFollower {
         better.sort_by_key(|&(c, a)| (c, a.index()));
         for (_, a) in better {
             let next = after(a);
-            let rest = solver.plan_from(&next).steps;
-            if rest.len() + 1 == base.len() {
+            // The alternative is optimal only if its cost is one less than
+            // the plan's: the admissible bound rules most out unsearched.
+            let optimal = solver.heuristic(&next) < base.len() as u32
+                && match exact.cost(&next) {
+                    Ok(c) => c + 1 == base.len() as u32,
+                    Err(_) => break,
+                };
+            if let Some(rest) = optimal.then(|| exact.plan(&next)).flatten() {
                 let mut plan = vec![JointAction::new(a, first.human)];
                 plan.extend(rest);
-                return plan;
+                return Some(plan);
             }
         }
-        base
+        Some(base)
     }
 
-    fn replan(&mut self, solver: &Solver, state: &JointState) {
-        let keep = self.cursor.checked_sub(1).and_then(|i| self.next_goal[Agent::Robot.index()].get(i).copied().flatten());
-        self.plan = Self::canonical_plan(solver, state, keep);
+    /// The exact searches of a decision that started at `deadline`.
+    fn exact<'a>(solver: &'a Solver, solved: &'a mut Solved, deadline: Option<Deadline<'a>>) -> Exact<'a> {
+        Exact { solver, solved, deadline }
+    }
+
+    /// A new plan from `state`: the canonical exact plan, or, past its time,
+    /// a bounded-suboptimal one; `false` when neither was found in time.
+    fn replan(&mut self, solver: &Solver, state: &JointState, deadline: Option<Deadline>) -> bool {
+        let keep = self.planned_subgoal(Agent::Robot);
+        let exact = Self::canonical_plan(&mut Self::exact(solver, &mut self.solved, deadline), state, keep);
+        let plan = match (exact, deadline) {
+            (Some(plan), _) => {
+                self.fallback = None;
+                plan
+            }
+            (None, Some(d)) => match solver.plan_bounded(state, FALLBACK_WEIGHT, &d.budget(DEADLINE_STATES, BOUNDED_SHARE)) {
+                Some(plan) => {
+                    self.fallback = Some(Fallback::Bounded);
+                    plan.steps
+                }
+                None => return false,
+            },
+            (None, None) => unreachable!("without a deadline the exact search always ends"),
+        };
+        self.set_plan(solver, state, plan);
+        true
+    }
+
+    fn set_plan(&mut self, solver: &Solver, state: &JointState, plan: Vec<JointAction>) {
+        self.plan = plan;
         self.states = vec![*state];
         let mut events = Vec::with_capacity(self.plan.len());
         for ja in &self.plan {
@@ -128,13 +272,14 @@ impl JointFollower {
 
     /// After a collision off the plan: the best reply to the partner
     /// repeating its last action.
-    fn answer_stall(&self, ctx: &Context) -> Action {
-        let solver = ctx.solver;
+    /// Past the deadline's exact share a cost is the search's lower bound.
+    fn answer_stall(&mut self, ctx: &Context, deadline: Option<Deadline>) -> Action {
+        let mut exact = Self::exact(ctx.solver, &mut self.solved, deadline);
         let other = ctx.actions[ctx.t() - 1].of(self.me.other());
         let mut best: Option<((bool, bool, u32), Action)> = None;
         for a in Action::ALL {
             let ap = appraise(ctx, self.me, a, other);
-            let key = (ap.stops, ap.unchanged, 1 + solver.plan_from(&ap.next).cost());
+            let key = (ap.stops, ap.unchanged, 1 + exact.cost(&ap.next).unwrap_or_else(|lower| lower));
             if best.is_none_or(|(k, _)| key < k) {
                 best = Some((key, a));
             }
@@ -188,11 +333,13 @@ impl JointFollower {
     }
 
     pub fn decide(&mut self, ctx: &Context) -> Decision {
-        let solver = ctx.solver;
         let state = ctx.state();
         if state.agent(self.me).is_none() {
             return Decision { action: Action::Wait, explanation: Explanation::default() };
         }
+        // The clock outside `self`, so that the deadline can be lent along.
+        let timing = self.deadline.clone();
+        let deadline = timing.as_ref().map(|(clock, ms)| Deadline::start(clock, *ms));
         if self.detour.is_some() {
             // A collision on the way ends a detour: the partner is moving after all.
             if !collided_last_step(ctx)
@@ -207,54 +354,85 @@ impl JointFollower {
         }
         let on_plan = self.states.get(self.cursor) == Some(state);
         if !on_plan {
-            // The robot gives way at once; the human only to a robot that
-            // pushes on with the action it played before (two partners who
-            // always gave way at once would dodge into each other in step).
-            let t = ctx.t();
-            let yields = match self.me {
-                Agent::Robot => true,
-                Agent::Human => t >= 2 && ctx.actions[t - 1].robot == ctx.actions[t - 2].robot,
-            };
-            let collided = collided_last_step(ctx);
-            let stalled = yields && state.agent(self.me.other()).is_some() && collided;
-            let target = self.planned_subgoal(self.me);
-            if stalled && let Some(d) = Detour::start(ctx, self.me, target) {
-                self.detour = Some(d);
-                self.states.clear();
-                self.plan.clear();
-                if let Some(d) = self.detour_step(ctx) {
-                    return d;
-                }
-                self.detour = None;
+            if let Some(d) = self.off_plan(ctx, deadline) {
+                return d;
             }
-            if !collided
-                && ctx.states[..ctx.t()].contains(state)
-                && let Some(g) = self.planned_subgoal(self.me).or_else(|| self.stalled_partners_item())
-            {
-                // Back in a state already seen: the two of us are swapping
-                // sub-goals back and forth (go on with its own for a step), or
-                // waiting for each other (take the partner's item over).
-                self.states.clear();
-                self.plan.clear();
-                if self.planned_subgoal(self.me).is_none() {
-                    self.takeover = Some(g);
-                    if let Some(d) = self.takeover_step(ctx) {
-                        return d;
-                    }
-                }
-                let me = state.agent(self.me).expect("present");
-                let action = toward(solver, me, state.floor, g);
-                return Decision { action, explanation: Explanation { target: Some(g), ..Explanation::default() } };
+        } else if self.fallback.is_some() {
+            // On a fallback plan: the exact one may fit in time now.
+            let keep = self.planned_subgoal(Agent::Robot);
+            if let Some(plan) = Self::canonical_plan(&mut Self::exact(ctx.solver, &mut self.solved, deadline), state, keep) {
+                self.fallback = None;
+                self.set_plan(ctx.solver, state, plan);
             }
-            if stalled {
-                let action = self.answer_stall(ctx);
-                // Replan at the next step, whatever the partner does.
-                self.states.clear();
-                self.plan.clear();
-                return Decision { action, explanation: Explanation::default() };
-            }
-            self.replan(solver, state);
         }
+        self.follow(state)
+    }
+
+    /// Off the plan: a detour, a step of its own, an answer to a stall, or
+    /// a new plan (`None`: follow it).
+    fn off_plan(&mut self, ctx: &Context, deadline: Option<Deadline>) -> Option<Decision> {
+        let solver = ctx.solver;
+        let state = ctx.state();
+        // The robot gives way at once; the human only to a robot that
+        // pushes on with the action it played before (two partners who
+        // always gave way at once would dodge into each other in step).
+        let t = ctx.t();
+        let yields = match self.me {
+            Agent::Robot => true,
+            Agent::Human => t >= 2 && ctx.actions[t - 1].robot == ctx.actions[t - 2].robot,
+        };
+        let collided = collided_last_step(ctx);
+        let stalled = yields && state.agent(self.me.other()).is_some() && collided;
+        let mine = self.planned_subgoal(self.me);
+        if stalled && let Some(d) = Detour::start(ctx, self.me, mine) {
+            self.detour = Some(d);
+            self.states.clear();
+            self.plan.clear();
+            if let Some(d) = self.detour_step(ctx) {
+                return Some(d);
+            }
+            self.detour = None;
+        }
+        let me = state.agent(self.me).expect("present");
+        if !collided
+            && ctx.states[..ctx.t()].contains(state)
+            && let Some(g) = mine.or_else(|| self.stalled_partners_item())
+        {
+            // Back in a state already seen: the two of us are swapping
+            // sub-goals back and forth (go on with its own for a step), or
+            // waiting for each other (take the partner's item over).
+            self.states.clear();
+            self.plan.clear();
+            if mine.is_none() {
+                self.takeover = Some(g);
+                if let Some(d) = self.takeover_step(ctx) {
+                    return Some(d);
+                }
+            }
+            let action = toward(solver, me, state.floor, g);
+            return Some(Decision { action, explanation: Explanation { target: Some(g), ..Explanation::default() } });
+        }
+        if stalled {
+            let action = self.answer_stall(ctx, deadline);
+            // Replan at the next step, whatever the partner does.
+            self.states.clear();
+            self.plan.clear();
+            return Some(Decision { action, explanation: Explanation::default() });
+        }
+        if self.replan(solver, state, deadline) {
+            return None;
+        }
+        // No plan in time: a step toward its own next sub-goal.
+        self.states.clear();
+        self.plan.clear();
+        self.fallback = Some(Fallback::Solo);
+        let target = mine.or_else(|| SoloState::of(state, self.me).and_then(|s| s.next_subgoal(solver)));
+        let action = target.map_or(Action::Wait, |g| toward(solver, me, state.floor, g));
+        Some(Decision { action, explanation: Explanation { target, fallback: self.fallback, ..Explanation::default() } })
+    }
+
+    /// The next step of the plan.
+    fn follow(&mut self, state: &JointState) -> Decision {
         let i = self.cursor;
         let Some(ja) = self.plan.get(i).copied() else {
             return Decision { action: Action::Wait, explanation: Explanation::default() };
@@ -265,6 +443,7 @@ impl JointFollower {
             predicted_action: state.agent(other).map(|_| ja.of(other)),
             predicted_goal: state.agent(other).and_then(|_| self.next_goal[other.index()][i]),
             target: self.next_goal[self.me.index()][i],
+            fallback: self.fallback,
             ..Explanation::default()
         };
         Decision { action: ja.of(self.me), explanation }

@@ -54,6 +54,10 @@ pub struct Explanation {
     /// model's action.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub giving_way: Option<String>,
+    /// The model's exact computation did not fit the deadline, and how it
+    /// fell back ([`deadline::Fallback`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fallback: Option<deadline::Fallback>,
 }
 
 /// A model's choice for one step.
@@ -211,7 +215,13 @@ impl ModelKind {
             ModelKind::Static => return Box::new(static_plan::StaticPlan::new(Agent::Robot)),
             ModelKind::Replan => Box::new(replan::Replanning::new(Agent::Robot, params.replan_prediction)),
             ModelKind::Goal => Box::new(goal::GoalPredicting::new(Agent::Robot, true)),
-            ModelKind::Joint => Box::new(joint::JointFollower::new(Agent::Robot)),
+            ModelKind::Joint => {
+                let joint = joint::JointFollower::new(Agent::Robot);
+                Box::new(match &params.clock {
+                    Some(clock) => joint.with_deadline(clock.clone(), params.deadline_ms),
+                    None => joint,
+                })
+            }
             ModelKind::Bayes => Box::new(bayes::Bayes::new(solver, params.belief())),
             ModelKind::Mcts => Box::new(mcts::Mcts::new(solver, params.mcts(), params.clock.clone(), seed)),
             ModelKind::StaticSkip => return Box::new(static_plan::SkippingPlan::new(Agent::Robot)),

@@ -175,6 +175,9 @@ fn robot_lines(scene: &Scene, theme: &Theme, width: usize) -> Vec<Line<'static>>
         Thought::None => {}
         Thought::Explained { explanation, decision_us } => {
             out.extend(para(&robot_sentence(scene, explanation, theme), width, theme.robot()));
+            if let Some(f) = explanation.fallback {
+                out.extend(para(&f.describe(), width, theme.dim()));
+            }
             if scene.details {
                 out.extend(details(scene, explanation, *decision_us, theme, width));
             }
