@@ -10,10 +10,10 @@ use crate::ai::{ModelKind, ModelParams};
 use crate::generate::{GenParams, generate, problem_seed};
 use crate::human::{HumanKind, HumanParams};
 use crate::level::{Level, LevelError};
-use crate::metrics::Collisions;
+use crate::metrics::{Collisions, Measures, Trace};
 use crate::sim::{Sim, Timer, untimed};
 use crate::solver::Solver;
-use crate::stats::{ci95, mean, percentile};
+use crate::stats::{PairedTest, ci95, mean, median, percentile};
 
 /// An AI model playing with a simulated human.
 pub type Pairing = (ModelKind, HumanKind);
@@ -123,6 +123,9 @@ pub struct EpisodeFigures {
     pub decide_ns: Vec<u64>,
     /// How often the two got in each other's way.
     pub collisions: Collisions,
+    /// Fluency and prediction ([`crate::metrics`]), as `cobot analyze`
+    /// computes them from the recorded episode.
+    pub measures: Measures,
 }
 
 /// Every episode of one level.
@@ -148,11 +151,9 @@ pub fn run_level(
         let mut sim = Sim::build(solver.clone(), ai, human, model_params, human_params, problem.seed);
         sim.run(time);
         let summary = sim.summary(joint_optimum);
-        let session = sim.session();
-        let collisions = Collisions::of(session.level(), session.states(), session.actions());
-        (summary.steps, summary.success, sim.decide_ns().to_vec(), collisions)
+        (summary.steps, summary.success, sim.decide_ns().to_vec(), episode_measures(&sim))
     };
-    let played: Vec<(usize, bool, Vec<u64>, Collisions)> = pairings.iter().map(|&(a, h)| play(a, h, &mut *time)).collect();
+    let played: Vec<_> = pairings.iter().map(|&(a, h)| play(a, h, &mut *time)).collect();
     let ideal = |human: HumanKind| -> usize {
         if !human.present() {
             return joint_optimum as usize;
@@ -165,7 +166,7 @@ pub fn run_level(
     let episodes = pairings
         .iter()
         .zip(&played)
-        .map(|(&(ai, human), (steps, success, decide_ns, collisions))| EpisodeFigures {
+        .map(|(&(ai, human), (steps, success, decide_ns, (collisions, measures)))| EpisodeFigures {
             ai,
             human,
             steps: *steps,
@@ -174,9 +175,59 @@ pub fn run_level(
             c_bsr: if *steps == 0 { 1.0 } else { ideal(human) as f64 / *steps as f64 },
             decide_ns: decide_ns.clone(),
             collisions: *collisions,
+            measures: *measures,
         })
         .collect();
     LevelFigures { n: problem.n, joint_optimum, episodes }
+}
+
+/// The collision and the fluency measures of a played episode.
+fn episode_measures(sim: &Sim) -> (Collisions, Measures) {
+    let session = sim.session();
+    let (level, states, actions) = (session.level(), session.states(), session.actions());
+    let explanations: Vec<_> = sim.decisions().iter().map(|d| d.explanation.clone()).collect();
+    let trace = Trace { level, states, actions, explanations: &explanations, ms: None };
+    (Collisions::of(level, states, actions), Measures::of(&trace))
+}
+
+/// Fluency and prediction columns of a row: each a share pooled over the
+/// steps of the row's episodes (as `cobot analyze` pools a group), `None`
+/// when nothing was counted (no human, no predictions, no belief).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Fluency {
+    pub h_idle: Option<f64>,
+    pub r_idle: Option<f64>,
+    pub c_act: Option<f64>,
+    pub action_accuracy: Option<f64>,
+    pub goal_accuracy: Option<f64>,
+    pub belief_on_actual: Option<f64>,
+}
+
+impl Fluency {
+    pub fn of(episodes: &[&EpisodeFigures]) -> Fluency {
+        let mut m = Measures::default();
+        for e in episodes {
+            m.pool(&e.measures);
+        }
+        Fluency {
+            h_idle: m.h_idle.value(),
+            r_idle: m.r_idle.value(),
+            c_act: m.c_act.value(),
+            action_accuracy: m.action_accuracy.value(),
+            goal_accuracy: m.goal_accuracy.value(),
+            belief_on_actual: m.belief_on_actual.value(),
+        }
+    }
+
+    /// The values in the order of the CSV columns.
+    pub fn values(&self) -> [Option<f64>; 6] {
+        [self.h_idle, self.r_idle, self.c_act, self.action_accuracy, self.goal_accuracy, self.belief_on_actual]
+    }
+
+    /// The CSV cells (empty where not defined).
+    pub fn to_csv(&self) -> String {
+        self.values().map(|v| v.map_or_else(String::new, |v| format!("{v:.4}"))).join(",")
+    }
 }
 
 /// One line of a report: a pairing over the levels with `n` items, or over
@@ -201,6 +252,11 @@ pub struct Row {
     pub collision_rate: f64,
     /// The mean number of standoffs (runs of 3+ collision steps) per episode.
     pub standoffs: f64,
+    /// The median C_bsr: the mean is one livelocked yardstick away from
+    /// meaning nothing (t_ideal = max_steps).
+    pub median_c_bsr: f64,
+    #[serde(flatten)]
+    pub fluency: Fluency,
 }
 
 fn serialize_n<S: serde::Serializer>(n: &Option<usize>, s: S) -> Result<S::Ok, S::Error> {
@@ -212,7 +268,7 @@ fn serialize_n<S: serde::Serializer>(n: &Option<usize>, s: S) -> Result<S::Ok, S
 
 impl Row {
     /// The CSV header, exactly as the issue specifies.
-    pub const CSV_HEADER: &'static str = "n,ai,human,levels,mean_c,ci95_c,mean_c_bsr,success_rate,mean_steps,decision_p50_us,decision_p99_us,episode_ai_ms,collision_rate,standoffs";
+    pub const CSV_HEADER: &'static str = "n,ai,human,levels,mean_c,ci95_c,mean_c_bsr,success_rate,mean_steps,decision_p50_us,decision_p99_us,episode_ai_ms,collision_rate,standoffs,median_c_bsr,h_idle,r_idle,c_act,action_accuracy,goal_accuracy,belief_on_actual";
 
     /// The `n` column: the item count or `all`.
     pub fn n_label(&self) -> String {
@@ -221,7 +277,7 @@ impl Row {
 
     pub fn to_csv(&self) -> String {
         format!(
-            "{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.2},{:.1},{:.1},{:.3},{:.4},{:.3}",
+            "{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.2},{:.1},{:.1},{:.3},{:.4},{:.3},{:.4},{}",
             self.n_label(),
             self.ai.name(),
             self.human.name(),
@@ -235,7 +291,9 @@ impl Row {
             self.decision_p99_us,
             self.episode_ai_ms,
             self.collision_rate,
-            self.standoffs
+            self.standoffs,
+            self.median_c_bsr,
+            self.fluency.to_csv()
         )
     }
 
@@ -260,6 +318,8 @@ impl Row {
             episode_ai_ms: episodes.iter().map(|e| e.decide_ns.iter().sum::<u64>() as f64).sum::<f64>() / k / 1e6,
             collision_rate: mean(&episodes.iter().map(|e| e.collisions.rate()).collect::<Vec<_>>()),
             standoffs: mean(&episodes.iter().map(|e| e.collisions.standoffs as f64).collect::<Vec<_>>()),
+            median_c_bsr: median(&bsr).unwrap_or(0.0),
+            fluency: Fluency::of(episodes),
         }
     }
 }
@@ -282,6 +342,49 @@ pub fn aggregate(levels: &[LevelFigures], pairings: &[Pairing]) -> Vec<Row> {
     rows
 }
 
+/// Two AI models with one simulated human, paired by level: the mean
+/// difference of C (`a` − `b`) with its 95% interval and a paired t-test,
+/// and on how many levels `a` did better, as well or worse.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Comparison {
+    pub a: ModelKind,
+    pub b: ModelKind,
+    pub human: HumanKind,
+    pub mean_c_a: f64,
+    pub mean_c_b: f64,
+    pub test: PairedTest,
+    pub wins: usize,
+    pub ties: usize,
+    pub losses: usize,
+}
+
+/// The paired comparison of `a` and `b` with every human both played with
+/// on every level (in the order of `humans`).
+pub fn compare(levels: &[LevelFigures], a: ModelKind, b: ModelKind, humans: &[HumanKind]) -> Vec<Comparison> {
+    let c_of = |l: &LevelFigures, ai: ModelKind, h: HumanKind| l.episodes.iter().find(|e| (e.ai, e.human) == (ai, h)).map(|e| e.c);
+    humans
+        .iter()
+        .filter_map(|&human| {
+            let pairs: Vec<(f64, f64)> = levels.iter().map(|l| c_of(l, a, human).zip(c_of(l, b, human))).collect::<Option<_>>()?;
+            let (ca, cb): (Vec<f64>, Vec<f64>) = pairs.iter().copied().unzip();
+            let diffs: Vec<f64> = pairs.iter().map(|(x, y)| x - y).collect();
+            // C is a ratio of step counts: a difference below this is a tie.
+            let tie = |d: &f64| d.abs() < 1e-9;
+            Some(Comparison {
+                a,
+                b,
+                human,
+                mean_c_a: mean(&ca),
+                mean_c_b: mean(&cb),
+                test: PairedTest::of(&diffs),
+                wins: diffs.iter().filter(|d| !tie(d) && **d > 0.0).count(),
+                ties: diffs.iter().filter(|d| tie(d)).count(),
+                losses: diffs.iter().filter(|d| !tie(d) && **d < 0.0).count(),
+            })
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -292,6 +395,31 @@ mod tests {
         assert_eq!(thesis_figures(0, 8), Some((0.57, 0.06)));
         assert_eq!(thesis_figures(4, 3), None);
         assert_eq!(thesis_figures(0, 9), None);
+    }
+
+    #[test]
+    fn paired_comparison_by_level() {
+        let ep = |ai, c| EpisodeFigures {
+            ai,
+            human: HumanKind::Greedy,
+            steps: 10,
+            success: true,
+            c,
+            c_bsr: 1.0,
+            decide_ns: Vec::new(),
+            collisions: Collisions::default(),
+            measures: Measures::default(),
+        };
+        let level =
+            |a: f64, b: f64| LevelFigures { n: 2, joint_optimum: 5, episodes: vec![ep(ModelKind::Replan, a), ep(ModelKind::Goal, b)] };
+        let levels = [level(0.9, 0.8), level(0.5, 0.5), level(0.7, 0.8), level(1.0, 0.6)];
+        let c = compare(&levels, ModelKind::Replan, ModelKind::Goal, &[HumanKind::Greedy, HumanKind::Random]);
+        assert_eq!(c.len(), 1, "no random human was played");
+        let c = &c[0];
+        assert_eq!((c.wins, c.ties, c.losses), (2, 1, 1));
+        assert!((c.test.diff.mean.unwrap() - 0.1).abs() < 1e-12);
+        assert!((c.mean_c_a - 0.775).abs() < 1e-12 && (c.mean_c_b - 0.675).abs() < 1e-12);
+        assert!(c.test.diff.ci_low.unwrap() < 0.1 && c.test.diff.ci_high.unwrap() > 0.1);
     }
 
     #[test]

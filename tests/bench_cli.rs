@@ -15,7 +15,7 @@ fn ok(args: &[&str]) -> String {
     String::from_utf8(o.stdout).expect("UTF-8 output")
 }
 
-const HEADER: &str = "n,ai,human,levels,mean_c,ci95_c,mean_c_bsr,success_rate,mean_steps,decision_p50_us,decision_p99_us,episode_ai_ms,collision_rate,standoffs";
+const HEADER: &str = "n,ai,human,levels,mean_c,ci95_c,mean_c_bsr,success_rate,mean_steps,decision_p50_us,decision_p99_us,episode_ai_ms,collision_rate,standoffs,median_c_bsr,h_idle,r_idle,c_act,action_accuracy,goal_accuracy,belief_on_actual";
 
 /// The CSV rows without the three timing columns.
 fn figures(csv: &str) -> Vec<String> {
@@ -30,7 +30,7 @@ fn the_csv_has_exactly_the_issue_columns_and_a_row_per_n_and_pairing() {
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     // n = 2, 3 and all, times the thesis's five columns and our skipping variant.
     assert_eq!(rows.len(), 3 * 6, "{csv}");
-    assert!(rows.iter().all(|r| r.len() == 14));
+    assert!(rows.iter().all(|r| r.len() == 21));
     for r in &rows {
         let rate: f64 = r[12].parse().unwrap();
         let standoffs: f64 = r[13].parse().unwrap();
@@ -111,4 +111,34 @@ fn shipped_levels_and_bad_input() {
     let o = cobot(&["bench", "--items", "5..2"]);
     assert_eq!(o.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn compare_pairs_two_models_by_level_with_every_human() {
+    let csv = ok(&["bench", "--per-n", "2", "--items", "2..3", "--compare", "replan,goal", "--format", "csv"]);
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("a,b,human,levels,mean_c_a,mean_c_b,diff,ci95_low,ci95_high,t,p,better,same,worse"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 9, "one row per simulated human: {csv}");
+    for r in &rows {
+        assert_eq!((r[0], r[1], r[3]), ("replan", "goal", "4"), "{r:?}");
+        let (a, b, d): (f64, f64, f64) = (r[4].parse().unwrap(), r[5].parse().unwrap(), r[6].parse().unwrap());
+        assert!((a - b - d).abs() < 1e-3, "the mean difference is the difference of the means: {r:?}");
+        let counts: usize = r[11..14].iter().map(|c| c.parse::<usize>().unwrap()).sum();
+        assert_eq!(counts, 4);
+    }
+    for bad in [&["--compare", "goal"][..], &["--compare", "goal,goal"][..]] {
+        let o = cobot(&[&["bench", "--per-n", "1", "--items", "2..2"][..], bad].concat());
+        assert_eq!(o.status.code(), Some(2), "{bad:?}");
+    }
+}
+
+#[test]
+fn plain_bench_prints_the_thesis_tables_under_both_rules_with_fluency() {
+    let out = ok(&["bench", "--per-n", "2", "--items", "2..3"]);
+    assert_eq!(out.matches("Table 6.1").count(), 2, "{out}");
+    assert_eq!(out.matches("Fluency and prediction").count(), 2, "{out}");
+    assert!(out.contains("collisions = \"none\""), "{out}");
+    let one = ok(&["bench", "--per-n", "2", "--items", "2..3", "--collisions", "none"]);
+    assert_eq!(one.matches("Table 6.1").count(), 1, "a rule given: that rule only");
 }

@@ -81,11 +81,36 @@ pub struct BeliefParams {
     /// Probability ε per step that the human changes sub-goal.
     pub switch: f64,
     pub prior: Prior,
+    /// The four hand-set constants (`bayes` uses all four, `mcts` the idle
+    /// prior); not recorded, always the defaults outside a tuning sweep
+    /// (assets/TUNING.md).
+    #[serde(skip)]
+    pub tuning: Tuning,
 }
 
 impl Default for BeliefParams {
     fn default() -> Self {
-        BeliefParams { beta: 2.0, switch: 0.1, prior: Prior::Uniform }
+        BeliefParams { beta: 2.0, switch: 0.1, prior: Prior::Uniform, tuning: Tuning::default() }
+    }
+}
+
+/// The hand-set constants of `bayes`, as one value so that a sensitivity
+/// sweep can vary them (assets/TUNING.md); the defaults are the constants.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tuning {
+    /// [`IDLE_PRIOR`].
+    pub idle_prior: f64,
+    /// [`PERSISTENCE`].
+    pub persistence: f64,
+    /// [`STANDOFF`].
+    pub standoff: f64,
+    /// [`WORK_WEIGHT`].
+    pub work_weight: f64,
+}
+
+impl Default for Tuning {
+    fn default() -> Self {
+        Tuning { idle_prior: IDLE_PRIOR, persistence: PERSISTENCE, standoff: STANDOFF, work_weight: WORK_WEIGHT }
     }
 }
 
@@ -104,7 +129,7 @@ pub struct Belief {
 impl Belief {
     /// The prior belief in `state`.
     pub fn new(solver: &Solver, state: &JointState, params: BeliefParams) -> Belief {
-        let idle = if state.human.is_some() { IDLE_PRIOR } else { 0.0 };
+        let idle = if state.human.is_some() { params.tuning.idle_prior } else { 0.0 };
         Belief { params, probs: prior(solver, state, params), idle }
     }
 
@@ -180,7 +205,7 @@ impl Belief {
         let eps = self.params.switch;
         // Whether the human acts with a purpose is about the person, not
         // the sub-goal: it survives resets, and drifts back to its prior.
-        self.idle = (1.0 - eps) * self.idle + eps * IDLE_PRIOR;
+        self.idle = (1.0 - eps) * self.idle + eps * self.params.tuning.idle_prior;
         let fresh = prior(solver, after, self.params);
         if hb.holding != ha.holding {
             // A pick-up (now `Deliver`) or a delivery (a new item to choose).
@@ -240,7 +265,12 @@ pub struct RelaxedValue {
 impl RelaxedValue {
     /// Team time with work as a tie-break.
     pub fn cost(&self) -> f64 {
-        self.team as f64 + WORK_WEIGHT * self.work as f64
+        self.cost_with(WORK_WEIGHT)
+    }
+
+    /// [`RelaxedValue::cost`] with another weight of work.
+    pub fn cost_with(&self, work_weight: f64) -> f64 {
+        self.team as f64 + work_weight * self.work as f64
     }
 }
 
@@ -368,12 +398,22 @@ pub const STANDOFF: f64 = 2.0;
 
 /// [`STANDOFF`] when `next` repeats `state` during a standoff, else 0.
 pub fn standoff(state: &JointState, next: &JointState, persist: Option<Action>) -> f64 {
-    if persist.is_some() && next == state { STANDOFF } else { 0.0 }
+    standoff_with(state, next, persist, STANDOFF)
+}
+
+/// [`standoff`] with another charge.
+fn standoff_with(state: &JointState, next: &JointState, persist: Option<Action>, charge: f64) -> f64 {
+    if persist.is_some() && next == state { charge } else { 0.0 }
 }
 
 /// The predicted human action distribution toward `goal`: the Boltzmann
 /// model, mixed with repeating a blocked move.
 pub fn predicted_human_actions(solver: &Solver, state: &JointState, goal: SubGoal, beta: f64, persist: Option<Action>) -> [f64; 6] {
+    predicted_with(solver, state, goal, beta, persist, PERSISTENCE)
+}
+
+/// [`predicted_human_actions`] with another weight of persistence.
+fn predicted_with(solver: &Solver, state: &JointState, goal: SubGoal, beta: f64, persist: Option<Action>, persistence: f64) -> [f64; 6] {
     let Some(h) = state.human else {
         let mut wait = [0.0; 6];
         wait[Action::Wait.index()] = 1.0;
@@ -381,8 +421,8 @@ pub fn predicted_human_actions(solver: &Solver, state: &JointState, goal: SubGoa
     };
     let mut p = action_probs(solver, &h, state.floor, goal, beta);
     if let Some(a) = persist {
-        p.iter_mut().for_each(|x| *x *= 1.0 - PERSISTENCE);
-        p[a.index()] += PERSISTENCE;
+        p.iter_mut().for_each(|x| *x *= 1.0 - persistence);
+        p[a.index()] += persistence;
     }
     p
 }
@@ -467,10 +507,21 @@ pub fn hypotheses(belief: &Belief) -> Vec<(Hypothesis, f64)> {
 
 /// The predicted human action distribution under a hypothesis.
 pub fn hypothesis_actions(solver: &Solver, state: &JointState, h: Hypothesis, beta: f64, persist: Option<Action>) -> [f64; 6] {
+    hypothesis_actions_with(solver, state, h, beta, persist, PERSISTENCE)
+}
+
+fn hypothesis_actions_with(
+    solver: &Solver,
+    state: &JointState,
+    h: Hypothesis,
+    beta: f64,
+    persist: Option<Action>,
+    persistence: f64,
+) -> [f64; 6] {
     match h {
-        Hypothesis::Goal(g) => predicted_human_actions(solver, state, g, beta, persist),
+        Hypothesis::Goal(g) => predicted_with(solver, state, g, beta, persist, persistence),
         // β = 0: every action alike.
-        Hypothesis::Idle => predicted_human_actions(solver, state, SubGoal::Deliver, 0.0, persist),
+        Hypothesis::Idle => predicted_with(solver, state, SubGoal::Deliver, 0.0, persist, persistence),
     }
 }
 
@@ -492,18 +543,19 @@ pub fn hypothesis_value(solver: &Solver, state: &JointState, h: Option<Hypothesi
 /// `persist` is a blocked human move ([`blocked_human_move`]).
 pub fn decide_by_expectation(solver: &Solver, state: &JointState, belief: &Belief, persist: Option<Action>) -> Decision {
     let level = solver.level();
-    let beta = belief.params().beta;
+    let (beta, tuning) = (belief.params().beta, belief.params().tuning);
     let robot_actions = distinct_robot_actions(solver, state);
     // The hypotheses worth planning for, each with its human action distribution.
     let goals: Vec<(Hypothesis, f64, [f64; 6])> = hypotheses(belief)
         .into_iter()
         .filter(|(_, p)| *p > NEGLIGIBLE)
-        .map(|(g, p)| (g, p, hypothesis_actions(solver, state, g, beta, persist)))
+        .map(|(g, p)| (g, p, hypothesis_actions_with(solver, state, g, beta, persist, tuning.persistence)))
         .collect();
     let mut values = Vec::with_capacity(robot_actions.len());
     for &ar in &robot_actions {
         let expected = if goals.is_empty() {
-            1.0 + goal_conditioned_value(solver, &step(level, state, JointAction::new(ar, Action::Wait)), None).cost()
+            1.0 + goal_conditioned_value(solver, &step(level, state, JointAction::new(ar, Action::Wait)), None)
+                .cost_with(tuning.work_weight)
         } else {
             let mut sum = 0.0;
             let mut mass = 0.0;
@@ -514,7 +566,8 @@ pub fn decide_by_expectation(solver: &Solver, state: &JointState, belief: &Belie
                         continue;
                     }
                     let next = step(level, state, JointAction::new(ar, ah));
-                    sum += w * (1.0 + hypothesis_value(solver, &next, Some(g)).cost() + standoff(state, &next, persist));
+                    let value = hypothesis_value(solver, &next, Some(g)).cost_with(tuning.work_weight);
+                    sum += w * (1.0 + value + standoff_with(state, &next, persist, tuning.standoff));
                     mass += w;
                 }
             }

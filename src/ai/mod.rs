@@ -129,7 +129,7 @@ impl Default for ModelParams {
 impl ModelParams {
     /// The belief parameters of `bayes` and `mcts`.
     pub fn belief(&self) -> bayes::BeliefParams {
-        bayes::BeliefParams { beta: self.beta, switch: self.switch, prior: self.prior }
+        bayes::BeliefParams { beta: self.beta, switch: self.switch, prior: self.prior, ..Default::default() }
     }
     /// The parameters of `mcts`.
     pub fn mcts(&self) -> mcts::MctsParams {

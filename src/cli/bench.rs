@@ -11,14 +11,15 @@ use std::time::Instant;
 
 use cobot::ai::ModelParams;
 use cobot::bench::{
-    LevelFigures, Pairing, Problem, Row, THESIS_COLUMNS, aggregate, matrix_pairings, problem_set, problems_from_levels, run_level,
-    thesis_figures, thesis_pairings,
+    Comparison, LevelFigures, Pairing, Problem, Row, THESIS_COLUMNS, aggregate, compare, matrix_pairings, problem_set,
+    problems_from_levels, run_level, thesis_figures, thesis_pairings,
 };
 use cobot::human::{HumanConflict, HumanParams};
 use cobot::level::load_dir;
 use cobot::solver::Solver;
 
 use super::args::{BudgetArgs, parse_range, parse_size};
+use super::bench_reading::{comparison_csv, comparison_table, fluency_table};
 use super::text::render;
 use super::{CliError, CliResult, wall_clock};
 
@@ -84,6 +85,11 @@ pub struct Args {
     pub human_conflict: Option<HumanConflict>,
     #[command(flatten)]
     pub deadline: super::args::DeadlineArg,
+    /// Compare two AI models paired by level, with every human (or
+    /// `--humans`): the mean difference of C with its 95% interval
+    /// (implies --matrix with these two models).
+    #[arg(long, value_enum, value_delimiter = ',', value_name = "A,B", num_args = 1)]
+    pub compare: Vec<cobot::ai::ModelKind>,
     #[command(flatten)]
     pub beyond: super::beyond::BeyondArgs,
     #[command(flatten)]
@@ -147,7 +153,7 @@ fn thesis_tables(rows: &[Row], md: bool) -> String {
                 "{:.2}±{:.2} {:.2} ({})",
                 r.mean_c,
                 r.ci95_c,
-                r.mean_c_bsr,
+                r.median_c_bsr,
                 th.map_or_else(|| "-".to_string(), |(c, _)| format!("{c:.2}"))
             ));
             t_row.push(format!(
@@ -163,7 +169,7 @@ fn thesis_tables(rows: &[Row], md: bool) -> String {
     }
     let mut success = vec!["success".to_string()];
     for &(ai, human, _) in &THESIS_COLUMNS {
-        success.push(find(rows, None, (ai, human)).map_or_else(|| "-".into(), |r| format!("{:.0}%", 100.0 * r.success_rate)));
+        success.push(find(rows, None, (ai, human)).map_or_else(|| "-".into(), |r| success_label(r.success_rate)));
     }
     c_rows.push(success);
     let pairing_row: Vec<String> = std::iter::once("ai+human".to_string())
@@ -171,11 +177,17 @@ fn thesis_tables(rows: &[Row], md: bool) -> String {
         .collect();
     c_rows.insert(0, pairing_row);
     let mut out = String::new();
-    out += "Table 6.1: collaboration. Each cell: C = T*/T (mean ± 95% CI), C_bsr = t_ideal/T, (the thesis's C)\n\n";
+    out += "Table 6.1: collaboration. Each cell: C = T*/T (mean ± 95% CI), C_bsr = t_ideal/T (median), (the thesis's C)\n\n";
     out += &render(&header("n"), &c_rows, md);
     out += "\nTable 6.2: AI decision time. Each cell: t per episode (the thesis's t), per-decision median/p99\n\n";
     out += &render(&header("n"), &t_rows, md);
     out
+}
+
+/// A success rate: 100% only when every episode finished (99.7% is not
+/// rounded up).
+fn success_label(rate: f64) -> String {
+    if rate >= 1.0 { "100%".to_string() } else { format!("{:.1}%", (1000.0 * rate).floor() / 10.0) }
 }
 
 /// Every pairing as one row, overall first, then per n.
@@ -209,7 +221,7 @@ fn matrix_table(rows: &[Row], md: bool) -> String {
                 format!("{:.3}", r.mean_c),
                 format!("{:.3}", r.ci95_c),
                 format!("{:.3}", r.mean_c_bsr),
-                format!("{:.0}%", 100.0 * r.success_rate),
+                success_label(r.success_rate),
                 format!("{:.1}", r.mean_steps),
                 format!("{:.1}", r.decision_p50_us),
                 format!("{:.1}", r.decision_p99_us),
@@ -318,16 +330,69 @@ fn thesis_values() -> Vec<ThesisValue> {
     v
 }
 
+/// Plays every pairing on every problem in the pool (with a progress bar on
+/// a terminal): the figures and the wall time in seconds.
+fn play_levels(
+    pool: &rayon::ThreadPool,
+    problems: &[Problem],
+    pairings: &[Pairing],
+    model_params: &ModelParams,
+    human_params: &HumanParams,
+) -> (Vec<LevelFigures>, f64) {
+    let bar = if std::io::stderr().is_terminal() { ProgressBar::new(problems.len() as u64) } else { ProgressBar::hidden() };
+    bar.set_style(ProgressStyle::with_template("{spinner} {bar:40} {pos}/{len} levels  {elapsed} (eta {eta})").expect("valid template"));
+    let started = Instant::now();
+    let figures = pool.install(|| {
+        problems
+            .par_iter()
+            .map(|p| {
+                let f = run_level(p, pairings, model_params, human_params, &mut wall_clock);
+                bar.inc(1);
+                f
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    (figures, started.elapsed().as_secs_f64())
+}
+
+/// The problems again under `collisions = "none"`, for the second set of
+/// thesis tables that plain `cobot bench` prints.
+fn under_no_collisions(problems: &[Problem]) -> Result<Vec<Problem>, CliError> {
+    let rule = super::CollisionsArg { collisions: Some(cobot::world::Collisions::None) };
+    problems.iter().map(|p| Ok(Problem { level: rule.apply(p.level.clone())?, ..p.clone() })).collect()
+}
+
+/// `--compare A,B`: the paired comparison in the format asked for.
+fn print_comparison(args: &Args, cs: &[Comparison], rows: &[Row], wall_s: f64) -> CliResult {
+    match args.format {
+        Format::Csv => print!("{}", comparison_csv(cs)),
+        Format::Json => {
+            let out = serde_json::json!({ "seed": args.seed, "wall_s": wall_s, "compare": cs, "rows": rows });
+            println!("{out}");
+        }
+        Format::Table | Format::Md => {
+            let md = args.format == Format::Md;
+            println!("cobot bench --compare: {} levels; {wall_s:.1} s\n", cs.first().map_or(0, |c| c.test.diff.n));
+            print!("{}", comparison_table(cs, md));
+        }
+    }
+    Ok(())
+}
+
 pub fn run(args: Args) -> CliResult {
     let pool = thread_pool(args.threads)?;
     let (problems, what) = problems(&args, &pool)?;
     if problems.is_empty() {
         return Err(CliError::Input(format!("no levels to benchmark: {what}")));
     }
-    let matrix = args.matrix || !args.models.is_empty() || !args.humans.is_empty();
+    if !args.compare.is_empty() && (args.compare.len() != 2 || args.compare[0] == args.compare[1]) {
+        return Err(CliError::Input("--compare takes two different models, as A,B (e.g. goal,replan)".into()));
+    }
+    let matrix = args.matrix || !args.models.is_empty() || !args.humans.is_empty() || !args.compare.is_empty();
+    let models = if args.models.is_empty() { args.compare.clone() } else { args.models.clone() };
     let pairings = if matrix {
-        let wanted =
-            |(a, h): &Pairing| (args.models.is_empty() || args.models.contains(a)) && (args.humans.is_empty() || args.humans.contains(h));
+        let wanted = |(a, h): &Pairing| (models.is_empty() || models.contains(a)) && (args.humans.is_empty() || args.humans.contains(h));
         matrix_pairings().into_iter().filter(wanted).collect()
     } else {
         thesis_pairings()
@@ -339,22 +404,13 @@ pub fn run(args: Args) -> CliResult {
     args.beyond.apply(&mut model_params, &mut human_params)?;
     args.deadline.apply(&mut model_params);
     let threads = pool.current_num_threads();
-    let bar = if std::io::stderr().is_terminal() { ProgressBar::new(problems.len() as u64) } else { ProgressBar::hidden() };
-    bar.set_style(ProgressStyle::with_template("{spinner} {bar:40} {pos}/{len} levels  {elapsed} (eta {eta})").expect("valid template"));
-    let started = Instant::now();
-    let figures: Vec<LevelFigures> = pool.install(|| {
-        problems
-            .par_iter()
-            .map(|p| {
-                let f = run_level(p, &pairings, &model_params, &human_params, &mut wall_clock);
-                bar.inc(1);
-                f
-            })
-            .collect()
-    });
-    bar.finish_and_clear();
-    let wall_s = started.elapsed().as_secs_f64();
+    let play = |problems: &[Problem]| play_levels(&pool, problems, &pairings, &model_params, &human_params);
+    let (figures, wall_s) = play(&problems);
     let rows = aggregate(&figures, &pairings);
+    if let [a, b] = args.compare[..] {
+        let humans: Vec<_> = pairings.iter().filter(|p| p.0 == a).map(|p| p.1).collect();
+        return print_comparison(&args, &compare(&figures, a, b, &humans), &rows, wall_s);
+    }
     let summary = format!("cobot bench: {what}; {} pairings; {} humans; {threads} threads; {wall_s:.1} s", pairings.len(), conflict.name());
     match args.format {
         Format::Csv => {
@@ -376,6 +432,19 @@ pub fn run(args: Args) -> CliResult {
                 print!("{}", matrix_table(&rows, md));
             } else {
                 print!("{}", thesis_tables(&rows, md));
+            }
+            println!();
+            print!("{}", fluency_table(&rows, md));
+            if !matrix && args.collisions.collisions.is_none() {
+                let none = under_no_collisions(&problems)?;
+                let (figures, _) = play(&none);
+                let rows = aggregate(&figures, &pairings);
+                println!(
+                    "\nThe same levels and models in the thesis's world (collisions = \"none\": the cooks may share a cell and pass through each other)\n"
+                );
+                print!("{}", thesis_tables(&rows, md));
+                println!();
+                print!("{}", fluency_table(&rows, md));
             }
             if args.plot {
                 println!();

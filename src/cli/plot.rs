@@ -70,6 +70,8 @@ mod tests {
             episode_ai_ms: 0.1,
             collision_rate: 0.0,
             standoffs: 0.0,
+            median_c_bsr: c,
+            fluency: Default::default(),
         }
     }
 
