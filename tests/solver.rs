@@ -8,6 +8,7 @@ use cobot::world::{Action, Agent, JointAction, JointState, Pos, step};
 use cobot::{Level, Plan, Solver, solo_optimum};
 use pathfinding::prelude::bfs;
 use proptest::prelude::*;
+use rand::{RngExt, SeedableRng};
 
 /// Every joint action (36), or the 6 of the one agent present.
 fn joint_actions(s: &JointState) -> Vec<JointAction> {
@@ -365,4 +366,127 @@ fn solve_past_its_time_limit_says_so_within_a_second_more() {
     assert!(elapsed < 3.0, "took {elapsed:.2} s for a 2 s limit");
     assert!(stdout.contains("T* not found within the budget (2 s, 1024 MB): T* >= "), "{stdout}");
     assert!(String::from_utf8_lossy(&out.stderr).contains("--solve-timeout"));
+}
+
+/// `b` undoes the move `a`.
+fn opposite(a: Action, b: Action) -> bool {
+    matches!(
+        (a, b),
+        (Action::Left, Action::Right) | (Action::Right, Action::Left) | (Action::Up, Action::Down) | (Action::Down, Action::Up)
+    )
+}
+
+/// The longest run of a cook's moves along one axis that reverse each time
+/// (L R L R is 3 reversals), Waits between them ignored, as in the plan.
+fn reversals(plan: &Plan, agent: Agent) -> usize {
+    let (mut longest, mut run, mut last) = (0, 0, None);
+    for a in plan.actions(agent).filter(|&a| a != Action::Wait) {
+        run = if last.is_some_and(|l| opposite(l, a)) { run + 1 } else { 0 };
+        longest = longest.max(run);
+        last = Some(a);
+    }
+    longest
+}
+
+/// The solver's tie-break (src/solver/heading.rs): no cook's plan
+/// alternates Left/Right or Up/Down more than twice, on every shipped level
+/// and on random open and congested kitchens under both rules, while the
+/// plan stays optimal (its cost is T*, the exactness tests compare it with a
+/// plain BFS; here it replays and equals the solve's par).
+#[test]
+fn optimal_plans_keep_their_heading() {
+    let mut levels: Vec<Level> = cobot::shipped::LEVELS.iter().map(|s| cobot::shipped::load(s).unwrap()).collect();
+    for seed in 0..40 {
+        levels.extend(generate(GenParams { width: 5, height: 5, items: 2 + seed as usize % 4, walls: seed as usize % 3, seed }).ok());
+    }
+    for (i, style) in [Style::Corridor, Style::Doorway, Style::Pantry].into_iter().enumerate() {
+        for seed in 0..10 {
+            levels.push(small_congested(style, 2 + (seed as usize + i) % 3, seed));
+        }
+    }
+    let (mut worst, mut plans, mut idle) = (0, 0, 0);
+    for level in levels {
+        for rule in [Collisions::Block, Collisions::None] {
+            let Ok(level) = level.clone().with_collisions(rule, "<test>") else { continue };
+            let solver = Solver::new(&level);
+            let start = JointState::start(&level);
+            let plan = solver.joint_optimum();
+            replay(&level, &start, &plan).unwrap();
+            let par = solver.par_within(&Budget::unlimited(), &Budget::unlimited()).par;
+            assert_eq!(par, Par::Exact(plan.cost()));
+            idle += idle_round_trips(&level, &start, &plan);
+            // From states random play reaches, as the replanning models ask,
+            // and the bounded planner's plans (the deadline's fallback).
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(plans as u64);
+            let mut mid = start;
+            for _ in 0..6 {
+                let ja = JointAction::new(Action::ALL[rng.random_range(0..6)], Action::ALL[rng.random_range(0..6)]);
+                mid = step(&level, &mid, ja);
+                for p in [solver.plan_from(&mid), solver.plan_bounded(&mid, 2.0, &Budget::unlimited()).unwrap()] {
+                    replay(&level, &mid, &p).unwrap();
+                    idle += idle_round_trips(&level, &mid, &p);
+                    for agent in Agent::BOTH {
+                        worst = worst.max(reversals(&p, agent));
+                    }
+                }
+            }
+            for agent in Agent::BOTH {
+                let r = reversals(&plan, agent);
+                worst = worst.max(r);
+                assert!(r <= 2, "{agent} alternates {r} times in the plan of {} ({rule}):\n{}", level.name, level.map_string());
+            }
+            plans += 1;
+        }
+    }
+    println!("{plans} levels and rules (13 plans each): the most reversals in a row of one cook {worst}, idle round trips {idle}");
+    assert_eq!(idle, 0, "a move and its undoing that could both be Waits");
+}
+
+/// A cook's move undone by the opposite move with only Waits between, or a
+/// move that goes nowhere, where Waits instead would deliver as well:
+/// slack spent on moves.
+fn idle_round_trips(level: &Level, start: &JointState, plan: &Plan) -> usize {
+    let start = *start;
+    let delivers = |steps: &[JointAction]| {
+        let mut s = start;
+        for a in steps {
+            if s.is_done(level) {
+                return false;
+            }
+            s = step(level, &s, *a);
+        }
+        s.is_done(level)
+    };
+    let waits = |agent: Agent, from: usize, to: usize| {
+        let mut steps = plan.steps.clone();
+        for ja in &mut steps[from..=to] {
+            *ja = match agent {
+                Agent::Robot => JointAction::new(Action::Wait, ja.human),
+                Agent::Human => JointAction::new(ja.robot, Action::Wait),
+            };
+        }
+        delivers(&steps)
+    };
+    let mut found = 0;
+    for agent in Agent::BOTH {
+        let acts: Vec<Action> = plan.actions(agent).collect();
+        for i in 0..acts.len() {
+            if matches!(acts[i], Action::Wait | Action::Interact) {
+                continue;
+            }
+            let j = (i + 1..acts.len()).find(|&j| acts[j] != Action::Wait);
+            let round_trip = j.filter(|&j| opposite(acts[i], acts[j]));
+            if round_trip.is_some_and(|j| waits(agent, i, j)) || waits(agent, i, i) && nowhere(level, &start, plan, agent, i) {
+                found += 1;
+            }
+        }
+    }
+    found
+}
+
+/// The cook's move at step `i` of the plan leaves it where it was.
+fn nowhere(level: &Level, start: &JointState, plan: &Plan, agent: Agent, i: usize) -> bool {
+    let s = plan.steps[..i].iter().fold(*start, |s, a| step(level, &s, *a));
+    let after = step(level, &s, plan.steps[i]);
+    s.agent(agent).map(|a| a.pos) == after.agent(agent).map(|a| a.pos)
 }

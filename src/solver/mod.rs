@@ -11,6 +11,10 @@
 //! from a Held-Karp table over item subsets, which is also the exact solo
 //! cost-to-go of one agent.
 //!
+//! Every plan a search returns goes through the tie-break of [`heading`]:
+//! among plans of its cost, a cook's idle round trips (Left, Right) become
+//! Waits, so the plan does not dither.
+//!
 //! Every search can be given a [`Budget`] (states kept, a time limit on a
 //! clock the caller supplies). Past it, [`Solver::par_within`] gives
 //! [`Par::Bounds`]: the least f still open (a proved lower bound) and the
@@ -18,6 +22,7 @@
 
 mod bound;
 pub mod cache;
+mod heading;
 mod packed;
 mod search;
 

@@ -183,7 +183,9 @@ pub(super) fn astar(solver: &Solver, start: &JointState, weight: Weight, budget:
             heap.push(heap_key(f(cn), ng as u32, child));
         }
     };
-    Ok((Plan { steps: unwind(&nodes, goal, start_key) }, expanded))
+    // The tie-break among plans of this cost: idle round trips become Waits.
+    // The tie-break among plans of this cost: idle round trips become Waits.
+    Ok((Plan { steps: super::heading::keep_heading(level, start, unwind(&nodes, goal, start_key)) }, expanded))
 }
 
 /// The joint actions from the start to node `goal`, by its parent links.
