@@ -1,13 +1,10 @@
 //! The real `cobot bench` binary: formats, the CSV columns, and figures that
 //! do not depend on the number of threads.
 
-use std::process::{Command, Output};
-
 use serde_json::Value;
 
-fn cobot(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cobot")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().expect("the binary runs")
-}
+mod common;
+use common::cobot;
 
 fn ok(args: &[&str]) -> String {
     let o = cobot(args);

@@ -1,40 +1,13 @@
 //! The real `cobot` binary: `solve`, `levels`, `gen`, bad input and `--help`.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use cobot::world::{JointAction, JointState, step};
 use cobot::{Level, Solver};
 use serde_json::Value;
 
-fn manifest_dir() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// Runs `cobot` with `args` from the crate's directory.
-fn cobot(args: &[&str]) -> Output {
-    cobot_in(manifest_dir(), args)
-}
-
-fn cobot_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cobot")).args(args).current_dir(dir).output().expect("the binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).expect("UTF-8 output")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).expect("UTF-8 output")
-}
-
-/// A fresh empty directory under the system's temporary directory.
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cobot-cli-core-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
-}
+mod common;
+use common::{cobot, cobot_in, manifest_dir, scratch as temp_dir, stderr, stdout};
 
 fn load(path: &str) -> Level {
     Level::load(&manifest_dir().join(path)).unwrap_or_else(|e| panic!("{e}"))

@@ -1,7 +1,6 @@
 //! A decision every frame: `--deadline-ms` on the command line and in the
 //! episode header, and the deadline kept on an injected clock.
 
-use std::process::{Command, Output};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -16,20 +15,8 @@ use cobot::solver::Solver;
 use cobot::world::{Agent, JointState};
 use serde_json::Value;
 
-fn cobot(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cobot")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("cobot-deadline-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
+use common::{cobot, scratch, stderr};
 
 #[test]
 fn a_deadline_that_is_not_a_positive_number_is_refused_with_status_2() {

@@ -13,20 +13,15 @@ use cobot::sim::{Sim, untimed};
 use cobot::solver::Solver;
 use cobot::world::{Action, Collisions, JointAction, JointState};
 
+mod common;
+use common::scratch;
+
 const START: &str = "2026-12-12T05:41:06Z";
 
 /// Model parameters with a fixed number of MCTS simulations: the search
 /// must not depend on the machine's speed for files to be reproducible.
 fn params() -> ModelParams {
     ModelParams { rollouts: Some(48), ..ModelParams::default() }
-}
-
-/// A fresh directory under the target dir for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("episodes").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 fn header(level: &Level, file: &str, model: ModelKind, human: HumanKind, seed: u64, start: &str) -> Header {

@@ -4,6 +4,9 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+mod common;
+use common::{scratch, stderr, stdout};
+
 fn cobot(args: &[&str], data_home: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_cobot"))
         .args(args)
@@ -12,21 +15,6 @@ fn cobot(args: &[&str], data_home: &Path) -> Output {
         .env("HOME", data_home)
         .output()
         .expect("runs cobot")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("episodes_cli").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 fn samples() -> Vec<PathBuf> {

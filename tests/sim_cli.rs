@@ -1,19 +1,13 @@
 //! The real `cobot sim` binary: the table, `--json`, and bad input.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
 use cobot::world::JointState;
 use cobot::{Level, Solver};
 use serde_json::Value;
 
-fn cobot(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cobot")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().expect("the binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).expect("UTF-8 output")
-}
+mod common;
+use common::{cobot, stdout};
 
 fn sim_json(args: &[&str]) -> Value {
     let o = cobot(args);

@@ -25,6 +25,9 @@ use ratatui::backend::TestBackend;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::style::Color;
 
+mod common;
+use common::scratch as temp_dir;
+
 /// Follows the joint optimum planned at the start; explains with the plan's
 /// human action, a belief leaning on the human's next item, and its target.
 struct PlanFollower {
@@ -139,14 +142,6 @@ fn scrub_time(line: &str) -> String {
 fn plan_of(stem: &str) -> Plan {
     let s = shipped::find(stem).unwrap();
     Solver::new(&shipped::load(s).unwrap()).joint_optimum()
-}
-
-/// A fresh directory for episode files.
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cobot-tui-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 #[test]

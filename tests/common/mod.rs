@@ -1,0 +1,46 @@
+//! What the integration tests share: the real binary, its output as text,
+//! and scratch directories. Each test crate uses some of it.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The crate's directory, where `levels/`, `assets/` and the fixtures are.
+pub fn manifest_dir() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `cobot ARGS`, run from the crate's directory.
+pub fn cobot_cmd(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_cobot"));
+    c.args(args).current_dir(manifest_dir());
+    c
+}
+
+/// Runs `cobot ARGS` from the crate's directory.
+pub fn cobot(args: &[&str]) -> Output {
+    cobot_cmd(args).output().expect("the binary runs")
+}
+
+/// Runs `cobot ARGS` from `dir`.
+pub fn cobot_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cobot")).args(args).current_dir(dir).output().expect("the binary runs")
+}
+
+/// The output, which is always UTF-8 (file contents are escaped first).
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).expect("UTF-8 output")
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8(o.stderr.clone()).expect("UTF-8 error output")
+}
+
+/// A fresh empty directory for one test, under cargo's temporary directory
+/// and the test crate's name (test crates run at the same time).
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(env!("CARGO_CRATE_NAME")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("a scratch directory");
+    dir
+}
