@@ -98,16 +98,17 @@ fn past_the_deadline_joint_falls_back_and_says_so() {
 
 #[test]
 fn a_replan_too_long_for_the_deadline_gives_way_to_a_bounded_plan() {
-    // One microsecond a reading, a deadline of 50: the exact search from
-    // 13-banquet's start (5169 states expanded, the clock read every 16)
-    // runs out of its 25 readings; the weighted one needs 5 of the rest.
+    // One microsecond a reading, a deadline of 400: the exact search from
+    // 13-banquet's start (5169 states expanded, the clock read every 16
+    // taken from the queue) runs out of its 200 readings; the weighted one
+    // (about 80 expanded) fits in the 120 left to it.
     let s = solver("13-banquet");
-    let mut joint = JointFollower::new(Agent::Robot).with_deadline(ticking(1), 0.05);
+    let mut joint = JointFollower::new(Agent::Robot).with_deadline(ticking(1), 0.4);
     let states = [JointState::start(s.level())];
     let ctx = Context { solver: &s, states: &states, actions: &[] };
     let d = joint.decide(&ctx);
     assert_eq!(d.explanation.fallback, Some(Fallback::Bounded), "{d:?}");
-    let params = ModelParams { clock: Some(ticking(1)), deadline_ms: 0.05, ..ModelParams::default() };
+    let params = ModelParams { clock: Some(ticking(1)), deadline_ms: 0.4, ..ModelParams::default() };
     let mut sim = Sim::build(s.clone(), ModelKind::Joint, HumanKind::Joint, &params, &HumanParams::default(), 3);
     sim.run(&mut untimed);
     assert_eq!(sim.decisions()[0], d);

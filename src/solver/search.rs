@@ -88,7 +88,7 @@ struct Node {
     evaluated: bool,
 }
 
-/// How often (in expansions) the clock is read.
+/// How often (in states taken from the queue) the clock is read.
 const CLOCK_EVERY: usize = 16;
 /// Bounds are kept below this (an unreachable state's INF as well: any
 /// value bounds an infinite cost from below).
@@ -126,6 +126,7 @@ pub(super) fn astar(solver: &Solver, start: &JointState, weight: Weight, budget:
     let mut heap = BinaryHeap::from([heap_key(f(&start_node), 0, 0)]);
     let mut succ = Vec::with_capacity(36);
     let mut expanded = 0;
+    let mut popped: usize = 0;
     let out_of_budget = |heap: &BinaryHeap<u64>, expanded| {
         let least_open = heap.peek().map_or(0, |&top| heap_f(top).div_ceil(weight.den));
         OutOfBudget { lower: if weight == Weight::EXACT { least_open.max(start_node.h as u32) } else { start_node.h as u32 }, expanded }
@@ -138,6 +139,15 @@ pub(super) fn astar(solver: &Solver, start: &JointState, weight: Weight, budget:
         if heap_key(f(&node), node.g as u32, idx) != top {
             continue; // reached cheaper, or its bound raised, since this entry was pushed
         }
+        // The clock is read by the states taken from the queue, not only the
+        // expanded ones: evaluating a full bound costs as much as an
+        // expansion, and many states are evaluated and queued again.
+        let over_time = || budget.time.zip(started).is_some_and(|((limit, clock), t0)| clock().saturating_sub(t0) >= limit);
+        if popped.is_multiple_of(CLOCK_EVERY) && over_time() {
+            heap.push(top);
+            return Err(out_of_budget(&heap, expanded));
+        }
+        popped += 1;
         if !node.evaluated {
             let n = &mut nodes[idx as usize];
             n.evaluated = true;
@@ -151,8 +161,7 @@ pub(super) fn astar(solver: &Solver, start: &JointState, weight: Weight, budget:
         if Packer::finished(node.key) {
             break idx;
         }
-        let over_time = || budget.time.zip(started).is_some_and(|((limit, clock), t0)| clock().saturating_sub(t0) >= limit);
-        if nodes.len() >= budget.states || (expanded % CLOCK_EVERY == 0 && over_time()) {
+        if nodes.len() >= budget.states {
             heap.push(top);
             return Err(out_of_budget(&heap, expanded));
         }
