@@ -15,7 +15,7 @@ use cobot::level::Level;
 use cobot::shipped;
 use cobot::solver::cache::{ParCache, key};
 use cobot::solver::{Budget, Par, Solve, Solver};
-use cobot::tui::par::{ParSource, ParStatus, SolveFn};
+use cobot::tui::par::{ParCell, ParSource, ParStatus, SolveFn};
 use cobot::tui::robot::registry_factory;
 use cobot::tui::{App, LevelEntry, Pace, Settings, Theme};
 use cobot::world::{Action, JointAction};
@@ -224,4 +224,44 @@ fn the_level_is_drawn_and_played_while_par_is_pending() {
     let par = app.levels()[0].par.wait(false);
     let s = screen(&app);
     assert!(s.contains(&format!("best possible {par}")), "par in:\n{s}");
+}
+
+/// Past the budget the end card names the bound it scores against: the
+/// proved lower bound L (C ≥ L/T) and the best plan found.
+#[test]
+fn the_end_card_scores_bounds_against_the_lower_bound() {
+    let l = level("01-first-salad");
+    let mut entry = LevelEntry::pending(&l, None);
+    entry.par = ParCell::ready(Par::Bounds { lower: 8, upper: Some(12) }, ParSource::Solved);
+    let settings = Settings { theme: Theme::default(), pace: Pace::TurnBased, episodes: None, seed: 1 };
+    // A deadline no machine misses: the joint robot follows the plan the human plays.
+    let params = cobot::ai::ModelParams { deadline_ms: 60_000.0, ..cobot::ai::ModelParams::default() };
+    let mut app = App::new(vec![entry], ModelKind::Joint, settings, registry_factory()).with_model_params(params);
+    app.start(0);
+    let plan = Solver::new(&l).joint_optimum();
+    for human in plan.actions(cobot::world::Agent::Human) {
+        app.game_mut().unwrap().wait_for_robot(Duration::from_secs(30));
+        let code = match human {
+            Action::Up => KeyCode::Up,
+            Action::Down => KeyCode::Down,
+            Action::Left => KeyCode::Left,
+            Action::Right => KeyCode::Right,
+            Action::Wait => KeyCode::Char('.'),
+            Action::Interact => KeyCode::Char(' '),
+        };
+        app.handle_key(&KeyEvent::new(code, KeyModifiers::NONE));
+    }
+    let t = app.game().unwrap().session().t();
+    assert_eq!(app.game().unwrap().outcome(), Some(cobot::session::Outcome::Success));
+    let s = screen(&app);
+    let c = format!("{:.2}", 8.0 / t as f64);
+    for want in [
+        format!("team score C ≥ {c}"),
+        format!("par T* ≥ 8 ≤ 12   C = T*/T ≥ {c}"),
+        "its lower bound 8".into(),
+        "the best plan found takes 12 steps".into(),
+        format!("(U/T = {:.2})", 12.0 / t as f64),
+    ] {
+        assert!(s.contains(&want), "{want:?} in\n{s}");
+    }
 }

@@ -133,7 +133,7 @@ fn score_lines(par: Option<Par>, t: usize, success: bool, style: Style, theme: &
                 Span::styled(c.map_or_else(|| "C = - (not finished)".to_string(), |c| format!("C = T*/T {cmp} {c:.2}")), style),
             ])];
             let plan = match (upper, ratio(upper.unwrap_or(0))) {
-                (Some(u), Some(r)) => format!("; the best plan found takes {u} steps (vs yours: {u}/T = {r:.2})"),
+                (Some(u), Some(r)) => format!("; the best plan found takes {u} steps, you took {t} (U/T = {r:.2})"),
                 (Some(u), None) => format!("; the best plan found takes {u} steps"),
                 (None, _) => String::new(),
             };
@@ -164,6 +164,8 @@ impl Widget for EndCard<'_> {
         };
         let done = g.state().delivered.count_ones();
         let (c, score) = score_lines(g.par(), t, outcome == Outcome::Success, style, theme);
+        // With bounds C is the proved L/T: the true C is at least that.
+        let is = if matches!(g.par(), Some(Par::Bounds { .. })) { if theme.ascii { ">=" } else { "≥" } } else { "=" };
         let partner = match &options.blind {
             Some(label) => label.clone(),
             None => format!("{} ({})", g.model().name(), g.model().thesis_name()),
@@ -182,7 +184,7 @@ impl Widget for EndCard<'_> {
                 1
             };
             let (on, off) = if theme.ascii { ("*", ".") } else { ("★", "☆") };
-            let mut top = vec![Span::styled(format!("{}{}  team score C = {c:.2}", on.repeat(stars), off.repeat(3 - stars)), style)];
+            let mut top = vec![Span::styled(format!("{}{}  team score C {is} {c:.2}", on.repeat(stars), off.repeat(3 - stars)), style)];
             match best_before {
                 // Scores are shown to two places: a gain that does not show there is no new best.
                 Some(Some(b)) if (c * 100.0).round() <= (b * 100.0).round() => {
