@@ -241,15 +241,7 @@ fn the_end_card_scores_bounds_against_the_lower_bound() {
     let plan = Solver::new(&l).joint_optimum();
     for human in plan.actions(cobot::world::Agent::Human) {
         app.game_mut().unwrap().wait_for_robot(Duration::from_secs(30));
-        let code = match human {
-            Action::Up => KeyCode::Up,
-            Action::Down => KeyCode::Down,
-            Action::Left => KeyCode::Left,
-            Action::Right => KeyCode::Right,
-            Action::Wait => KeyCode::Char('.'),
-            Action::Interact => KeyCode::Char(' '),
-        };
-        app.handle_key(&KeyEvent::new(code, KeyModifiers::NONE));
+        app.handle_key(&cobot::tui::bench::key_of(human));
     }
     let t = app.game().unwrap().session().t();
     assert_eq!(app.game().unwrap().outcome(), Some(cobot::session::Outcome::Success));

@@ -51,7 +51,8 @@ pub struct BenchRow {
     pub error: Option<String>,
 }
 
-fn key_of(a: Action) -> KeyEvent {
+/// The play screen's key for an action (what a scripted player presses).
+pub fn key_of(a: Action) -> KeyEvent {
     let code = match a {
         Action::Up => KeyCode::Up,
         Action::Down => KeyCode::Down,
