@@ -889,3 +889,23 @@ fn a_level_left_before_any_step_leaves_no_episode_file() {
     assert!(files[0].to_string_lossy().starts_with("03-split-the-work-"), "{files:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The README's claim: every shipped level's play screen, and its replay,
+/// opens at 80x24 with the whole board, the status line and the footer.
+#[test]
+fn every_shipped_level_and_its_replay_open_at_80x24() {
+    for s in shipped::LEVELS {
+        let mut app = app_on(&[s.stem()], Theme::default(), None);
+        app.start(0);
+        settle(&mut app);
+        let level = app.game().unwrap().solver().level().clone();
+        let play = screen(&app, 80, 24);
+        assert!(!play.contains("too small") && play.contains("kitchen") && play.contains("? help"), "{}:\n{play}", s.stem());
+        let goals = play.matches('G').count();
+        assert!(goals >= level.goals.len(), "{}: every goal is drawn:\n{play}", s.stem());
+        let attempt = ReplayAttempt { states: vec![JointState::start(&level)], steps: Vec::new(), switches: Vec::new() };
+        let replay = App::replay(Replay::new(level, "e.jsonl".into(), ModelKind::Joint, vec![attempt], None, None, None), Theme::default());
+        let shown = screen(&replay, 80, 24);
+        assert!(!shown.contains("too small") && shown.contains("q quit"), "{}:\n{shown}", s.stem());
+    }
+}

@@ -187,7 +187,8 @@ fn run_bench(entry: &LevelEntry, model: Option<ModelKind>, keys: usize, params: 
         Some(m) => vec![m],
         None => ModelKind::PARTNERS.to_vec(),
     };
-    let size = (100, 30);
+    // The largest terminal the issue measured: the board at its biggest cells and the widest panel.
+    let size = (200, 60);
     println!(
         "render benchmark: {} ({}x{}, {} items), {}x{} TestBackend, {keys} key presses per model",
         entry.level().name,

@@ -80,6 +80,10 @@ pub fn robot_sentence(scene: &Scene, e: &Explanation, theme: &Theme) -> String {
     let mut s = String::from("Robot: ");
     match (holding, e.target) {
         (Some(i), _) => s.push_str(&format!("I'll deliver the {}.", level.item_name(i))),
+        // A fixed plan can name an item already taken: the robot says so rather than promise it.
+        (None, Some(SubGoal::Item(i))) if scene.state().floor & (1 << i) == 0 => {
+            s.push_str(&format!("My plan was the {}, but it is taken.", level.item_name(i)))
+        }
         (None, Some(SubGoal::Item(i))) => s.push_str(&format!("I'll fetch the {}, then deliver.", level.item_name(i))),
         (None, Some(SubGoal::Deliver)) | (None, None) => {}
     }
@@ -165,7 +169,10 @@ fn robot_lines(scene: &Scene, theme: &Theme, width: usize) -> Vec<Line<'static>>
     let mut words = vec![vec![Span::raw("AI"), Span::raw(" "), Span::styled(format!("{place}{}:", scene.model.name()), theme.robot())]];
     words.extend(scene.model.behaviour().split(' ').map(|w| vec![Span::raw(w.to_string())]));
     let mut out = flow_tight(words, width);
-    out.extend(para(&format!("({})", scene.model.thesis_name()), width, theme.dim()));
+    // A name that has its own parentheses ("… (beyond the thesis)") is not put in more.
+    let name = scene.model.thesis_name();
+    let name = if name.contains('(') { name.to_string() } else { format!("({name})") };
+    out.extend(para(&name, width, theme.dim()));
     match &scene.thought {
         Thought::Thinking => out.push(Line::styled("Robot: thinking...", theme.dim())),
         Thought::Failed(msg) => {
@@ -232,7 +239,7 @@ fn note_line(note: Note, theme: &Theme) -> Line<'static> {
 
 /// The move log, newest first, in at most `room` lines: each step with its
 /// no-op marks, model switches and restarts between them.
-fn log_lines(scene: &Scene, theme: &Theme, room: usize) -> Vec<Line<'static>> {
+fn log_lines(scene: &Scene, theme: &Theme, room: usize, width: usize) -> Vec<Line<'static>> {
     let mut out = Vec::new();
     let t = scene.t();
     // A blinded game does not say which model took over.
@@ -262,6 +269,15 @@ fn log_lines(scene: &Scene, theme: &Theme, room: usize) -> Vec<Line<'static>> {
         ];
         let evs = describe_events(scene, &ev);
         if !evs.is_empty() {
+            // Cut to the panel with a mark, not silently at its border.
+            let used: usize = spans.iter().map(|s| s.content.chars().count()).sum();
+            let room = width.saturating_sub(used + 1);
+            let more = if theme.ascii { "..." } else { "…" };
+            let evs = if evs.chars().count() > room {
+                format!("{}{more}", evs.chars().take(room.saturating_sub(more.chars().count())).collect::<String>())
+            } else {
+                evs
+            };
             spans.push(Span::styled(format!(" {evs}"), theme.good()));
         }
         out.push(Line::from(spans));
@@ -304,7 +320,7 @@ impl Widget for Panel<'_, '_> {
         lines.extend(legend(scene, theme, width));
         lines.push(Line::styled("Last moves", theme.title()));
         let room = (inner.height as usize).saturating_sub(lines.len());
-        lines.extend(log_lines(scene, theme, room));
+        lines.extend(log_lines(scene, theme, room, width));
         Paragraph::new(lines).render(inner, buf);
     }
 }
