@@ -909,3 +909,13 @@ fn every_shipped_level_and_its_replay_open_at_80x24() {
         assert!(!shown.contains("too small") && shown.contains("q quit"), "{}:\n{shown}", s.stem());
     }
 }
+
+#[test]
+fn the_picker_warns_once_of_a_level_that_cannot_be_won() {
+    let text = shipped::find("02-thesis-example").unwrap().text.replace("max_steps = 100", "max_steps = 5");
+    let level = cobot::level::Level::parse(&text, "short.toml").unwrap();
+    let app = App::new(vec![LevelEntry::new(&level, None)], ModelKind::Joint, settings(Theme::default(), None), factory(None));
+    let s = screen(&app, 80, 24);
+    assert_eq!(s.matches("warning: max_steps = 5 is below").count(), 1, "{s}");
+    assert!(s.contains("!10"), "the par column marks it:\n{s}");
+}

@@ -161,9 +161,6 @@ impl Widget for PickerView<'_> {
             if let Some(why) = e.too_few_steps() {
                 lines.push(Line::styled(format!("warning: {why}"), theme.bad()));
             }
-            if let Some(why) = e.too_few_steps() {
-                lines.push(Line::styled(format!("warning: {why}"), theme.bad()));
-            }
         }
         if let Some(m) = &app.message {
             lines.push(Line::styled(m.clone(), theme.bad()));
