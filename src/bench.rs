@@ -7,7 +7,7 @@ use serde::Serialize;
 use std::sync::Arc;
 
 use crate::ai::{ModelKind, ModelParams};
-use crate::generate::{GenParams, generate, problem_seed};
+use crate::generate::{GenParams, SetStyle, generate, problem_seed, set_level};
 use crate::human::{HumanKind, HumanParams};
 use crate::level::{Level, LevelError};
 use crate::metrics::{Collisions, Measures, Trace};
@@ -92,6 +92,30 @@ pub fn problem_set(
         for i in 0..per_n {
             let level_seed = problem_seed(seed, n, i);
             let level = generate(GenParams { width, height, items: n, walls: 0, seed: level_seed })?;
+            out.push(Problem { n, seed: level_seed, level });
+        }
+    }
+    Ok(out)
+}
+
+/// A seeded set of kitchens of one style (`bench --style`): `per_n` levels
+/// for each item count, level i of n items being
+/// [`set_level`]`(style, size, n, i, seed)` and its episode seed that
+/// level's seed. `open` is the thesis's set ([`problem_set`], `size`
+/// default 5x5); the congested styles draw their size from each seed
+/// unless `size` is given; `mixed` takes corridor, doorway and pantry in
+/// turn.
+pub fn style_set(
+    style: SetStyle,
+    size: Option<(u8, u8)>,
+    items: std::ops::RangeInclusive<usize>,
+    per_n: usize,
+    seed: u64,
+) -> Result<Vec<Problem>, LevelError> {
+    let mut out = Vec::new();
+    for n in items {
+        for i in 0..per_n {
+            let (level_seed, level) = set_level(style, size, n, i, seed)?;
             out.push(Problem { n, seed: level_seed, level });
         }
     }
@@ -420,6 +444,29 @@ mod tests {
         assert!((c.test.diff.mean.unwrap() - 0.1).abs() < 1e-12);
         assert!((c.mean_c_a - 0.775).abs() < 1e-12 && (c.mean_c_b - 0.675).abs() < 1e-12);
         assert!(c.test.diff.ci_low.unwrap() < 0.1 && c.test.diff.ci_high.unwrap() > 0.1);
+    }
+
+    #[test]
+    fn the_open_style_set_is_the_thesis_set() {
+        let thesis = problem_set(5, 5, 2..=4, 3, 7).unwrap();
+        let open = style_set(SetStyle::Open, None, 2..=4, 3, 7).unwrap();
+        assert_eq!(thesis.len(), open.len());
+        for (a, b) in thesis.iter().zip(&open) {
+            assert_eq!((a.n, a.seed, a.level.to_toml()), (b.n, b.seed, b.level.to_toml()));
+        }
+    }
+
+    #[test]
+    fn a_mixed_set_takes_the_congested_styles_in_turn_and_is_seeded() {
+        let set = style_set(SetStyle::Mixed, None, 2..=3, 3, 11).unwrap();
+        assert_eq!(set.len(), 6);
+        let again = style_set(SetStyle::Mixed, None, 2..=3, 3, 11).unwrap();
+        for (i, (p, q)) in set.iter().zip(&again).enumerate() {
+            assert_eq!(p.level.to_toml(), q.level.to_toml());
+            let style = crate::generate::mixed_style(i % 3);
+            assert!(p.level.name.to_lowercase().starts_with(style.name()), "{} is not {style}", p.level.name);
+            assert_eq!(p.level.n_items(), p.n);
+        }
     }
 
     #[test]

@@ -19,8 +19,11 @@
 //!    predicted path, to the nearest cell that is none of these, and waits.
 //! 4. **Standoff**: the robot never pushes into its partner more than
 //!    [`MAX_PUSHES`] steps in a row. After that many failed moves (or after
-//!    one, head-on in a one-cell passage) a move that would push again is
-//!    replaced: by a step around the partner when a way around exists, else
+//!    one in the last [`HEAD_ON_WINDOW`] steps, head-on in a one-cell
+//!    passage, or after as many within [`CONTEST_WINDOW`] steps, when a move
+//!    next to the partner counts too) a move that would push again is
+//!    replaced: by the way around the partner when one exists (kept while
+//!    the partner stays where it stood), else
 //!    by giving way (rule 1) to the nearest cell off the partner's predicted
 //!    path (backing out of the passage), else by `Wait`.
 //! 5. **Passage**: the robot does not step into a one-cell passage (or dead
@@ -69,6 +72,11 @@ pub const PATIENCE: usize = 2;
 /// Failed moves of the partner into the robot in a row after which the
 /// robot, holding its ground in a passage, stops waiting for it to back out.
 pub const HOLD_AGAINST: usize = 4;
+/// Steps back over which [`MAX_PUSHES`] failed moves, not in a row, also
+/// make a standoff.
+pub const CONTEST_WINDOW: usize = 6;
+/// Steps back in which one failed move head-on in a passage counts.
+pub const HEAD_ON_WINDOW: usize = 2;
 /// A partner this many steps or fewer from a passage is about to enter it:
 /// the robot waits for it.
 pub const IMMINENT: u32 = 3;
@@ -84,6 +92,9 @@ pub enum Reason {
     Done,
     /// The partner needs a one-cell passage the robot was about to enter.
     Passage,
+    /// The partner stands in the way: the robot walks around it (`cell` is
+    /// the partner's cell) for as long as it stays there.
+    Around,
 }
 
 /// A move the robot has committed to: walk to `cell` and wait there.
@@ -176,6 +187,20 @@ pub fn blocked_run(ctx: &Context, agent: Agent) -> usize {
     (0..ctx.t()).rev().take_while(|&t| was_blocked(ctx, agent, t)).count()
 }
 
+/// Whether `agent` has stood where it is for the last `steps` steps by
+/// choice (no move of it failed): it waits.
+pub fn stood_still(ctx: &Context, agent: Agent, steps: usize) -> bool {
+    let t = ctx.t();
+    let now = ctx.state().agent(agent).map(|a| a.pos);
+    t >= steps && (t - steps..t).all(|i| ctx.states[i].agent(agent).map(|a| a.pos) == now && !was_blocked(ctx, agent, i))
+}
+
+/// How many of the last `window` steps `agent`'s move failed because of
+/// its partner.
+pub fn blocked_within(ctx: &Context, agent: Agent, window: usize) -> usize {
+    (ctx.t().saturating_sub(window)..ctx.t()).filter(|&t| was_blocked(ctx, agent, t)).count()
+}
+
 /// The cells of the one-cell passage that contains `p` (empty if none).
 fn passage_of(solver: &Solver, p: Pos) -> Vec<Pos> {
     if !is_passage(solver, p) {
@@ -252,13 +277,19 @@ impl Scene<'_> {
         on_path(self.solver, item, goal, c).then(|| Some(d(self.partner, item)? + 1 + d(item, c)?)).flatten()
     }
 
+    /// Whether the robot stands on the partner's only way: the partner has
+    /// to pass the robot's cell and has nowhere to wait off the robot's
+    /// path (it is deeper in a dead end), so only the robot can make room.
+    fn boxed_in(&self) -> bool {
+        on_path(self.solver, self.partner, self.partner_to, self.me)
+            && step_around(self.solver, self.partner, self.partner_to, self.me).is_none()
+            && refuge(self.solver, self.partner, self.me, self.my_to).is_none()
+    }
+
     /// Whether the partner stood where it is for the last [`PATIENCE`] steps
     /// by choice (not pushing into the robot): it waits for the robot.
     fn partner_still(&self, other: Agent) -> bool {
-        let t = self.ctx.t();
-        t >= PATIENCE
-            && (t - PATIENCE..t).all(|i| self.ctx.states[i].agent(other).map(|a| a.pos) == Some(self.partner))
-            && blocked_run(self.ctx, other) == 0
+        stood_still(self.ctx, other, PATIENCE)
     }
 }
 
@@ -282,7 +313,12 @@ impl Resolving {
             state,
             me: me.pos,
             partner: partner.pos,
-            partner_to: cell_of(solver, partner.pos, partner_goal),
+            // A partner with nothing predicted is guessed to leave the
+            // passage it is in: it needs that way out.
+            partner_to: match partner_goal {
+                Some(g) => subgoal_cell(solver, partner.pos, g),
+                None => guessed_cell(solver, state, self.me.other()).unwrap_or(partner.pos),
+            },
             my_to: cell_of(solver, me.pos, my_goal),
             partner_item: match partner_goal {
                 Some(SubGoal::Item(k)) => Some(solver.level().items[k as usize].pos),
@@ -321,6 +357,9 @@ impl Resolving {
     fn keep_giving_way(&mut self, s: &Scene) -> Option<(Action, String)> {
         let g = self.give_way?;
         let t = s.ctx.t();
+        if g.reason == Reason::Around {
+            return self.keep_going_around(s, g);
+        }
         let partner_still = s.partner_still(self.me.other());
         let waited = s.me == g.cell && t >= g.started + PATIENCE;
         let passed = g.reason != Reason::Done && !on_path(s.solver, s.me, s.my_to, s.partner) && t > g.started;
@@ -332,6 +371,20 @@ impl Resolving {
         }
         let action = if s.me == g.cell { Action::Wait } else { step_around(s.solver, s.me, g.cell, s.partner).unwrap_or(Action::Wait) };
         Some((action, self.describe(s, g)))
+    }
+
+    /// The way around a partner who stays where it stood, until the robot
+    /// is at its target or the partner moves.
+    fn keep_going_around(&mut self, s: &Scene, g: GiveWay) -> Option<(Action, String)> {
+        let level = s.solver.level();
+        // A partner stopped by the robot does not stand still: it contests the cell.
+        let contested = blocked_within(s.ctx, Agent::Robot, 1) + blocked_within(s.ctx, Agent::Human, 1) > 0;
+        let on = s.partner == g.cell && s.me != s.my_to && !contested && s.ctx.t() < g.started + level.cells();
+        let step = step_around(s.solver, s.me, s.my_to, g.cell).filter(|&a| on && move_target(level, s.me, a) != s.partner);
+        if step.is_none() {
+            self.give_way = None;
+        }
+        step.map(|a| (a, self.describe(s, g)))
     }
 
     fn start(&mut self, s: &Scene, reason: Reason) -> Option<(Action, String)> {
@@ -348,6 +401,7 @@ impl Resolving {
             Reason::Done => format!("nothing left to do: out of the way at ({},{})", c.x, c.y),
             Reason::Passage => format!("the partner needs the passage: waiting at ({},{})", c.x, c.y),
             Reason::GoalTaken => format!("the partner stands on the goal ({},{}): delivering at ({},{})", p.x, p.y, c.x, c.y),
+            Reason::Around => format!("the partner stands in the way at ({},{}): going around it", c.x, c.y),
         }
     }
 
@@ -391,20 +445,34 @@ impl Resolving {
     fn standoff(&mut self, s: &Scene, proposed: Action) -> Option<(Action, String)> {
         let level = s.solver.level();
         let target = move_target(level, s.me, proposed);
-        if target == s.me || (target != s.partner && !on_path(s.solver, s.partner, s.partner_to, target)) {
+        // Two cooks who step aside and come back in step keep meeting at the
+        // same cell: after MAX_PUSHES failed moves within CONTEST_WINDOW
+        // steps, a cell next to the partner counts as in its way too.
+        let contested = blocked_within(s.ctx, self.me, CONTEST_WINDOW) >= MAX_PUSHES;
+        let next_to = target.x.abs_diff(s.partner.x) + target.y.abs_diff(s.partner.y) == 1;
+        let in_the_way = target == s.partner || on_path(s.solver, s.partner, s.partner_to, target) || (contested && next_to);
+        if target == s.me || !in_the_way {
             return None;
         }
         let run = blocked_run(s.ctx, self.me);
-        let head_on = run >= 1 && (is_passage(s.solver, s.me) || is_passage(s.solver, s.partner));
-        if run < MAX_PUSHES && !head_on {
+        // Head-on in a passage, one failed move is enough, also when a Wait
+        // came between (two cooks who push and wait in step never pass).
+        let head_on = blocked_within(s.ctx, self.me, HEAD_ON_WINDOW) > 0 && (is_passage(s.solver, s.me) || is_passage(s.solver, s.partner));
+        if run < MAX_PUSHES && !head_on && !contested {
             return None;
         }
+        // Around a partner who stands still; one who tries to move is given way.
+        let still = blocked_within(s.ctx, self.me.other(), HEAD_ON_WINDOW) == 0;
         if s.my_to != s.partner
+            && still
             && let Some(a) = step_around(s.solver, s.me, s.my_to, s.partner)
             && move_target(level, s.me, a) != s.partner
             && a != proposed
         {
-            return Some((a, format!("pushed {run} times into the partner: around it")));
+            // Committed to until the partner moves: the model, expecting it
+            // to move, would turn back into it at the next step.
+            self.give_way = Some(GiveWay { cell: s.partner, reason: Reason::Around, started: s.ctx.t() });
+            return Some((a, format!("pushed {run} times into the partner at ({},{}): going around it", s.partner.x, s.partner.y)));
         }
         self.start(s, Reason::Standoff).or_else(|| Some((Action::Wait, "standoff: waiting".into())))
     }
@@ -422,8 +490,14 @@ impl Resolving {
             return None;
         }
         let inside = cells.contains(&s.partner);
-        let arrival = cells.iter().filter_map(|&c| s.route_time(c)).min();
+        // Only the cells the robot walks through count: a partner elsewhere
+        // in the passage (e.g. on its way out at the other end) is no conflict.
+        let mine = |c: &&Pos| on_path(s.solver, target, s.my_to, **c);
+        let arrival = cells.iter().filter(mine).filter_map(|&c| if c == s.partner { Some(0) } else { s.route_time(c) }).min();
         let other = self.me.other();
+        if here && inside && s.boxed_in() {
+            return self.start(s, Reason::Passage).or_else(|| Some((Action::Wait, "the partner needs the passage: waiting".into())));
+        }
         if here {
             // The partner needs the passage and the robot's target is outside:
             // it gets out first, holding its ground when the partner is in the

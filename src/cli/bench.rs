@@ -12,8 +12,9 @@ use std::time::Instant;
 use cobot::ai::ModelParams;
 use cobot::bench::{
     Comparison, LevelFigures, Pairing, Problem, Row, THESIS_COLUMNS, aggregate, compare, matrix_pairings, problem_set,
-    problems_from_levels, run_level, thesis_figures, thesis_pairings,
+    problems_from_levels, run_level, style_set, thesis_figures, thesis_pairings,
 };
+use cobot::generate::SetStyle;
 use cobot::human::{HumanConflict, HumanParams};
 use cobot::level::load_dir;
 use cobot::solver::Solver;
@@ -47,9 +48,15 @@ pub struct Args {
     /// Item counts, as A..B (inclusive).
     #[arg(long, default_value = "2..8", value_parser = parse_range)]
     pub items: (usize, usize),
-    /// Grid size of the random levels, as WxH.
-    #[arg(long, default_value = "5x5", value_parser = parse_size)]
-    pub size: (u8, u8),
+    /// Grid size of the random levels, as WxH (default 5x5; the congested
+    /// styles draw theirs from each level's seed, 7x4 to 9x5).
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u8, u8)>,
+    /// Benchmark a seeded set of this kind of kitchen: open (the thesis's
+    /// set), corridor, doorway, pantry, or mixed (the three congested ones
+    /// in turn); `--per-n`, `--items`, `--seed` as for the thesis's set.
+    #[arg(long, value_enum, conflicts_with = "levels")]
+    pub style: Option<SetStyle>,
     /// Benchmark the levels of this directory instead (n = each level's
     /// item count), e.g. `levels`.
     #[arg(long)]
@@ -118,6 +125,9 @@ struct ThesisValue {
 struct BenchJson<'a> {
     levels: usize,
     seed: u64,
+    /// `--style`, when the set is one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    style: Option<SetStyle>,
     threads: usize,
     wall_s: f64,
     rows: &'a [Row],
@@ -250,17 +260,21 @@ fn problems(args: &Args, pool: &rayon::ThreadPool) -> Result<(Vec<Problem>, Stri
         return Ok((set, what));
     }
     let (a, b) = args.items;
-    let (w, h) = args.size;
-    let mut set = problem_set(w, h, a..=b, args.per_n, args.seed).map_err(|e| CliError::Input(e.message))?;
+    let (mut set, kind) = match args.style {
+        Some(style) => style_problems(style, args)?,
+        None => {
+            let (w, h) = args.size.unwrap_or((5, 5));
+            (problem_set(w, h, a..=b, args.per_n, args.seed).map_err(|e| CliError::Input(e.message))?, format!("random {w}x{h} levels"))
+        }
+    };
     for p in &mut set {
         p.level = args.collisions.apply(p.level.clone())?;
     }
-    let names: Vec<PathBuf> =
-        set.iter().map(|p| PathBuf::from(format!("random level {} (n={}, seed {})", p.level.name, p.n, p.seed))).collect();
+    let names: Vec<PathBuf> = set.iter().map(|p| PathBuf::from(format!("level {} (n={}, seed {})", p.level.name, p.n, p.seed))).collect();
     let total = set.len();
     let (set, skipped) = within_budget(pool, set, &names, &args.budget, false)?;
     let what = format!(
-        "{} random {w}x{h} levels (n = {a}..{b}, {} per n, seed {}){}",
+        "{} {kind} (n = {a}..{b}, {} per n, seed {}){}",
         total - skipped,
         args.per_n,
         args.seed,
@@ -303,6 +317,19 @@ fn within_budget(
 /// The summary's note of the levels skipped past the solve budget.
 fn skipped_note(skipped: usize, budget: &BudgetArgs) -> String {
     if skipped == 0 { String::new() } else { format!(" ({skipped} skipped: T* past the solve budget, {})", budget.describe()) }
+}
+
+/// `--style`: the seeded set and what to call it.
+fn style_problems(style: SetStyle, args: &Args) -> Result<(Vec<Problem>, String), CliError> {
+    let (a, b) = args.items;
+    let set = style_set(style, args.size, a..=b, args.per_n, args.seed).map_err(|e| CliError::Input(e.message))?;
+    let size = match (style, args.size) {
+        (SetStyle::Open, None) => "5x5 ".to_string(),
+        (_, None) => String::new(),
+        (_, Some((w, h))) => format!("{w}x{h} "),
+    };
+    let name = clap::ValueEnum::to_possible_value(&style).expect("no skipped values");
+    Ok((set, format!("{size}{} kitchens", name.get_name())))
 }
 
 /// The pool that plays the levels: `--threads` of them, or one per core.
@@ -422,7 +449,7 @@ pub fn run(args: Args) -> CliResult {
         }
         Format::Json => {
             let thesis = if matrix { Vec::new() } else { thesis_values() };
-            let out = BenchJson { levels: problems.len(), seed: args.seed, threads, wall_s, rows: &rows, thesis };
+            let out = BenchJson { levels: problems.len(), seed: args.seed, style: args.style, threads, wall_s, rows: &rows, thesis };
             println!("{}", serde_json::to_string(&out).expect("serializes"));
         }
         Format::Table | Format::Md => {

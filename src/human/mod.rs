@@ -129,6 +129,7 @@ impl HumanKind {
     pub fn build(self, solver: Arc<Solver>, params: &HumanParams, seed: u64) -> Option<Box<dyn SimHuman>> {
         let human: Box<dyn SimHuman> = match self {
             HumanKind::None => return None,
+            HumanKind::Static if params.conflict == HumanConflict::Yield => Box::new(planning::StaticHuman::by_legs()),
             HumanKind::Static => Box::new(planning::StaticHuman::new()),
             HumanKind::Greedy => Box::new(greedy::Greedy),
             HumanKind::Goal => Box::new(planning::GoalHuman::new()),

@@ -11,14 +11,26 @@ use crate::ai::static_plan::{SkippingPlan, StaticPlan};
 use crate::human::{HumanKind, SimHuman};
 use crate::world::{Action, Agent};
 
-pub struct StaticHuman(StaticPlan);
+/// `static`: the literal T=0 plan (`push`), or with `--human-conflict
+/// yield` the same plan followed leg by leg as `static-skip` does: a person
+/// who has stepped aside goes on with the plan from where it stands, not
+/// with the moves it would have made meanwhile, and skips an item that is
+/// gone.
+pub enum StaticHuman {
+    Literal(StaticPlan),
+    Legs(SkippingPlan),
+}
 pub struct SkippingHuman(SkippingPlan);
 pub struct GoalHuman(GoalPredicting);
 pub struct JointHuman(JointFollower);
 
 impl StaticHuman {
     pub fn new() -> StaticHuman {
-        StaticHuman(StaticPlan::new(Agent::Human))
+        StaticHuman::Literal(StaticPlan::new(Agent::Human))
+    }
+    /// The plan followed leg by leg (the `yield` static human).
+    pub fn by_legs() -> StaticHuman {
+        StaticHuman::Legs(SkippingPlan::new(Agent::Human))
     }
 }
 impl SkippingHuman {
@@ -71,7 +83,10 @@ impl SimHuman for StaticHuman {
         HumanKind::Static
     }
     fn act(&mut self, ctx: &Context) -> Action {
-        self.0.decide(ctx).action
+        match self {
+            StaticHuman::Literal(plan) => plan.decide(ctx).action,
+            StaticHuman::Legs(plan) => plan.decide(ctx).action,
+        }
     }
 }
 impl SimHuman for GoalHuman {

@@ -3,37 +3,54 @@
 //!
 //! The rule, the same for every planning human (`static`, `greedy`, `goal`,
 //! `joint`, `boltzmann`, `fickle`): after its move has failed because of the
-//! robot [`BLOCKED_BEFORE_YIELD`] steps in a row, the human yields for
-//! [`YIELD_STEPS`] steps, counted again from each new block:
+//! robot [`BLOCKED_BEFORE_YIELD`] times within [`BLOCKED_WINDOW`] steps, the
+//! human yields for [`YIELD_STEPS`] steps, counted again from each new
+//! block. While it yields, the first of these that applies decides:
 //!
-//! - if a way to its own target around the robot's cell exists, at most
-//!   [`DETOUR_SLACK`] steps longer than the direct one, it walks that way
-//!   (the robot as an obstacle);
+//! - on the cell of its item or goal, it plays its own policy (the
+//!   Interact is in nobody's way);
+//! - when the robot has stood still [`ROBOT_WAITS`] steps by choice and is
+//!   not on the human's way, the robot waits for it: it goes on;
+//! - when the robot stands on its way and a way around the robot's cell
+//!   exists, at most [`DETOUR_SLACK`] steps longer than the direct one, it
+//!   walks that way (the robot as an obstacle);
 //! - otherwise it backs off to the nearest cell off the robot's path (every
 //!   cell on a shortest path from the robot to the robot's next sub-goal as
 //!   the human guesses it: the robot's greedy solo plan, or with nothing
-//!   left to do the way out of its passage), outside the
-//!   one-cell passages: out of a passage that the robot has to leave
-//!   first. It waits there; the yield lasts until it has arrived and
-//!   waited [`WAIT_AT_REFUGE`] steps.
+//!   left to do the way out of its passage): out of a passage that the
+//!   robot has to leave first. It waits there; the yield lasts until it has
+//!   arrived and waited [`WAIT_AT_REFUGE`] steps.
 //!
 //! With nothing left to do it leaves the goal cells, the one-cell passages
 //! and the robot's path, to the nearest cell that is none of these.
 //! Otherwise it plays its own policy, which it keeps up to date every step.
+//!
+//! The `static` human under `yield` follows its T=0 plan leg by leg, as
+//! `static-skip` does ([`crate::human::planning::StaticHuman`]): after
+//! stepping aside it goes on with its plan from where it stands, and it
+//! skips an item that is gone. Under `push` it plays the literal plan.
 
 use crate::agent::Context;
 use crate::agent::solo::{SoloState, step_around, subgoal_cell};
-use crate::ai::conflict::{blocked_run, guessed_cell, is_passage, on_path, refuge};
+use crate::ai::conflict::{blocked_within, guessed_cell, is_passage, on_path, refuge, stood_still};
 use crate::grid::Collisions;
 use crate::human::{HumanKind, SimHuman};
 use crate::world::{Action, Agent};
 
-/// Failed moves into the robot in a row before the human gives way.
+/// Failed moves into the robot within [`BLOCKED_WINDOW`] steps before the
+/// human gives way.
 pub const BLOCKED_BEFORE_YIELD: usize = 2;
+/// The steps over which the failed moves are counted (two in a row, or two
+/// with a step or two between: a human and a robot who push and step aside
+/// in step would never pass).
+pub const BLOCKED_WINDOW: usize = 4;
 /// How long a yield lasts, in steps after the last block.
 pub const YIELD_STEPS: usize = 4;
 /// How much longer than the direct way a way around the robot may be.
 pub const DETOUR_SLACK: u32 = 4;
+/// A robot that has stood still off the human's way this many steps waits
+/// for the human: the human goes on.
+pub const ROBOT_WAITS: usize = 2;
 /// Steps it waits off the robot's path once it has backed off there.
 pub const WAIT_AT_REFUGE: usize = 3;
 
@@ -54,7 +71,15 @@ impl Yielding {
         let state = ctx.state();
         let (h, r) = (state.human?, state.robot?);
         let mine = SoloState::of(state, Agent::Human).and_then(|s| s.next_subgoal(solver)).map(|g| subgoal_cell(solver, h.pos, g));
-        if let Some(to) = mine.filter(|&to| to != r.pos && to != h.pos)
+        if mine == Some(h.pos) {
+            // On its item or goal: the Interact is in nobody's way.
+            return None;
+        }
+        if mine.is_some_and(|to| !on_path(solver, h.pos, to, r.pos)) && stood_still(ctx, Agent::Robot, ROBOT_WAITS) {
+            // The robot waits off its way: go.
+            return None;
+        }
+        if let Some(to) = mine.filter(|&to| to != r.pos && on_path(solver, h.pos, to, r.pos))
             && let Some(a) = step_around(solver, h.pos, to, r.pos)
             && let Some(direct) = solver.dist(h.pos, to)
             && around_len(ctx, h.pos, to, r.pos).is_some_and(|d| d <= direct + DETOUR_SLACK)
@@ -111,7 +136,7 @@ impl SimHuman for Yielding {
             return own;
         }
         let t = ctx.t();
-        if blocked_run(ctx, Agent::Human) >= BLOCKED_BEFORE_YIELD {
+        if blocked_within(ctx, Agent::Human, BLOCKED_WINDOW) >= BLOCKED_BEFORE_YIELD {
             self.until = t + YIELD_STEPS;
         }
         if t < self.until
