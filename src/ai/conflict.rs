@@ -27,14 +27,20 @@
 //!    by giving way (rule 1) to the nearest cell off the partner's predicted
 //!    path (backing out of the passage), else by `Wait`.
 //! 5. **Passage**: the robot does not step into a one-cell passage (or dead
-//!    end) that the partner is inside, or will reach within [`IMMINENT`]
-//!    steps and before the robot can be out again (on the way to its
-//!    sub-goal, or from its item to the nearest goal). It waits, or gives
-//!    way when it stands on the partner's way. Inside a passage that the
-//!    partner is in or about to enter, with its target outside, it heads
-//!    out, and holds its ground (waits) when the partner is in the way: only
-//!    the partner can back out. A partner who has pushed [`HOLD_AGAINST`]
-//!    times in a row is left to the model.
+//!    end) where the partner needs a cell of the robot's own way through it:
+//!    the partner stands on it, or will reach it within [`IMMINENT`] steps
+//!    and before the robot can be out again (on the way to its sub-goal,
+//!    from its item to the nearest goal, or with nothing left to do, out of
+//!    the passage). It waits, or gives way when it stands on the partner's
+//!    way. A partner who stood still while the robot waited for it waits
+//!    for the robot: it is not waited for again for [`MAX_GIVE_WAY`] steps
+//!    while it stands still. Inside a passage, when the partner deeper in
+//!    has to pass the robot and has nowhere to wait off the robot's way (a
+//!    dead end), the robot backs out; with its target outside a passage
+//!    that the partner is in or about to enter, it heads out, and holds its
+//!    ground (waits) when the partner is in the way: only the partner can
+//!    back out. A partner who has pushed [`HOLD_AGAINST`] times in a row is
+//!    left to the model.
 //! 6. **No dithering**: a move that does not bring the robot closer to its
 //!    target and would undo the move before last (Left, Right, Left) is a
 //!    `Wait`: idle moves are `Wait` or monotone.
@@ -46,7 +52,8 @@
 //!
 //! The partner's *predicted path* is every cell on some shortest path from
 //! the partner to the cell of its predicted sub-goal (the model's
-//! explanation, else the partner's greedy solo sub-goal). A *one-cell
+//! explanation, else the partner's greedy solo sub-goal; with none, the
+//! nearest cell out of the passage it is in: [`guessed_cell`]). A *one-cell
 //! passage* cell is floor with walls or the grid's edge on both sides
 //! across one axis. Whenever a rule changes the action, the explanation's
 //! `giving_way` says which rule and why. Under `collisions = "none"` two
@@ -226,11 +233,15 @@ pub struct Resolving {
     model: Box<dyn AiModel>,
     me: Agent,
     give_way: Option<GiveWay>,
+    /// When the partner last stood still while the robot waited for it: it
+    /// waits for the robot, and is not waited for again for
+    /// [`MAX_GIVE_WAY`] steps while it keeps standing still.
+    declined: Option<usize>,
 }
 
 impl Resolving {
     pub fn new(model: Box<dyn AiModel>) -> Resolving {
-        Resolving { model, me: Agent::Robot, give_way: None }
+        Resolving { model, me: Agent::Robot, give_way: None, declined: None }
     }
 }
 
@@ -363,7 +374,11 @@ impl Resolving {
         let partner_still = s.partner_still(self.me.other());
         let waited = s.me == g.cell && t >= g.started + PATIENCE;
         let passed = g.reason != Reason::Done && !on_path(s.solver, s.me, s.my_to, s.partner) && t > g.started;
-        let over = t >= g.started + MAX_GIVE_WAY || passed || (waited && partner_still && g.reason != Reason::Done);
+        let declined = waited && partner_still && g.reason != Reason::Done;
+        if declined {
+            self.declined = Some(t);
+        }
+        let over = t >= g.started + MAX_GIVE_WAY || passed || declined;
         let in_the_way = g.reason == Reason::Done && on_path(s.solver, s.partner, s.partner_to, g.cell);
         if over || in_the_way || s.me == s.partner {
             self.give_way = None;
@@ -514,8 +529,10 @@ impl Resolving {
         // In first, served first: the robot leaves the passage to a partner
         // about to enter it, not to one still on its way.
         let depth = if cells.contains(&s.my_to) { 2 * s.solver.dist(target, s.my_to).unwrap_or(0) + 2 } else { cells.len() as u32 + 1 };
-        let coming = arrival.is_some_and(|a| a <= depth.min(IMMINENT)) && (inside || !s.partner_still(other));
-        let leaving = inside && on_path(s.solver, s.partner, s.partner_to, s.me);
+        let still = s.partner_still(other);
+        let waits_for_me = still && self.declined.is_some_and(|d| s.ctx.t() < d + MAX_GIVE_WAY);
+        let coming = arrival.is_some_and(|a| a <= depth.min(IMMINENT)) && (inside || !still) && !waits_for_me;
+        let leaving = inside && on_path(s.solver, s.partner, s.partner_to, s.me) && !waits_for_me;
         if !(coming || leaving) {
             return None;
         }
