@@ -139,3 +139,28 @@ fn plain_bench_prints_the_thesis_tables_under_both_rules_with_fluency() {
     let one = ok(&["bench", "--per-n", "2", "--items", "2..3", "--collisions", "none"]);
     assert_eq!(one.matches("Table 6.1").count(), 1, "a rule given: that rule only");
 }
+
+#[test]
+fn analyze_reproduces_the_bench_figures_of_the_same_episodes() {
+    // bayes with the greedy human is deterministic, so `sim` plays the very
+    // episode `bench --levels` plays (the matrix's conflict rules and yield
+    // humans are sim's defaults). Issue 11: within ±0.01.
+    let dir = tempfile::tempdir().unwrap();
+    for level in ["03-split-the-work", "05-kitchen-counter", "10-full-plate"] {
+        let only = dir.path().join(level);
+        std::fs::create_dir(&only).unwrap();
+        std::fs::copy(format!("levels/{level}.toml"), only.join("l.toml")).unwrap();
+        let csv = ok(&["bench", "--levels", only.to_str().unwrap(), "--models", "bayes", "--humans", "greedy", "--format", "json"]);
+        let bench: Value = serde_json::from_str(&csv).unwrap();
+        let row = bench["rows"].as_array().unwrap().iter().find(|r| r["n"] == "all").unwrap().clone();
+        let file = dir.path().join(format!("{level}.jsonl"));
+        ok(&["sim", &format!("levels/{level}.toml"), "--model", "bayes", "--human", "greedy", "--record", file.to_str().unwrap()]);
+        let analyzed: Value = serde_json::from_str(&ok(&["analyze", file.to_str().unwrap(), "--json"])).unwrap();
+        for key in ["h_idle", "r_idle", "c_act", "collision_rate", "action_accuracy", "goal_accuracy", "belief_on_actual"] {
+            let (a, b) = (analyzed[key].as_f64(), row[key].as_f64());
+            assert!(a.is_some() && b.is_some(), "{level} {key}: analyze {a:?}, bench {b:?}");
+            assert!((a.unwrap() - b.unwrap()).abs() <= 0.01, "{level} {key}: analyze {a:?}, bench {b:?}");
+        }
+        assert_eq!(analyzed["steps"].as_f64(), row["mean_steps"].as_f64(), "{level}: the same episode");
+    }
+}
