@@ -249,6 +249,10 @@ fn a_two_by_one_study_in_tmux_survives_a_kill() {
     let data = dir.join("data");
     let t = Duration::from_secs(30);
     let run = |tmux: &Tmux| {
+        // A second session keeps the server up while "game" is replaced:
+        // killing the last session ends the server, and a new-session
+        // racing with its exit fails ("server exited unexpectedly").
+        let _ = tmux.cmd(&["new-session", "-d", "-s", "keep", "sleep 600"]);
         let _ = tmux.cmd(&["kill-session", "-t", "game"]);
         let line = format!(
             "sh -c 'echo $$ > {pid}; exec {BIN} study run {protocol} --participant P2 --dir {data}'; echo COBOT-EXIT=$?; sleep 600",
