@@ -402,3 +402,27 @@ fn protocols_answers_and_profiles_are_read_within_caps() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("is larger than 64 KB, the limit for a profile file"), "{out:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A fitted profile is a simulated human of `bench`: every model kept
+/// plays with it, and its idle probability is the file's.
+#[test]
+fn bench_plays_a_fitted_profile() {
+    let dir = tempdir();
+    let mean_c = |idle: f64| {
+        let file = dir.join(format!("idle-{idle}.toml"));
+        std::fs::write(&file, format!("beta = 4\nswitch = 0.2\nidle = {idle}\n")).unwrap();
+        let human = format!("profile:{}", file.display());
+        let out = cobot(&["bench", "--levels", "levels", "--human", &human, "--models", "goal", "--format", "csv", "--threads", "1"]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let text = String::from_utf8(out.stdout).unwrap();
+        let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+        assert!(!rows.is_empty() && rows.iter().all(|r| r[1] == "goal" && r[2] == "profile"), "{text}");
+        rows.iter().find(|r| r[0] == "all").unwrap()[4].parse::<f64>().unwrap()
+    };
+    let (busy, idle) = (mean_c(0.0), mean_c(0.8));
+    // A human who waits four steps in five leaves the work to the robot.
+    assert!(idle < busy, "mean C with idle 0.8 ({idle}) is not below idle 0 ({busy})");
+    let out = cobot(&["bench", "--levels", "levels", "--human", "profile:/nonexistent.toml"]);
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

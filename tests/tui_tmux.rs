@@ -89,8 +89,8 @@ fn key_of(action: &str) -> &'static str {
     }
 }
 
-fn human_plan() -> Vec<String> {
-    let out = Command::new(BIN).args(["solve", LEVEL, "--json"]).output().unwrap();
+fn human_plan(level: &str) -> Vec<String> {
+    let out = Command::new(BIN).args(["solve", level, "--json"]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     v["plan"].as_array().unwrap().iter().map(|ja| ja["human"].as_str().unwrap().to_string()).collect()
@@ -140,7 +140,7 @@ fn play_a_level_to_the_end_in_tmux() {
     let Some(tmux) = shell("e2e") else { return };
     let dir = temp_dir("e2e");
     let episodes = dir.join("episodes");
-    let plan = human_plan();
+    let plan = human_plan(LEVEL);
     let t = Duration::from_secs(30);
 
     let line = format!(
@@ -440,4 +440,82 @@ fn the_tutorial_at_80x24_says_what_each_rule_did() {
     tmux.wait_for("the shell", t, |s| s.lines().rev().find(|l| !l.trim().is_empty()).is_some_and(|l| l.starts_with(PROMPT)));
     drop(tmux);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The target: the example protocol (3 conditions x 3 levels, a
+/// practice level) run in tmux for six participants, who play the human's
+/// part of each level's joint optimum and then wait, and answer every
+/// question by digit keys; `study report`'s CSV then has 54 trial rows and
+/// no empty cell. About two minutes, so run by hand:
+/// `cargo test --release --test tui_tmux -- --ignored six_participants`.
+#[test]
+#[ignore]
+fn six_participants_of_the_example_study_in_tmux() {
+    let Some(tmux) = shell("study6") else { return };
+    let dir = temp_dir("study6");
+    let data = dir.join("data");
+    let protocol = std::fs::canonicalize("assets/study-example.toml").unwrap();
+    let p = cobot::study::Protocol::load(&protocol).unwrap();
+    let plans: Vec<(String, Vec<String>)> =
+        p.practice.iter().chain(&p.levels).map(|l| (l.level.name.clone(), human_plan(&l.name))).collect();
+    let t = Duration::from_secs(60);
+    for n in 1..=6 {
+        let _ = tmux.cmd(&["kill-session", "-t", "game"]);
+        let line =
+            format!("{BIN} study run {} --participant P{n} --dir {}; echo COBOT-EXIT=$?; sleep 600", protocol.display(), data.display());
+        let out = tmux.cmd(&["new-session", "-d", "-s", "game", "-x", "120", "-y", "40", &format!("env TERM=xterm-256color {line}")]);
+        assert!(out.status.success(), "tmux new-session: {}", String::from_utf8_lossy(&out.stderr));
+        tmux.wait_for("the instructions", t, |s| s.contains("Press Enter to begin"));
+        tmux.send(&["Enter"]);
+        tmux.wait_for("the practice page", t, |s| s.contains("Practice 1 of 1"));
+        tmux.send(&["Enter"]);
+        play_by_plan(&tmux, &plans, "Trial 1 of 9");
+        for trial in 1..=9 {
+            tmux.wait_for("a trial's page", t, |s| s.contains(&format!("Trial {trial} of 9")) && s.contains("Press Enter to start"));
+            tmux.send(&["Enter"]);
+            play_by_plan(&tmux, &plans, "Choose with a digit key");
+            for q in 0..p.questions.len() {
+                let digit = (1 + (n + trial + q) % 7).to_string();
+                answer(&tmux, &format!("Trial {trial} of 9"), &[&digit], &format!("[{digit}]"));
+            }
+        }
+        answer(&tmux, "End of the session", &["6"], "[6]");
+        tmux.wait_for("the free-text question", t, |s| s.contains(&p.free_text.as_ref().unwrap().text));
+        tmux.send(&["-l", &format!("participant {n} says thanks")]);
+        tmux.send(&["Enter"]);
+        tmux.wait_for("the thank-you page", t, |s| s.contains("Thank you for taking part!"));
+        tmux.send(&["Enter"]);
+        tmux.wait_for("the exit", t, |s| s.contains("COBOT-EXIT=0"));
+    }
+    let csv = dir.join("trials.csv");
+    let out = Command::new(BIN).args(["study", "report"]).arg(&data).arg("--csv").arg(&csv).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    println!("{}", String::from_utf8_lossy(&out.stdout));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), 54, "{text}");
+    for r in &rows {
+        assert!(r.iter().all(|c| !c.is_empty()), "an empty cell: {r:?}");
+    }
+    println!("{text}");
+    drop(tmux);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Plays the level on screen (known by its name) with the human's part of
+/// its joint optimum, then waits, until `until` is on the screen.
+fn play_by_plan(tmux: &Tmux, plans: &[(String, Vec<String>)], until: &str) {
+    let t = Duration::from_secs(60);
+    let first = tmux.wait_for("a kitchen", t, |s| s.contains("steps 0 ·"));
+    let (_, plan) = plans.iter().find(|(name, _)| first.contains(&format!(" {name} "))).unwrap_or_else(|| panic!("which level?\n{first}"));
+    for step in 1..=400 {
+        tmux.send(&[plan.get(step - 1).map_or(".", |a| key_of(a))]);
+        let want = format!("steps {step} ·");
+        let s = tmux.wait_for(&want, t, |s| s.contains(&want) || s.contains(until));
+        if s.contains(until) {
+            return;
+        }
+    }
+    panic!("the kitchen did not end:\n{}", tmux.screen());
 }

@@ -72,6 +72,10 @@ pub struct Args {
     /// Only these simulated humans in the matrix (comma-separated; implies --matrix).
     #[arg(long, value_enum, value_delimiter = ',', value_name = "HUMANS")]
     pub humans: Vec<cobot::human::HumanKind>,
+    /// Every AI model with this one simulated human, or `profile:FILE`: the
+    /// human fitted from people's play by `cobot fit` (implies --matrix).
+    #[arg(long, value_parser = super::beyond::HumanChoice::parse, conflicts_with = "humans", value_name = "HUMAN")]
+    pub human: Option<super::beyond::HumanChoice>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -407,6 +411,17 @@ fn print_comparison(args: &Args, cs: &[Comparison], rows: &[Row], wall_s: f64) -
     Ok(())
 }
 
+/// The matrix's pairings that `--models` and `--humans` keep, or every kept
+/// model with `--human`'s one (a `profile` human is in no matrix: it needs
+/// its file).
+fn wanted_pairings(args: &Args, models: &[cobot::ai::ModelKind]) -> Vec<Pairing> {
+    let model = |a: &cobot::ai::ModelKind| models.is_empty() || models.contains(a);
+    if let Some(h) = &args.human {
+        return cobot::ai::ModelKind::ALL.iter().filter(|a| model(a)).map(|&a| (a, h.kind)).collect();
+    }
+    matrix_pairings().into_iter().filter(|(a, h)| model(a) && (args.humans.is_empty() || args.humans.contains(h))).collect()
+}
+
 pub fn run(args: Args) -> CliResult {
     let pool = thread_pool(args.threads)?;
     let (problems, what) = problems(&args, &pool)?;
@@ -416,19 +431,17 @@ pub fn run(args: Args) -> CliResult {
     if !args.compare.is_empty() && (args.compare.len() != 2 || args.compare[0] == args.compare[1]) {
         return Err(CliError::Input("--compare takes two different models, as A,B (e.g. goal,replan)".into()));
     }
-    let matrix = args.matrix || !args.models.is_empty() || !args.humans.is_empty() || !args.compare.is_empty();
+    let matrix = args.matrix || !args.models.is_empty() || !args.humans.is_empty() || !args.compare.is_empty() || args.human.is_some();
     let models = if args.models.is_empty() { args.compare.clone() } else { args.models.clone() };
-    let pairings = if matrix {
-        let wanted = |(a, h): &Pairing| (models.is_empty() || models.contains(a)) && (args.humans.is_empty() || args.humans.contains(h));
-        matrix_pairings().into_iter().filter(wanted).collect()
-    } else {
-        thesis_pairings()
-    };
+    let pairings = if matrix { wanted_pairings(&args, &models) } else { thesis_pairings() };
     // The thesis tables play the thesis's models as it specifies them.
     let mut model_params = ModelParams { beta: args.beta, resolve_conflicts: matrix, ..ModelParams::default() };
     let conflict = args.human_conflict.unwrap_or(if matrix { HumanConflict::Yield } else { HumanConflict::Push });
     let mut human_params = HumanParams { beta: args.beta, conflict, ..HumanParams::default() };
     args.beyond.apply(&mut model_params, &mut human_params)?;
+    if let Some(h) = &args.human {
+        h.apply(&mut human_params)?;
+    }
     args.deadline.apply(&mut model_params);
     let threads = pool.current_num_threads();
     let play = |problems: &[Problem]| play_levels(&pool, problems, &pairings, &model_params, &human_params);

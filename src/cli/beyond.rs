@@ -65,10 +65,13 @@ impl HumanChoice {
         })
     }
 
-    /// Sets `human` from the profile file, if one was given.
+    /// Sets the profile's beta, switch and idle of `human`, if a profile
+    /// file was given (what a profile does not hold, e.g. the conflict
+    /// rule, stays as the other flags set it).
     pub fn apply(&self, human: &mut HumanParams) -> Result<(), super::CliError> {
         if let Some(p) = &self.profile {
-            *human = read_profile_file(p)?;
+            let fitted = read_profile_file(p)?;
+            (human.beta, human.switch, human.idle) = (fitted.beta, fitted.switch, fitted.idle);
         }
         Ok(())
     }
