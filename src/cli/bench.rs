@@ -443,6 +443,12 @@ pub fn run(args: Args) -> CliResult {
         h.apply(&mut human_params)?;
     }
     args.deadline.apply(&mut model_params);
+    if !matrix {
+        // The thesis's models as written: joint's exact plan, never a
+        // fallback on the wall clock, so the tables do not depend on the
+        // machine's load (mcts's own --budget-ms still holds).
+        model_params.deadline_ms = f64::INFINITY;
+    }
     let threads = pool.current_num_threads();
     let play = |problems: &[Problem]| play_levels(&pool, problems, &pairings, &model_params, &human_params);
     let (figures, wall_s) = play(&problems);
