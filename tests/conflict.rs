@@ -121,18 +121,20 @@ fn with_the_person_standing_on_one_goal_the_robot_delivers_at_the_other() {
     }
 }
 
+/// Whether `b` undoes the move `a`.
+fn opposite(a: Action, b: Action) -> bool {
+    matches!(
+        (a, b),
+        (Action::Left, Action::Right) | (Action::Right, Action::Left) | (Action::Up, Action::Down) | (Action::Down, Action::Up)
+    )
+}
+
 /// Whether the robot's moves alternate more than twice (L R L R, U D U D)
 /// anywhere in steps where it has nothing left to do.
 fn dithers(sim: &Sim) -> Option<usize> {
     let s = sim.session();
     let idle = |i: usize| s.states()[i].floor == 0 && s.states()[i].robot.is_some_and(|r| r.holding.is_none());
     let acts: Vec<Action> = s.actions().iter().map(|a| a.robot).collect();
-    let opposite = |a: Action, b: Action| {
-        matches!(
-            (a, b),
-            (Action::Left, Action::Right) | (Action::Right, Action::Left) | (Action::Up, Action::Down) | (Action::Down, Action::Up)
-        )
-    };
     (3..acts.len()).find(|&i| (i - 3..=i).all(idle) && (i - 2..=i).all(|j| opposite(acts[j - 1], acts[j])))
 }
 
@@ -149,5 +151,47 @@ fn no_adaptive_model_alternates_its_moves_more_than_twice_with_nothing_to_do() {
                 assert_eq!(dithers(&sim), None, "{name} {ai:?} {human:?}");
             }
         }
+    }
+}
+
+/// The person of a game played in tmux on 06: fetches the pepper, walks to
+/// the goal at the corridor's dead end, stands on it without delivering,
+/// then carries the pepper back out and away, and waits.
+struct CarriesItAway;
+
+impl SimHuman for CarriesItAway {
+    fn kind(&self) -> HumanKind {
+        HumanKind::Static
+    }
+    fn act(&mut self, ctx: &Context) -> Action {
+        use Action::*;
+        const KEYS: [Action; 21] = [
+            Up, Left, Interact, Up, Right, Right, Right, Right, Right, Right, Wait, Wait, Wait, Left, Left, Left, Left, Left, Left, Left,
+            Left,
+        ];
+        KEYS.get(ctx.t()).copied().unwrap_or(Wait)
+    }
+}
+
+/// Whether the robot's moves alternate more than twice in a row anywhere
+/// (U D U D), busy or not.
+fn alternates(sim: &Sim) -> Option<usize> {
+    let acts: Vec<Action> = sim.session().actions().iter().map(|a| a.robot).collect();
+    (3..acts.len()).find(|&i| (i - 2..=i).all(|j| opposite(acts[j - 1], acts[j])))
+}
+
+#[test]
+fn a_person_carrying_an_item_away_from_the_corridor_is_not_given_way_again_and_again() {
+    // Before the rule that a partner walking away is not coming, bayes
+    // stepped Up, Down, Up, Down, Up, Down at the corridor's mouth.
+    let level = shipped::load(shipped::find("06-narrow-corridor").unwrap()).unwrap();
+    let solver = Arc::new(Solver::new(&level));
+    for ai in ADAPTIVE {
+        let model = ai.build(solver.clone(), &params(), 1);
+        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(CarriesItAway)));
+        for _ in 0..45 {
+            sim.step(&mut untimed);
+        }
+        assert_eq!(alternates(&sim), None, "{ai:?}: {:?}", sim.session().actions().iter().map(|a| a.robot).collect::<Vec<_>>());
     }
 }

@@ -32,7 +32,9 @@
 //!    and before the robot can be out again (on the way to its sub-goal,
 //!    from its item to the nearest goal, or with nothing left to do, out of
 //!    the passage). It waits, or gives way when it stands on the partner's
-//!    way. A partner who stood still while the robot waited for it waits
+//!    way. A partner whose last move took it away from the cell it heads
+//!    for is not coming (it does not need the passage yet). A partner who
+//!    stood still while the robot waited for it waits
 //!    for the robot: it is not waited for again for [`MAX_GIVE_WAY`] steps
 //!    while it stands still. Inside a passage, when the partner deeper in
 //!    has to pass the robot and has nowhere to wait off the robot's way (a
@@ -288,6 +290,19 @@ impl Scene<'_> {
         on_path(self.solver, item, goal, c).then(|| Some(d(self.partner, item)? + 1 + d(item, c)?)).flatten()
     }
 
+    /// Whether the partner's last move brought it closer to the cell it is
+    /// predicted to head for. A partner walking away from it is not coming,
+    /// whatever it holds: without this the robot stepped aside and back at a
+    /// corridor's mouth, Up, Down, Up, while a person carried an item away.
+    fn approaching(&self) -> bool {
+        let t = self.ctx.t();
+        let Some(before) = t.checked_sub(1).and_then(|i| self.ctx.states[i].human).map(|a| a.pos) else {
+            return true;
+        };
+        let d = |p: Pos| self.solver.dist(p, self.partner_to).unwrap_or(u32::MAX);
+        d(self.partner) < d(before)
+    }
+
     /// Whether the robot stands on the partner's only way: the partner has
     /// to pass the robot's cell and has nowhere to wait off the robot's
     /// path (it is deeper in a dead end), so only the robot can make room.
@@ -531,7 +546,7 @@ impl Resolving {
         let depth = if cells.contains(&s.my_to) { 2 * s.solver.dist(target, s.my_to).unwrap_or(0) + 2 } else { cells.len() as u32 + 1 };
         let still = s.partner_still(other);
         let waits_for_me = still && self.declined.is_some_and(|d| s.ctx.t() < d + MAX_GIVE_WAY);
-        let coming = arrival.is_some_and(|a| a <= depth.min(IMMINENT)) && (inside || !still) && !waits_for_me;
+        let coming = arrival.is_some_and(|a| a <= depth.min(IMMINENT)) && (inside || (!still && s.approaching())) && !waits_for_me;
         let leaving = inside && on_path(s.solver, s.partner, s.partner_to, s.me) && !waits_for_me;
         if !(coming || leaving) {
             return None;
