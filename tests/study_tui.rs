@@ -77,6 +77,9 @@ fn the_study_play_screen_names_no_model() {
     key(&mut app, KeyCode::Enter);
     assert!(screen(&app).contains("Your partner in this kitchen: Partner A."));
     key(&mut app, KeyCode::Enter);
+    // A study has no help screen, so the first hint does not offer one.
+    let first = screen(&app);
+    assert!(first.contains("Space picks up and delivers") && !first.contains("? explains"), "{first}");
     for code in [KeyCode::Up, KeyCode::Char('5'), KeyCode::Tab] {
         key(&mut app, code);
     }

@@ -202,6 +202,8 @@ fn status_text(scene: &Scene, theme: &Theme) -> (String, Style) {
             (s.text, style)
         }
         Some(_) => (String::new(), Style::new()),
+        // A study has no help screen: the hint names only keys that work there.
+        None if scene.blind.is_some() => ("Move with the arrow keys; Space picks up and delivers.".into(), theme.dim()),
         None => ("Move with the arrow keys; Space picks up and delivers; ? explains the game.".into(), theme.dim()),
     }
 }
