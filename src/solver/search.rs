@@ -111,6 +111,10 @@ fn heap_f(top: u64) -> u32 {
 /// state is queued with the quick bound, raised to its parent's bound less
 /// one (pathmax: still admissible), and gets the full bound only when it
 /// comes out of the queue. Most generated states never do.
+///
+/// The clock is read by the states taken from the queue, not only the
+/// expanded ones: evaluating a full bound costs as much as an expansion, and
+/// many states are evaluated and queued again.
 pub(super) fn astar(solver: &Solver, start: &JointState, weight: Weight, budget: &Budget) -> Result<(Plan, usize), OutOfBudget> {
     let level = solver.level();
     let packer = solver.packer();
@@ -125,8 +129,7 @@ pub(super) fn astar(solver: &Solver, start: &JointState, weight: Weight, budget:
     index.insert(start_key, 0);
     let mut heap = BinaryHeap::from([heap_key(f(&start_node), 0, 0)]);
     let mut succ = Vec::with_capacity(36);
-    let mut expanded = 0;
-    let mut popped: usize = 0;
+    let (mut expanded, mut popped) = (0, 0usize);
     let out_of_budget = |heap: &BinaryHeap<u64>, expanded| {
         let least_open = heap.peek().map_or(0, |&top| heap_f(top).div_ceil(weight.den));
         OutOfBudget { lower: if weight == Weight::EXACT { least_open.max(start_node.h as u32) } else { start_node.h as u32 }, expanded }
@@ -139,9 +142,6 @@ pub(super) fn astar(solver: &Solver, start: &JointState, weight: Weight, budget:
         if heap_key(f(&node), node.g as u32, idx) != top {
             continue; // reached cheaper, or its bound raised, since this entry was pushed
         }
-        // The clock is read by the states taken from the queue, not only the
-        // expanded ones: evaluating a full bound costs as much as an
-        // expansion, and many states are evaluated and queued again.
         let over_time = || budget.time.zip(started).is_some_and(|((limit, clock), t0)| clock().saturating_sub(t0) >= limit);
         if popped.is_multiple_of(CLOCK_EVERY) && over_time() {
             heap.push(top);
@@ -192,7 +192,6 @@ pub(super) fn astar(solver: &Solver, start: &JointState, weight: Weight, budget:
             heap.push(heap_key(f(cn), ng as u32, child));
         }
     };
-    // The tie-break among plans of this cost: idle round trips become Waits.
     // The tie-break among plans of this cost: idle round trips become Waits.
     Ok((Plan { steps: super::heading::keep_heading(level, start, unwind(&nodes, goal, start_key)) }, expanded))
 }
