@@ -255,7 +255,7 @@ fn a_two_by_one_study_in_tmux_survives_a_kill() {
         let _ = tmux.cmd(&["new-session", "-d", "-s", "keep", "sleep 600"]);
         let _ = tmux.cmd(&["kill-session", "-t", "game"]);
         let line = format!(
-            "sh -c 'echo $$ > {pid}; exec {BIN} study run {protocol} --participant P2 --dir {data}'; echo COBOT-EXIT=$?; sleep 600",
+            "sh -c 'echo $$ > {pid}; exec {BIN} study run {protocol} --participant P2 --dir {data}'; r=$?; printf '\\r\\nCOBOT-EXIT=%s\\r\\n' $r; sleep 600",
             pid = dir.join("pid").display(),
             protocol = protocol.display(),
             data = data.display()
@@ -461,8 +461,11 @@ fn six_participants_of_the_example_study_in_tmux() {
     let t = Duration::from_secs(60);
     for n in 1..=6 {
         let _ = tmux.cmd(&["kill-session", "-t", "game"]);
-        let line =
-            format!("{BIN} study run {} --participant P{n} --dir {}; echo COBOT-EXIT=$?; sleep 600", protocol.display(), data.display());
+        let line = format!(
+            "{BIN} study run {} --participant P{n} --dir {}; r=$?; printf '\\r\\nCOBOT-EXIT=%s\\r\\n' $r; sleep 600",
+            protocol.display(),
+            data.display()
+        );
         let out = tmux.cmd(&["new-session", "-d", "-s", "game", "-x", "120", "-y", "40", &format!("env TERM=xterm-256color {line}")]);
         assert!(out.status.success(), "tmux new-session: {}", String::from_utf8_lossy(&out.stderr));
         tmux.wait_for("the instructions", t, |s| s.contains("Press Enter to begin"));
