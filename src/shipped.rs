@@ -44,11 +44,33 @@ pub const LEVELS: &[ShippedLevel] = shipped![
     "16-two-doors.toml",
 ];
 
-/// The shipped level named by its file name (`01-first-salad.toml`) or stem
-/// (`01-first-salad`), optionally prefixed by `levels/`.
+/// The shipped level named by its file name (`01-first-salad.toml`), its
+/// stem (`01-first-salad`), optionally prefixed by `levels/`, its number
+/// (`6` or `06`), or a part of its name that only it has (`banquet`), since
+/// that is what a person types after reading `cobot levels`.
 pub fn find(name: &str) -> Option<&'static ShippedLevel> {
     let name = name.strip_prefix("levels/").unwrap_or(name);
-    LEVELS.iter().find(|l| l.file == name || l.stem() == name)
+    if let Some(exact) = LEVELS.iter().find(|l| l.file == name || l.stem() == name) {
+        return Some(exact);
+    }
+    if let Ok(number) = name.parse::<usize>() {
+        let prefix = format!("{number:02}-");
+        return LEVELS.iter().find(|l| l.file.starts_with(&prefix));
+    }
+    match candidates(name)[..] {
+        [only] => Some(only),
+        _ => None,
+    }
+}
+
+/// The shipped levels whose stem contains `name`, ignoring case: what a
+/// name that is not exact could have meant.
+pub fn candidates(name: &str) -> Vec<&'static ShippedLevel> {
+    let name = name.to_lowercase();
+    if name.is_empty() {
+        return Vec::new();
+    }
+    LEVELS.iter().filter(|l| l.stem().to_lowercase().contains(&name)).collect()
 }
 
 /// Parses a shipped level; errors name it as `levels/<file>`.
@@ -59,6 +81,20 @@ pub fn load(level: &ShippedLevel) -> Result<Level, LevelError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_level_is_found_by_its_number_or_a_part_of_its_name_only_it_has() {
+        assert_eq!(find("02").map(|l| l.stem()), Some("02-thesis-example"));
+        assert_eq!(find("6").map(|l| l.stem()), Some("06-narrow-corridor"));
+        assert_eq!(find("levels/13-banquet.toml").map(|l| l.stem()), Some("13-banquet"));
+        assert_eq!(find("Banquet").map(|l| l.stem()), Some("13-banquet"));
+        assert_eq!(find("99"), None);
+        // "two" is in three names: ambiguous, so not found, but suggested.
+        assert_eq!(find("two"), None);
+        let two: Vec<_> = candidates("two").iter().map(|l| l.stem()).collect();
+        assert_eq!(two, ["08-two-goals", "15-two-ends", "16-two-doors"]);
+        assert!(find("").is_none());
+    }
 
     #[test]
     fn the_embedded_list_is_the_levels_directory() {

@@ -72,7 +72,7 @@ fn solve_json_has_the_documented_keys_and_the_plan_replays() {
 #[test]
 fn solve_takes_a_shipped_level_by_name_from_any_directory() {
     let elsewhere = temp_dir("elsewhere");
-    for name in ["01-first-salad", "01-first-salad.toml", "levels/01-first-salad"] {
+    for name in ["01-first-salad", "01-first-salad.toml", "levels/01-first-salad", "1", "first-salad"] {
         let o = cobot_in(&elsewhere, &["solve", name, "--json"]);
         assert!(o.status.success(), "{name}: {}", stderr(&o));
         let v: Value = serde_json::from_str(stdout(&o).trim()).expect("JSON");
@@ -80,7 +80,13 @@ fn solve_takes_a_shipped_level_by_name_from_any_directory() {
     }
     let o = cobot_in(&elsewhere, &["solve", "99-no-such-level"]);
     assert_eq!(o.status.code(), Some(2));
-    assert_eq!(stderr(&o).trim(), "cobot: 99-no-such-level: no such level file, nor a shipped level of that name");
+    assert_eq!(
+        stderr(&o).trim(),
+        "cobot: 99-no-such-level: no such level file, nor a shipped level of that name; `cobot levels` lists the shipped ones"
+    );
+    let o = cobot_in(&elsewhere, &["solve", "two"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("did you mean 08-two-goals or 15-two-ends or 16-two-doors?"), "{}", stderr(&o));
     std::fs::remove_dir_all(elsewhere).ok();
 }
 

@@ -162,7 +162,8 @@ pub fn wall_clock(f: &mut dyn FnMut()) -> u64 {
 }
 
 /// A level given on the command line: a file path, or the name of a shipped
-/// level (file stem such as `01-first-salad`, with or without `.toml`). A
+/// level (file stem such as `01-first-salad`, with or without `.toml`, its
+/// number, or a part of its name only it has; see `shipped::find`). A
 /// shipped level is read from `levels/` when that file exists here, so edits
 /// show, and otherwise from the copy embedded in the binary.
 pub fn load_level(arg: &Path) -> Result<Level, CliError> {
@@ -179,9 +180,18 @@ pub fn load_level(arg: &Path) -> Result<Level, CliError> {
         return Ok(Level::load(&local)?);
     }
     if let Some(shipped) = arg.to_str().and_then(cobot::shipped::find) {
+        let local = PathBuf::from("levels").join(shipped.file);
+        if local.exists() {
+            return Ok(Level::load(&local)?);
+        }
         return Ok(cobot::shipped::load(shipped)?);
     }
-    Err(CliError::Input(format!("{}: no such level file, nor a shipped level of that name", arg.display())))
+    let meant: Vec<&str> = arg.to_str().map(cobot::shipped::candidates).unwrap_or_default().iter().map(|l| l.stem()).collect();
+    let hint = match meant.as_slice() {
+        [] => "; `cobot levels` lists the shipped ones".to_string(),
+        names => format!("; did you mean {}?", names.join(" or ")),
+    };
+    Err(CliError::Input(format!("{}: no such level file, nor a shipped level of that name{hint}", arg.display())))
 }
 
 /// `--collisions`, shared by solve, sim, bench and play.
