@@ -8,7 +8,9 @@
 //! `switch`, and the action has P(a | g) = idle·[a = Wait] +
 //! (1 − idle)·softmax(−β·Q_g)(a). Steps with nothing to fetch or deliver
 //! are left out. Q values do not depend on the parameters, so they are
-//! computed once per step.
+//! computed once per step, and kept as each action's gap to the best, a
+//! whole number of steps: a likelihood then needs one `exp` per distinct
+//! gap in the data, not six per goal and step.
 
 use serde::Serialize;
 
@@ -22,9 +24,10 @@ use crate::world::{Action, JointState};
 /// One human action with what the likelihood needs of its state.
 struct Obs {
     goals: Vec<SubGoal>,
-    /// Q_g(s, a) per goal, in `Action::ALL` order.
-    q: Vec<[f64; 6]>,
-    action: usize,
+    /// Per goal, softmax(−β·Q_g) of the action taken, by gaps.
+    soft: Vec<Gaps>,
+    /// The action taken is `Wait` (which idling explains too).
+    waited: bool,
     /// The human's item is drawn afresh (start, or it carried one before).
     fresh: bool,
     /// Per goal, its place among the previous step's goals.
@@ -36,11 +39,20 @@ struct Obs {
 pub struct Data {
     obs: Vec<Obs>,
     pub episodes: usize,
+    /// The distinct gaps Q_g(s, a) − min_a' Q_g(s, a') in the data; [`Gaps`]
+    /// index it.
+    gaps: Vec<u32>,
+}
+
+/// The six actions' gaps to the best for one goal: how many actions have
+/// each gap, and the gap of the action taken (indices into `Data::gaps`).
+struct Gaps {
+    taken: usize,
+    counts: Vec<(usize, u8)>,
 }
 
 /// Log-likelihoods below this per step are clamped (a probability-0 action).
 const FLOOR: f64 = -50.0;
-const WAIT: usize = 4;
 
 impl Data {
     /// Adds every attempt of an episode (the human's actions only).
@@ -64,15 +76,35 @@ impl Data {
                 prev = None;
                 continue;
             }
-            let q = goals.iter().map(|g| Action::ALL.map(|a| q_value(solver, &h, s.floor, *g, a) as f64)).collect();
+            let soft = goals.iter().map(|g| self.gaps_of(Action::ALL.map(|a| q_value(solver, &h, s.floor, *g, a)), *action)).collect();
             let fresh = prev.as_ref().is_none_or(|(_, held)| *held);
             let carry = match &prev {
                 Some((pg, _)) => goals.iter().map(|g| pg.iter().position(|p| p == g)).collect(),
                 None => vec![None; goals.len()],
             };
-            self.obs.push(Obs { goals: goals.clone(), q, action: action.index(), fresh, carry });
+            self.obs.push(Obs { goals: goals.clone(), soft, waited: *action == Action::Wait, fresh, carry });
             prev = Some((goals, h.holding.is_some()));
         }
+    }
+
+    fn gap_index(&mut self, gap: u32) -> usize {
+        self.gaps.iter().position(|g| *g == gap).unwrap_or_else(|| {
+            self.gaps.push(gap);
+            self.gaps.len() - 1
+        })
+    }
+
+    fn gaps_of(&mut self, q: [u32; 6], action: Action) -> Gaps {
+        let min = q.iter().copied().min().unwrap_or(0);
+        let mut counts: Vec<(usize, u8)> = Vec::new();
+        for x in q {
+            let i = self.gap_index(x - min);
+            match counts.iter_mut().find(|(j, _)| *j == i) {
+                Some((_, n)) => *n += 1,
+                None => counts.push((i, 1)),
+            }
+        }
+        Gaps { taken: self.gap_index(q[action.index()] - min), counts }
     }
 
     /// Human actions in the data.
@@ -84,6 +116,7 @@ impl Data {
     pub fn log_likelihood(&self, p: &HumanParams) -> f64 {
         let mut ll = 0.0;
         let mut belief: Vec<f64> = Vec::new();
+        let weight: Vec<f64> = self.gaps.iter().map(|d| (-p.beta * *d as f64).exp()).collect();
         for o in &self.obs {
             let n = o.goals.len();
             let u = 1.0 / n as f64;
@@ -97,11 +130,10 @@ impl Data {
             };
             let mut post = Vec::with_capacity(n);
             let mut total = 0.0;
-            for (g, q) in o.q.iter().enumerate() {
-                let min = q.iter().copied().fold(f64::INFINITY, f64::min);
-                let w = q.map(|x| (-p.beta * (x - min)).exp());
-                let soft = w[o.action] / w.iter().sum::<f64>();
-                let pa = p.idle * (o.action == WAIT) as u8 as f64 + (1.0 - p.idle) * soft;
+            for (g, gaps) in o.soft.iter().enumerate() {
+                let total_w: f64 = gaps.counts.iter().map(|(i, n)| *n as f64 * weight[*i]).sum();
+                let soft = weight[gaps.taken] / total_w;
+                let pa = p.idle * o.waited as u8 as f64 + (1.0 - p.idle) * soft;
                 let x = prior[g] * pa;
                 post.push(x);
                 total += x;
@@ -138,13 +170,26 @@ pub struct Fit {
 }
 
 impl Fit {
+    /// What to say when the data bound β only from below: its interval
+    /// reaches [`BETA_MAX`] (a human who almost never errs, seen too briefly).
+    pub fn beta_note(&self) -> Option<String> {
+        (self.beta.ci_high >= BETA_MAX).then(|| {
+            format!(
+                "beta is bounded only from below (>= {:.2}): these actions hold too few worse-than-best moves to place it; more episodes identify it",
+                self.beta.ci_low
+            )
+        })
+    }
+
     /// The profile's parameters.
     pub fn params(&self) -> HumanParams {
         HumanParams { beta: self.beta.value, switch: self.switch.value, idle: self.idle.value, ..HumanParams::default() }
     }
 }
 
-const BOUNDS: [(f64, f64); 3] = [(0.0, 30.0), (0.0, 1.0), (0.0, 0.999)];
+/// The largest β searched: a human this rational is as good as optimal.
+pub const BETA_MAX: f64 = 30.0;
+const BOUNDS: [(f64, f64); 3] = [(0.0, BETA_MAX), (0.0, 1.0), (0.0, 0.999)];
 
 fn with(p: &HumanParams, which: usize, v: f64) -> HumanParams {
     let mut p = p.clone();
@@ -235,10 +280,11 @@ pub fn fit(data: &Data) -> Fit {
 pub fn profile_toml(f: &Fit) -> String {
     let line = |name: &str, x: &Fitted| format!("# {name}: {:.4}, 95% CI [{:.4}, {:.4}]\n", x.value, x.ci_low, x.ci_high);
     format!(
-        "# A human profile fitted by `cobot fit` from {} human actions in {} episodes.\n{}{}{}# log-likelihood per step {:.4} (unfitted defaults: {:.4})\nbeta = {}\nswitch = {}\nidle = {}\n",
+        "# A human profile fitted by `cobot fit` from {} human actions in {} episodes.\n{}{}{}{}# log-likelihood per step {:.4} (unfitted defaults: {:.4})\nbeta = {}\nswitch = {}\nidle = {}\n",
         f.steps,
         f.episodes,
         line("beta", &f.beta),
+        f.beta_note().map(|n| format!("# {n}\n")).unwrap_or_default(),
         line("switch", &f.switch),
         line("idle", &f.idle),
         f.ll_per_step,
@@ -297,45 +343,96 @@ mod tests {
     use super::*;
     use crate::ai::{ModelKind, ModelParams};
     use crate::human::HumanKind;
+    use crate::level::Level;
     use crate::sim::{Sim, untimed};
     use std::sync::Arc;
 
-    /// 50 episodes of the profile human with `truth`, fitted.
-    fn fit_simulated(truth: &HumanParams) -> Fit {
-        let levels = ["03-split-the-work", "07-garden-salad"].map(|n| crate::shipped::load(crate::shipped::find(n).unwrap()).unwrap());
+    /// 50 episodes of the profile human with `truth` and the `goal` robot,
+    /// seeds `1000 + i`, taking turns on `levels`, fitted.
+    fn fit_simulated(levels: &[Level], truth: &HumanParams) -> Fit {
+        let solvers: Vec<Arc<Solver>> = levels.iter().map(|l| Arc::new(Solver::new(l))).collect();
         let mut data = Data::default();
         for i in 0..50u64 {
-            let solver = Arc::new(Solver::new(&levels[i as usize % 2]));
+            let solver = &solvers[i as usize % solvers.len()];
             let mut sim = Sim::build(solver.clone(), ModelKind::Goal, HumanKind::Profile, &ModelParams::default(), truth, 1000 + i);
             sim.run(&mut untimed);
             let s = sim.session();
             let human: Vec<Action> = s.actions().iter().map(|a| a.human).collect();
-            data.add_attempt(&solver, s.states(), &human);
+            data.add_attempt(solver, s.states(), &human);
             data.episodes += 1;
         }
         fit(&data)
     }
 
+    fn truth(beta: f64) -> HumanParams {
+        HumanParams { beta, switch: 0.1, idle: 0.05, ..HumanParams::default() }
+    }
+
+    /// Shipped kitchens: β 0.5 and 2 come back within 20%. A β-8 human
+    /// there makes a worse-than-best move (other than a Wait, which idling
+    /// explains too) about once in 2000 steps, and 50 episodes are about
+    /// 1100 steps: the likelihood is flat above 10, so the data bound β
+    /// only from below, and the fit says so (its interval reaches the bound).
     #[test]
-    fn the_fit_recovers_beta_from_50_simulated_episodes() {
+    fn on_shipped_kitchens_the_fit_recovers_beta_or_bounds_it_from_below() {
+        let levels = ["03-split-the-work", "07-garden-salad"].map(|n| crate::shipped::load(crate::shipped::find(n).unwrap()).unwrap());
         for beta in [0.5, 2.0, 8.0] {
-            let truth = HumanParams { beta, switch: 0.1, idle: 0.05, ..HumanParams::default() };
-            let f = fit_simulated(&truth);
-            println!("beta {beta}: {f:?}");
+            let f = fit_simulated(&levels, &truth(beta));
             assert!(f.beta.ci_low <= beta && beta <= f.beta.ci_high, "beta {beta}: {f:?}");
             if beta < 8.0 {
                 assert!((f.beta.value - beta).abs() <= 0.2 * beta, "beta {beta}: {f:?}");
+                assert_eq!(f.beta_note(), None);
             } else {
-                // A human this rational makes a worse-than-best move about
-                // once in 1500 steps: 50 episodes (about 1100 steps) only
-                // bound beta from below, and that bound is within 20%.
-                assert!(f.beta.ci_low >= 0.8 * beta, "beta {beta}: {f:?}");
+                assert!(f.beta.ci_low >= 0.8 * beta && f.beta.ci_high == BETA_MAX, "beta {beta}: {f:?}");
+                assert!(f.beta_note().is_some_and(|n| n.contains("only from below")) && profile_toml(&f).contains("# beta is bounded"));
             }
             assert!(f.ll_per_step >= f.ll_per_step_default, "{f:?}");
             assert!((f.idle.value - 0.05).abs() < 0.03, "beta {beta}: {f:?}");
             assert!(f.switch.ci_low <= 0.1 && 0.1 <= f.switch.ci_high, "beta {beta}: {f:?}");
         }
     }
+
+    /// A kitchen where 50 episodes identify even β 8: one corridor, one cell
+    /// wide, that winds 134 steps from the goal to the vegetables, and 250
+    /// steps an episode. In a corridor every step offers three actions worse
+    /// by one step than the best (two bumps into its walls, and an Interact
+    /// that does nothing), so 12 500 human steps hold about 12 mistakes of
+    /// a β-8 human. (Seeds 1000 to 6000 in steps of 1000 all gave β 7.8 to
+    /// 8.9; `collisions = "none"` keeps the robot out of the human's way.
+    /// The interval is not checked here: it holds the others at their
+    /// estimates, so it is narrow, and seed 1000's for β 0.5 ends at 0.498.)
+    #[test]
+    fn in_a_long_corridor_the_fit_recovers_beta_half_2_and_8_within_20_percent() {
+        let level = Level::parse(SERPENT, "serpent.toml").unwrap();
+        for beta in [0.5, 2.0, 8.0] {
+            let f = fit_simulated(std::slice::from_ref(&level), &truth(beta));
+            assert_eq!(f.steps, 50 * 250, "every step of every episode has a vegetable on the floor");
+            assert!((f.beta.value - beta).abs() <= 0.2 * beta, "beta {beta}: {f:?}");
+            assert!((f.idle.value - 0.05).abs() < 0.01, "beta {beta}: {f:?}");
+        }
+    }
+
+    const SERPENT: &str = r#"name = "Serpent"
+max_steps = 250
+collisions = "none"
+map = """
+GHR.............
+###############.
+................
+.###############
+................
+###############.
+................
+.###############
+................
+###############.
+................
+.###############
+................
+###############.
+abcd............
+"""
+"#;
 
     #[test]
     fn profiles_read_back() {

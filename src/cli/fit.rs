@@ -98,6 +98,9 @@ fn fit_into(args: &Args, mut file: std::fs::File) -> CliResult {
     row("beta", &f.beta, d.beta);
     row("switch", &f.switch, d.switch);
     row("idle", &f.idle, d.idle);
+    if let Some(note) = f.beta_note() {
+        println!("{note}");
+    }
     println!("log-likelihood per step: {:.4} fitted, {:.4} with the defaults", f.ll_per_step, f.ll_per_step_default);
     println!("profile written to {}", args.out.display());
     Ok(())
