@@ -465,6 +465,27 @@ fn p_pauses_the_clock_and_the_keys_then_counts_down_again() {
 }
 
 #[test]
+fn the_help_pauses_a_realtime_game_and_closing_it_counts_down_again() {
+    let dir = temp_dir("help-pause");
+    let mut app = realtime_app("02-thesis-example", Some(dir.clone()));
+    count_down(&mut app);
+    app.tick();
+    settle(&mut app);
+    press(&mut app, key(KeyCode::Char('?')));
+    assert_eq!(app.tick_period(), None, "the help stops the clock");
+    press(&mut app, key(KeyCode::Esc));
+    assert!(!app.help_open());
+    count_down(&mut app);
+    app.tick();
+    assert_eq!(app.game().unwrap().session().t(), 2, "the clock runs again after the countdown");
+    let file = app.game().unwrap().recorded().unwrap().to_string();
+    press(&mut app, key(KeyCode::Char('q')));
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(text.contains("\"pause\"") && text.contains("\"resume\""), "the help's pause is recorded:\n{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn colours_and_no_color() {
     let mut app = app_on(&["02-thesis-example"], Theme::default(), None);
     app.start(0);

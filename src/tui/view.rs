@@ -224,8 +224,8 @@ pub fn needed_size(level: &Level) -> (u16, u16) {
 /// The board, the panel and the status line, laid out for `area`: the
 /// board takes the largest cells that leave the panel its width; a
 /// terminal too narrow for both puts the panel under the board, or leaves
-/// it out.
-pub fn render_scene(scene: &Scene, theme: &Theme, area: Rect, buf: &mut Buffer) {
+/// it out. Returns where the panel went, if it has a place.
+pub fn render_scene(scene: &Scene, theme: &Theme, area: Rect, buf: &mut Buffer) -> Option<Rect> {
     let level = scene.level;
     // The status takes a second row when it needs one and the terminal has it to spare.
     let (text, style) = status_text(scene, theme);
@@ -243,7 +243,7 @@ pub fn render_scene(scene: &Scene, theme: &Theme, area: Rect, buf: &mut Buffer) 
         let [left, right] = Layout::horizontal([Constraint::Length(w), Constraint::Fill(1)]).areas(body);
         render_board(scene, theme, left, buf);
         Panel { scene, theme }.render(right, buf);
-        return;
+        return Some(right);
     }
     let cell = board::fit(level, body.width.saturating_sub(2), body.height.saturating_sub(2 + 6));
     let (w, h) = box_size(level, cell);
@@ -251,9 +251,11 @@ pub fn render_scene(scene: &Scene, theme: &Theme, area: Rect, buf: &mut Buffer) 
     let [_, board_area, _] =
         Layout::horizontal([Constraint::Fill(1), Constraint::Length(w.min(body.width)), Constraint::Fill(1)]).areas(top);
     render_board(scene, theme, board_area, buf);
-    if below.height >= 3 {
-        Panel { scene, theme }.render(below, buf);
+    if below.height < 3 {
+        return None;
     }
+    Panel { scene, theme }.render(below, buf);
+    Some(below)
 }
 
 /// The footer: key hints of the current screen, from its key table, in
@@ -296,10 +298,11 @@ pub fn render_too_small(need: (u16, u16), theme: &Theme, area: Rect, buf: &mut B
     Paragraph::new(lines).wrap(Wrap { trim: true }).render(area, buf);
 }
 
-/// A small card in the middle of `area`: a big word (the countdown's
-/// second, "Paused") over a line that says why.
+/// A small card across the middle of `area` (the panel, so the board stays
+/// in sight; whole rows, so no cut-off text shows beside it): a big word
+/// (the countdown's second, "Paused") over a line that says why.
 pub fn render_card(big: &str, small: &str, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let width = (small.chars().count() as u16 + 4).min(area.width).min(44);
+    let width = area.width;
     let lines = wrap_words(small, width.saturating_sub(2) as usize, 3);
     let rect = centered(area, width, lines.len() as u16 + 3);
     Clear.render(rect, buf);

@@ -106,6 +106,9 @@ pub struct Play {
     /// after a restart and after a pause).
     countdown: u8,
     paused: bool,
+    /// Realtime: the help was opened while the clock ran, so it paused the
+    /// game and closing it resumes, with the countdown, as `p` does.
+    paused_for_help: bool,
 }
 
 /// Realtime: the seconds counted down before the world moves.
@@ -135,7 +138,7 @@ pub fn start_with(app: &mut Shared, i: usize, options: PlayOptions) -> Box<dyn S
 impl Play {
     pub fn new(game: Game, options: PlayOptions) -> Play {
         let countdown = if matches!(game.pace(), Pace::Realtime(_)) { COUNTDOWN } else { 0 };
-        Play { game: Some(Box::new(game)), options, countdown, paused: false }
+        Play { game: Some(Box::new(game)), options, countdown, paused: false, paused_for_help: false }
     }
 
     fn realtime(&self) -> bool {
@@ -225,7 +228,13 @@ impl Screen for Play {
             }
             PlayInput::NextLevel => return Transition::Replace(start_with(app, app.shift_level(1), self.options.clone())),
             PlayInput::PrevLevel => return Transition::Replace(start_with(app, app.shift_level(-1), self.options.clone())),
-            PlayInput::Help => return Transition::Push(Box::new(self.help(app.theme()))),
+            PlayInput::Help => {
+                if self.realtime() && !self.paused {
+                    self.toggle_pause();
+                    self.paused_for_help = true;
+                }
+                return Transition::Push(Box::new(self.help(app.theme())));
+            }
             PlayInput::Quit => return Transition::Quit,
         }
         self.after_step(app)
@@ -253,6 +262,9 @@ impl Screen for Play {
     }
 
     fn wake(&mut self, app: &mut Shared) -> Transition {
+        if std::mem::take(&mut self.paused_for_help) {
+            self.toggle_pause();
+        }
         self.g().poll();
         self.after_step(app)
     }
@@ -263,7 +275,7 @@ impl Screen for Play {
 
     fn draw(&self, app: &Shared, area: Rect, buf: &mut Buffer) {
         if let Some(g) = &self.game {
-            render_game(g, &self.options, app.details, app.theme(), area, buf);
+            let panel = render_game(g, &self.options, app.details, app.theme(), area, buf);
             let card = if self.paused {
                 Some(("Paused".to_string(), "press p to go on".to_string()))
             } else if self.countdown > 0 {
@@ -272,7 +284,7 @@ impl Screen for Play {
                 None
             };
             if let Some((big, small)) = card {
-                view::render_card(&big, &small, app.theme(), area, buf);
+                view::render_card(&big, &small, app.theme(), panel.unwrap_or(area), buf);
             }
         }
     }
@@ -303,7 +315,7 @@ impl Screen for Play {
 }
 
 /// The kitchen and panel of a game, as the play and the end screen show it.
-pub fn render_game(g: &Game, options: &PlayOptions, details: bool, theme: &Theme, area: Rect, buf: &mut Buffer) {
+pub fn render_game(g: &Game, options: &PlayOptions, details: bool, theme: &Theme, area: Rect, buf: &mut Buffer) -> Option<Rect> {
     let session = g.session();
     let thought = match (g.status(), g.explanation()) {
         (RobotStatus::Failed(e), _) if g.outcome().is_none() => Thought::Failed(e),
@@ -347,7 +359,7 @@ pub fn render_game(g: &Game, options: &PlayOptions, details: bool, theme: &Theme
         mode,
         tutorial: tutorial_line(g, options),
     };
-    render_scene(&scene, theme, area, buf);
+    render_scene(&scene, theme, area, buf)
 }
 
 /// "Tutorial 2/4: …" on the tutorial level while it is played (never blinded).
