@@ -15,11 +15,13 @@
 //! consecutive collision steps.
 
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
-use crate::agent::SubGoal;
-use crate::ai::Explanation;
-use crate::episode::Episode;
+use crate::agent::{Context, SubGoal};
+use crate::ai::{Explanation, ModelKind, ModelParams};
+use crate::episode::{Attempt, Episode};
 use crate::level::Level;
+use crate::solver::Solver;
 use crate::world::{Agent, JointAction, JointState, move_target};
 
 /// The number of consecutive collision steps that make a standoff.
@@ -188,10 +190,27 @@ impl Measures {
     /// The measures of a recorded episode: every attempt, pooled (what
     /// `cobot analyze` and `cobot study report` show).
     pub fn of_episode(ep: &Episode) -> Measures {
+        Measures::of_attempts(ep, |a, _| a.steps.iter().map(|s| s.explanation.clone()).collect())
+    }
+
+    /// [`Measures::of_episode`] with the predictions `model` would have
+    /// made of the human over the recorded history ([`counterfactual`])
+    /// in place of the recorded ones: the fluency measures are the
+    /// episode's, the prediction measures `model`'s. The model gets the
+    /// episode's parameters and seed, with no clock.
+    pub fn of_episode_predicted_by(ep: &Episode, model: ModelKind) -> Measures {
+        let solver = Arc::new(Solver::new(&ep.level));
+        let params = ModelParams { clock: None, ..ep.header.model_params.clone() };
+        Measures::of_attempts(ep, |a, actions| counterfactual(&solver, &a.states, actions, model, &params, ep.header.seed))
+    }
+
+    /// Every attempt of `ep`, pooled, with the explanations `explain` gives
+    /// for an attempt and its joint actions.
+    fn of_attempts(ep: &Episode, mut explain: impl FnMut(&Attempt, &[JointAction]) -> Vec<Explanation>) -> Measures {
         let mut total = Measures::default();
         for a in &ep.attempts {
             let actions: Vec<_> = a.steps.iter().map(|s| s.action()).collect();
-            let explanations: Vec<_> = a.steps.iter().map(|s| s.explanation.clone()).collect();
+            let explanations = explain(a, &actions);
             let ms: Option<Vec<u64>> = a.steps.iter().map(|s| s.ms).collect();
             let trace = Trace { level: &ep.level, states: &a.states, actions: &actions, explanations: &explanations, ms: ms.as_deref() };
             total.pool(&Measures::of(&trace));
@@ -215,6 +234,28 @@ impl Measures {
             a.pool(b);
         }
     }
+}
+
+/// What `model` would have predicted before each step of a recorded
+/// history: one explanation per step (its `predicted_action`,
+/// `predicted_goal` and `belief`), the model seeing at step `t` the recorded
+/// states and joint actions up to `t`, whatever the robot then did (a
+/// counterfactual: which model predicts this human best). The model is
+/// built once for the history, as a session builds it from `params` and
+/// `seed`; without a clock in `params` its predictions depend on the
+/// history alone.
+pub fn counterfactual(
+    solver: &Arc<Solver>,
+    states: &[JointState],
+    actions: &[JointAction],
+    model: ModelKind,
+    params: &ModelParams,
+    seed: u64,
+) -> Vec<Explanation> {
+    let mut predictor = model.build(solver.clone(), params, seed);
+    (0..actions.len().min(states.len().saturating_sub(1)))
+        .map(|t| predictor.decide(&Context { solver, states: &states[..=t], actions: &actions[..t] }).explanation)
+        .collect()
 }
 
 /// Functional delay: after a step in which one cook completes a sub-goal
@@ -351,5 +392,80 @@ mod fluency_tests {
             states.push(step(&none, states.last().unwrap(), *a));
         }
         assert!((0..actions.len()).all(|t| !is_collision_step(&none, &states, &actions, t)));
+    }
+}
+
+#[cfg(test)]
+mod counterfactual_tests {
+    use super::*;
+    use crate::human::{HumanKind, HumanParams};
+    use crate::sim::{Sim, untimed};
+    use crate::world::Action::{Interact, Right, Wait};
+    use crate::world::step;
+
+    /// A hand-made history whose best predictions are known: the human has
+    /// one optimal way (along the top row to the broccoli, then to the
+    /// goal) and follows it but for one Wait on the broccoli; the robot,
+    /// far away, waits throughout.
+    fn history() -> (Arc<Solver>, Vec<JointState>, Vec<JointAction>) {
+        let level = Level::from_map("c", "", 30, "Hb..G\n.###.\nR....", Default::default()).unwrap();
+        let human = [Right, Wait, Interact, Right, Right, Right, Interact];
+        let actions: Vec<JointAction> = human.into_iter().map(|h| JointAction::new(Wait, h)).collect();
+        let mut states = vec![JointState::start(&level)];
+        for a in &actions {
+            states.push(step(&level, states.last().unwrap(), *a));
+        }
+        assert!(states.last().unwrap().floor == 0 && states.last().unwrap().human.unwrap().holding.is_none(), "delivered");
+        (Arc::new(Solver::new(&level)), states, actions)
+    }
+
+    fn measures(model: ModelKind) -> Measures {
+        let (solver, states, actions) = history();
+        let explanations = counterfactual(&solver, &states, &actions, model, &ModelParams::default(), 7);
+        assert_eq!(explanations.len(), actions.len());
+        Measures::of(&Trace { level: solver.level(), states: &states, actions: &actions, explanations: &explanations, ms: None })
+    }
+
+    #[test]
+    fn each_model_predicts_a_hand_made_history() {
+        // replan, goal and bayes expect the one optimal way: every action
+        // but the Wait (6 of 7), and every sub-goal (the broccoli, then
+        // deliver).
+        for model in [ModelKind::Replan, ModelKind::Goal, ModelKind::Bayes] {
+            let m = measures(model);
+            assert_eq!(m.action_accuracy.value(), Some(6.0 / 7.0), "{model:?}");
+            assert_eq!(m.goal_accuracy.value(), Some(1.0), "{model:?}");
+        }
+        // joint too, but after the Wait (a partner waiting in a repeated
+        // state) it takes the broccoli over and predicts nothing for a step.
+        let m = measures(ModelKind::Joint);
+        assert_eq!((m.action_accuracy.value(), m.goal_accuracy.value()), (Some(5.0 / 6.0), Some(1.0)));
+        assert_eq!(m.belief_on_actual.value(), None, "joint has no belief");
+        // The plan followers predict nothing.
+        for model in [ModelKind::Static, ModelKind::StaticSkip] {
+            let m = measures(model);
+            assert_eq!((m.action_accuracy.value(), m.goal_accuracy.value()), (None, None), "{model:?}");
+        }
+        // bayes's belief: with one item, all on it, then all on delivering.
+        let m = measures(ModelKind::Bayes);
+        assert_eq!(m.belief_on_actual.value(), Some(1.0));
+        // The fluency measures are the history's, whoever predicts.
+        assert_eq!(m.r_idle.value(), Some(1.0));
+        assert_eq!(m.h_idle.value(), Some(1.0 / 7.0));
+    }
+
+    #[test]
+    fn a_model_re_run_over_its_own_episode_predicts_what_it_recorded() {
+        let level = Level::parse(crate::shipped::LEVELS[2].text, "03").unwrap();
+        let solver = Arc::new(Solver::new(&level));
+        let params = ModelParams { rollouts: Some(30), ..ModelParams::default() };
+        for model in [ModelKind::Replan, ModelKind::Goal, ModelKind::Joint, ModelKind::Bayes, ModelKind::Mcts] {
+            let mut sim = Sim::build(solver.clone(), model, HumanKind::Fickle, &params, &HumanParams::default(), 11);
+            sim.run(&mut untimed);
+            let (states, actions) = (sim.session().states().to_vec(), sim.session().actions().to_vec());
+            let again = counterfactual(&solver, &states, &actions, model, &params, 11);
+            let recorded: Vec<Explanation> = sim.decisions().iter().map(|d| d.explanation.clone()).collect();
+            assert_eq!(again, recorded, "{model:?}");
+        }
     }
 }
