@@ -66,12 +66,38 @@ fn solver(level: &str) -> Arc<Solver> {
     Arc::new(Solver::new(&cobot::shipped::load(cobot::shipped::find(level).unwrap()).unwrap()))
 }
 
-/// `joint` with the greedy human on `level`, the robot on `clock` (if any).
-fn play_joint(solver: &Arc<Solver>, clock: Option<Clock>) -> (Vec<Decision>, Summary) {
+/// `model` with the greedy human on `level`, the robot on `clock` (if any).
+fn play(model: ModelKind, solver: &Arc<Solver>, clock: Option<Clock>) -> (Vec<Decision>, Summary) {
     let params = ModelParams { clock, ..ModelParams::default() };
-    let mut sim = Sim::build(solver.clone(), ModelKind::Joint, HumanKind::Greedy, &params, &HumanParams::default(), 3);
+    let mut sim = Sim::build(solver.clone(), model, HumanKind::Greedy, &params, &HumanParams::default(), 3);
     sim.run(&mut untimed);
     (sim.decisions().to_vec(), sim.summary(solver.joint_optimum().cost()))
+}
+
+fn play_joint(solver: &Arc<Solver>, clock: Option<Clock>) -> (Vec<Decision>, Summary) {
+    play(ModelKind::Joint, solver, clock)
+}
+
+#[test]
+fn a_clock_that_never_runs_out_changes_no_decision_of_bayes() {
+    for level in ["06-narrow-corridor", "12-big-kitchen", "13-banquet"] {
+        let s = solver(level);
+        let (without, _) = play(ModelKind::Bayes, &s, None);
+        let (with, _) = play(ModelKind::Bayes, &s, Some(ticking(0)));
+        assert_eq!(with, without, "{level}");
+        assert!(with.iter().all(|d| d.explanation.fallback.is_none()), "{level}");
+    }
+}
+
+#[test]
+fn past_the_deadline_bayes_weighs_only_the_likeliest_goals_and_says_so() {
+    // Every reading jumps a second: each decision weighs one hypothesis,
+    // the likeliest; at the start of 13-banquet there are thirteen.
+    let s = solver("13-banquet");
+    let (decisions, summary) = play(ModelKind::Bayes, &s, Some(ticking(1_000_000)));
+    assert_eq!(decisions[0].explanation.fallback, Some(Fallback::Likeliest), "{:?}", decisions[0]);
+    assert!(decisions.iter().all(|d| matches!(d.explanation.fallback, None | Some(Fallback::Likeliest))));
+    assert!(summary.success, "{summary:?}");
 }
 
 #[test]
@@ -118,13 +144,16 @@ fn a_replan_too_long_for_the_deadline_gives_way_to_a_bounded_plan() {
 #[test]
 fn the_episode_file_marks_the_fallback() {
     let dir = scratch("fallback");
-    let file = dir.join("e.jsonl");
-    // A deadline of a microsecond leaves no search any time at all.
-    let o = cobot(&["sim", "07-garden-salad", "--model", "joint", "--deadline-ms", "0.001", "--record", file.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let text = std::fs::read_to_string(&file).unwrap();
-    let first_step: Value = serde_json::from_str(text.lines().nth(1).unwrap()).unwrap();
-    assert_eq!(first_step["explanation"]["fallback"].as_str(), Some("solo"), "{first_step}");
-    let o = cobot(&["replay", file.to_str().unwrap(), "--check"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    // A deadline of a microsecond leaves no search any time at all, and
+    // `bayes` time for its likeliest hypothesis only.
+    for (model, fallback) in [("joint", "solo"), ("bayes", "likeliest")] {
+        let file = dir.join(format!("{model}.jsonl"));
+        let o = cobot(&["sim", "07-garden-salad", "--model", model, "--deadline-ms", "0.001", "--record", file.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = std::fs::read_to_string(&file).unwrap();
+        let first_step: Value = serde_json::from_str(text.lines().nth(1).unwrap()).unwrap();
+        assert_eq!(first_step["explanation"]["fallback"].as_str(), Some(fallback), "{first_step}");
+        let o = cobot(&["replay", file.to_str().unwrap(), "--check"]);
+        assert!(o.status.success(), "{model}: {}", stderr(&o));
+    }
 }

@@ -31,14 +31,23 @@
 //! instead of pushing forever; and a human with nothing left to do is an
 //! obstacle the robot's last delivery walks around.
 //!
+//! **Within a deadline** ([`super::deadline`]) it weighs the hypotheses
+//! likeliest first and leaves out those that would end past three quarters
+//! of it; the explanation then says so ([`Fallback::Likeliest`]). With time
+//! for all the decision is the same as without a clock. The relaxed values
+//! keep their splits between calls ([`Splits`]), which made the first
+//! decisions of 13-banquet 5 to 10 times faster (19-26 ms before).
+//!
 //! Defaults (β = 2, ε = 0.1, uniform prior) were chosen on a tuning problem
 //! set (`cobot bench --matrix --seed 7 --per-n 4`), not the reported one;
 //! the differences between β ∈ {1, 2, 4}, ε ∈ {0.05, 0.1, 0.3} and the two
 //! priors were at most 0.03 in mean C.
 
+use rustc_hash::FxHashMap;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
+use super::deadline::{Clock, Deadline, Fallback};
 use super::human_model::{action_probs, goal_cost, is_open, sub_goals};
 use super::{Decision, Explanation};
 use crate::agent::{Context, SubGoal};
@@ -278,7 +287,8 @@ impl RelaxedValue {
 /// `goal` (if it is open) and both then split the rest optimally, ignoring
 /// collisions. Without a goal, or for `Deliver`, it is the solver's relaxed
 /// joint optimum; with one agent it is that agent's exact solo cost.
-pub fn goal_conditioned_value(solver: &Solver, state: &JointState, goal: Option<SubGoal>) -> RelaxedValue {
+/// `splits` keeps the splits worth comparing between calls.
+pub fn goal_conditioned_value(solver: &Solver, splits: &mut Splits, state: &JointState, goal: Option<SubGoal>) -> RelaxedValue {
     let floor = state.floor;
     match (&state.robot, &state.human) {
         (Some(r), Some(h)) if floor == 0 && h.holding.is_none() => {
@@ -306,19 +316,13 @@ pub fn goal_conditioned_value(solver: &Solver, state: &JointState, goal: Option<
             };
             let single_goal = level.goals.len() == 1;
             let mut best = RelaxedValue { team: u32::MAX, work: u32::MAX, robot_items: 0 };
-            let mut sub = rest;
-            loop {
-                let a = solver.solo_cost(r, sub);
-                let b = human_first + solver.solo_cost(&human_after, rest & !sub);
+            for s in splits.frontier(solver, r, &human_after, rest) {
+                let (a, b) = (s.robot, human_first + s.human);
                 let team = split_cost(a, b, single_goal);
-                let cand = RelaxedValue { team, work: a + b, robot_items: sub };
+                let cand = RelaxedValue { team, work: a + b, robot_items: s.items };
                 if (cand.team, cand.work) < (best.team, best.work) {
                     best = cand;
                 }
-                if sub == 0 {
-                    break;
-                }
-                sub = (sub - 1) & rest;
             }
             best
         }
@@ -332,6 +336,68 @@ pub fn goal_conditioned_value(solver: &Solver, state: &JointState, goal: Option<
         }
         (None, None) => RelaxedValue { team: 0, work: 0, robot_items: 0 },
     }
+}
+
+/// One split of the floor items between the cooks: the robot's exact solo
+/// cost for its share, the human's for the rest, and the robot's share.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Split {
+    pub robot: u32,
+    pub human: u32,
+    pub items: ItemSet,
+}
+
+/// Frontiers kept before the table starts afresh (a frontier holds tens of
+/// splits: a few MB at most).
+const SPLITS_CAP: usize = 1 << 12;
+
+/// The splits of [`goal_conditioned_value`] worth comparing, by the two
+/// cooks and the items they split, kept between calls. Team time and work
+/// both grow with either cook's cost, so a best split is one that no other
+/// beats on both costs (a Pareto frontier): of the 2048 splits of 13-banquet's
+/// eleven items 44 to 51 are left, and a state met again (every robot
+/// action under every hypothesis meets the same few) costs no enumeration.
+/// The value is the same as over every split, the tie-break included.
+#[derive(Clone, Debug, Default)]
+pub struct Splits {
+    frontiers: FxHashMap<(AgentState, AgentState, ItemSet), Vec<Split>>,
+}
+
+impl Splits {
+    /// The splits of `rest` between `robot` and `human` that no other split
+    /// beats on both costs, in the order a full enumeration meets them (the
+    /// robot's share from `rest` down: the order of the tie-break), each the
+    /// first met with its pair of costs.
+    pub fn frontier(&mut self, solver: &Solver, robot: &AgentState, human: &AgentState, rest: ItemSet) -> &[Split] {
+        let key = (*robot, *human, rest);
+        if self.frontiers.len() >= SPLITS_CAP && !self.frontiers.contains_key(&key) {
+            self.frontiers.clear();
+        }
+        self.frontiers.entry(key).or_insert_with(|| pareto_splits(solver, robot, human, rest))
+    }
+}
+
+/// [`Splits::frontier`], computed.
+fn pareto_splits(solver: &Solver, robot: &AgentState, human: &AgentState, rest: ItemSet) -> Vec<Split> {
+    // Ascending robot cost and strictly descending human cost.
+    let mut front: Vec<Split> = Vec::new();
+    let mut sub = rest;
+    loop {
+        let s = Split { robot: solver.solo_cost(robot, sub), human: solver.solo_cost(human, rest & !sub), items: sub };
+        // The last kept split with a robot cost at most s's has the lowest
+        // human cost of those: s is beaten (or met earlier) if it is not above.
+        let at = front.partition_point(|f| f.robot <= s.robot);
+        if at == 0 || front[at - 1].human > s.human {
+            let beaten = front[at..].iter().take_while(|f| f.human >= s.human).count();
+            front.splice(at..at + beaten, [s]);
+        }
+        if sub == 0 {
+            break;
+        }
+        sub = (sub - 1) & rest;
+    }
+    front.sort_unstable_by_key(|s| std::cmp::Reverse(s.items));
+    front
 }
 
 /// Steps to reach a goal cell from `from` and deliver, with `blocked` a
@@ -431,6 +497,10 @@ fn predicted_with(solver: &Solver, state: &JointState, goal: SubGoal, beta: f64,
 pub struct Bayes {
     solver: Arc<Solver>,
     tracker: BeliefTracker,
+    splits: Splits,
+    /// The clock and the deadline of a decision in milliseconds; without
+    /// them every hypothesis is weighed, however long it takes.
+    deadline: Option<(Clock, f64)>,
 }
 
 /// Keeps a belief up to date with an episode's history, restarting when
@@ -467,14 +537,20 @@ impl BeliefTracker {
 
 impl Bayes {
     pub fn new(solver: Arc<Solver>, params: BeliefParams) -> Bayes {
-        Bayes { solver, tracker: BeliefTracker::new(params) }
+        Bayes { solver, tracker: BeliefTracker::new(params), splits: Splits::default(), deadline: None }
+    }
+
+    /// The same partner deciding within `deadline_ms` on `clock`.
+    pub fn with_deadline(self, clock: Clock, deadline_ms: f64) -> Bayes {
+        Bayes { deadline: Some((clock, deadline_ms)), ..self }
     }
 
     /// The robot's action for the coming step, with the posterior and the
     /// expected team time of each robot action in the explanation.
     pub fn decide_with(&mut self, ctx: &Context) -> Decision {
+        let deadline = self.deadline.as_ref().map(|(clock, ms)| Deadline::start(clock, *ms));
         let belief = self.tracker.update(ctx).clone();
-        decide_by_expectation(&self.solver, ctx.state(), &belief, blocked_human_move(ctx))
+        decide_by_expectation(&self.solver, &mut self.splits, ctx.state(), &belief, blocked_human_move(ctx), deadline)
     }
 }
 
@@ -528,48 +604,65 @@ fn hypothesis_actions_with(
 /// The relaxed value of `state` under a hypothesis: [`goal_conditioned_value`]
 /// for a sub-goal (or none: the human helps optimally), and the robot doing
 /// every floor item alone for an idle human.
-pub fn hypothesis_value(solver: &Solver, state: &JointState, h: Option<Hypothesis>) -> RelaxedValue {
+pub fn hypothesis_value(solver: &Solver, splits: &mut Splits, state: &JointState, h: Option<Hypothesis>) -> RelaxedValue {
     match (h, &state.robot, &state.human) {
         (Some(Hypothesis::Idle), Some(r), Some(hu)) if hu.holding.is_none() => {
             let c = solver.solo_cost(r, state.floor);
             RelaxedValue { team: c, work: c, robot_items: state.floor }
         }
-        (Some(Hypothesis::Goal(g)), _, _) => goal_conditioned_value(solver, state, Some(g)),
-        _ => goal_conditioned_value(solver, state, None),
+        (Some(Hypothesis::Goal(g)), _, _) => goal_conditioned_value(solver, splits, state, Some(g)),
+        _ => goal_conditioned_value(solver, splits, state, None),
     }
 }
 
+/// The share of the deadline that weighing hypotheses may take; the rest
+/// is left for the explanation and the conflict rules.
+const WEIGH_SHARE: f64 = 0.75;
+
+/// A hypothesis to weigh, its probability and its human action distribution.
+type Weighted = (Hypothesis, f64, [f64; 6]);
+
+/// One hypothesis weighed: per robot action, the weight and the weighted
+/// value of each human action worth counting, in [`Action::ALL`] order.
+type Weighed = Vec<Vec<(f64, f64)>>;
+
 /// One-step expected team time under `belief` (see the module docs).
-/// `persist` is a blocked human move ([`blocked_human_move`]).
-pub fn decide_by_expectation(solver: &Solver, state: &JointState, belief: &Belief, persist: Option<Action>) -> Decision {
+/// `persist` is a blocked human move ([`blocked_human_move`]). Within a
+/// `deadline`, the hypotheses are weighed likeliest first, and those that
+/// would end past [`WEIGH_SHARE`] of it are left out (at least one is
+/// weighed); the explanation then says so ([`Fallback::Likeliest`]). With
+/// time for all, the values are those without a deadline, to the last bit.
+pub fn decide_by_expectation(
+    solver: &Solver,
+    splits: &mut Splits,
+    state: &JointState,
+    belief: &Belief,
+    persist: Option<Action>,
+    deadline: Option<Deadline>,
+) -> Decision {
     let level = solver.level();
     let (beta, tuning) = (belief.params().beta, belief.params().tuning);
     let robot_actions = distinct_robot_actions(solver, state);
     // The hypotheses worth planning for, each with its human action distribution.
-    let goals: Vec<(Hypothesis, f64, [f64; 6])> = hypotheses(belief)
+    let goals: Vec<Weighted> = hypotheses(belief)
         .into_iter()
         .filter(|(_, p)| *p > NEGLIGIBLE)
         .map(|(g, p)| (g, p, hypothesis_actions_with(solver, state, g, beta, persist, tuning.persistence)))
         .collect();
+    let scale = Scale { solver, state, robot_actions: &robot_actions, persist, tuning };
+    let (weighed, cut) = scale.weigh_likeliest(splits, &goals, deadline);
     let mut values = Vec::with_capacity(robot_actions.len());
-    for &ar in &robot_actions {
+    for (j, &ar) in robot_actions.iter().enumerate() {
         let expected = if goals.is_empty() {
-            1.0 + goal_conditioned_value(solver, &step(level, state, JointAction::new(ar, Action::Wait)), None)
+            1.0 + goal_conditioned_value(solver, splits, &step(level, state, JointAction::new(ar, Action::Wait)), None)
                 .cost_with(tuning.work_weight)
         } else {
-            let mut sum = 0.0;
-            let mut mass = 0.0;
-            for &(g, pg, ref pa) in &goals {
-                for ah in Action::ALL {
-                    let w = pg * pa[ah.index()];
-                    if w <= NEGLIGIBLE * NEGLIGIBLE {
-                        continue;
-                    }
-                    let next = step(level, state, JointAction::new(ar, ah));
-                    let value = hypothesis_value(solver, &next, Some(g)).cost_with(tuning.work_weight);
-                    sum += w * (1.0 + value + standoff_with(state, &next, persist, tuning.standoff));
-                    mass += w;
-                }
+            // One sum in the hypotheses' own order, whatever order they
+            // were weighed in: the same value to the last bit.
+            let (mut sum, mut mass) = (0.0, 0.0);
+            for &(w, term) in weighed.iter().flatten().flat_map(|row| &row[j]) {
+                sum += term;
+                mass += w;
             }
             sum / mass
         };
@@ -581,9 +674,66 @@ pub fn decide_by_expectation(solver: &Solver, state: &JointState, belief: &Belie
         _ => Some(v),
     });
     let action = best.map_or(Action::Wait, |v| v.action);
-    let mut explanation = explain(solver, state, belief, persist, values);
-    explanation.target = served_target(solver, state, belief, action).or(explanation.target);
+    let mut explanation = explain(solver, splits, state, belief, persist, values);
+    explanation.target = served_target(solver, splits, state, belief, action).or(explanation.target);
+    explanation.fallback = cut.then_some(Fallback::Likeliest);
     Decision { action, explanation }
+}
+
+/// What weighing a hypothesis looks at.
+struct Scale<'a> {
+    solver: &'a Solver,
+    state: &'a JointState,
+    robot_actions: &'a [Action],
+    persist: Option<Action>,
+    tuning: Tuning,
+}
+
+impl Scale<'_> {
+    /// Every hypothesis of `goals` weighed for every robot action (`None`
+    /// for one left out), likeliest first; true when the deadline left any
+    /// out. The next one is weighed only if it would end, at the pace of
+    /// the slowest one so far, within [`WEIGH_SHARE`] of the deadline.
+    fn weigh_likeliest(&self, splits: &mut Splits, goals: &[Weighted], deadline: Option<Deadline>) -> (Vec<Option<Weighed>>, bool) {
+        let mut order: Vec<usize> = (0..goals.len()).collect();
+        // Stable: equally likely hypotheses in their own order.
+        order.sort_by(|&i, &j| goals[j].1.total_cmp(&goals[i].1));
+        let mut weighed = vec![None; goals.len()];
+        let mut slowest = 0;
+        for (n, &i) in order.iter().enumerate() {
+            let Some(d) = deadline else {
+                weighed[i] = Some(self.weigh(splits, &goals[i]));
+                continue;
+            };
+            let at = d.elapsed_us();
+            if n > 0 && at + slowest >= (d.limit_us() as f64 * WEIGH_SHARE) as u64 {
+                return (weighed, true);
+            }
+            weighed[i] = Some(self.weigh(splits, &goals[i]));
+            slowest = slowest.max(d.elapsed_us().saturating_sub(at));
+        }
+        (weighed, false)
+    }
+
+    /// One hypothesis weighed for every robot action.
+    fn weigh(&self, splits: &mut Splits, goal: &Weighted) -> Weighed {
+        let (state, tuning) = (self.state, self.tuning);
+        let &(g, pg, ref pa) = goal;
+        let weigh_action = |splits: &mut Splits, ar: Action| {
+            let mut terms = Vec::with_capacity(Action::ALL.len());
+            for ah in Action::ALL {
+                let w = pg * pa[ah.index()];
+                if w <= NEGLIGIBLE * NEGLIGIBLE {
+                    continue;
+                }
+                let next = step(self.solver.level(), state, JointAction::new(ar, ah));
+                let value = hypothesis_value(self.solver, splits, &next, Some(g)).cost_with(tuning.work_weight);
+                terms.push((w, w * (1.0 + value + standoff_with(state, &next, self.persist, tuning.standoff))));
+            }
+            terms
+        };
+        self.robot_actions.iter().map(|&ar| weigh_action(splits, ar)).collect()
+    }
 }
 
 /// The target the chosen action serves: the action is an expectation over
@@ -591,7 +741,7 @@ pub fn decide_by_expectation(solver: &Solver, state: &JointState, belief: &Belie
 /// T=0 on 02 it named the carrot and stepped away from it). This names the
 /// target of the likeliest hypothesis the action goes toward; `None` when
 /// it goes toward none.
-fn served_target(solver: &Solver, state: &JointState, belief: &Belief, action: Action) -> Option<SubGoal> {
+fn served_target(solver: &Solver, splits: &mut Splits, state: &JointState, belief: &Belief, action: Action) -> Option<SubGoal> {
     let r = state.robot?;
     let level = solver.level();
     let next = step(level, state, JointAction::new(action, Action::Wait)).robot?;
@@ -601,9 +751,11 @@ fn served_target(solver: &Solver, state: &JointState, belief: &Belief, action: A
     };
     let mut hs = hypotheses(belief);
     hs.sort_by(|a, b| b.1.total_cmp(&a.1));
-    hs.into_iter().filter_map(|(g, _)| robot_target(solver, &r, hypothesis_value(solver, state, Some(g)).robot_items)).find(|t| match t {
-        SubGoal::Item(k) => toward(&[level.items[*k as usize].pos]),
-        SubGoal::Deliver => toward(&level.goals),
+    hs.into_iter().filter_map(|(g, _)| robot_target(solver, &r, hypothesis_value(solver, splits, state, Some(g)).robot_items)).find(|t| {
+        match t {
+            SubGoal::Item(k) => toward(&[level.items[*k as usize].pos]),
+            SubGoal::Deliver => toward(&level.goals),
+        }
     })
 }
 
@@ -611,6 +763,7 @@ fn served_target(solver: &Solver, state: &JointState, belief: &Belief, action: A
 /// predicted goal and action, and the robot's target under that goal.
 pub fn explain(
     solver: &Solver,
+    splits: &mut Splits,
     state: &JointState,
     belief: &Belief,
     persist: Option<Action>,
@@ -628,7 +781,7 @@ pub fn explain(
         Action::ALL.into_iter().fold(Action::Wait, |b, a| if marginal[a.index()] > marginal[b.index()] + 1e-12 { a } else { b })
     });
     let hypothesis = if belief.idle() > 0.5 { Some(Hypothesis::Idle) } else { predicted_goal.map(Hypothesis::Goal) };
-    let target = state.robot.and_then(|r| robot_target(solver, &r, hypothesis_value(solver, state, hypothesis).robot_items));
+    let target = state.robot.and_then(|r| robot_target(solver, &r, hypothesis_value(solver, splits, state, hypothesis).robot_items));
     Explanation {
         predicted_action,
         predicted_goal,
@@ -713,11 +866,11 @@ mod tests {
         // Robot and human equally far from the carrot; the human heads for it.
         let s = solver("..c..\n.....\nR...H\n.....\n..l.G\n");
         let start = JointState::start(s.level());
-        let v = goal_conditioned_value(&s, &start, Some(SubGoal::Item(0)));
+        let v = goal_conditioned_value(&s, &mut Splits::default(), &start, Some(SubGoal::Item(0)));
         assert_eq!(v.robot_items & 1, 0);
-        let free = goal_conditioned_value(&s, &start, None);
+        let free = goal_conditioned_value(&s, &mut Splits::default(), &start, None);
         assert!(free.team <= v.team);
-        assert_eq!(goal_conditioned_value(&s, &start, Some(SubGoal::Deliver)), free);
+        assert_eq!(goal_conditioned_value(&s, &mut Splits::default(), &start, Some(SubGoal::Deliver)), free);
     }
 
     #[test]
@@ -740,5 +893,95 @@ mod tests {
         let mut again = Bayes::new(Arc::new(s.clone()), BeliefParams::default());
         assert_eq!(again.decide_with(&ctx), d);
         assert_eq!(m.decide_with(&ctx), d);
+    }
+
+    /// The value over every split, as it was computed before the frontier.
+    fn over_every_split(s: &Solver, state: &JointState, goal: Option<SubGoal>) -> RelaxedValue {
+        let (r, h) = (state.robot.unwrap(), state.human.unwrap());
+        let (rest, first, after) = match goal {
+            Some(SubGoal::Item(k)) if is_open(&h, state.floor, SubGoal::Item(k)) => {
+                let pos = s.level().items[k as usize].pos;
+                (state.floor & !(1 << k), s.dist(h.pos, pos).map_or(u32::MAX / 4, |d| d + 1), AgentState { pos, holding: Some(k) })
+            }
+            _ => (state.floor, 0, h),
+        };
+        let mut best = RelaxedValue { team: u32::MAX, work: u32::MAX, robot_items: 0 };
+        let mut sub = rest;
+        loop {
+            let (a, b) = (s.solo_cost(&r, sub), first + s.solo_cost(&after, rest & !sub));
+            let cand = RelaxedValue { team: split_cost(a, b, s.level().goals.len() == 1), work: a + b, robot_items: sub };
+            if (cand.team, cand.work) < (best.team, best.work) {
+                best = cand;
+            }
+            if sub == 0 {
+                return best;
+            }
+            sub = (sub - 1) & rest;
+        }
+    }
+
+    #[test]
+    fn the_frontier_of_splits_gives_the_value_over_every_split_tie_break_included() {
+        for map in ["c.l.m\n.#.#.\nR.t.H\n.#.#.\nG.o.p\n", "c.l.m\n.#.#G\nR.t.H\n.#.#.\nG.o.p\n"] {
+            let s = solver(map);
+            let level = s.level();
+            let mut splits = Splits::default();
+            let cells: Vec<Pos> = (0..level.cells()).map(|c| level.pos_of(c)).filter(|p| s.goal_dist(*p).is_some()).collect();
+            let start = JointState::start(level);
+            for (i, &rp) in cells.iter().enumerate() {
+                for floor in 1..=level.all_items() {
+                    for holding in [None, Some(0)] {
+                        let mut state = start;
+                        // Item 0 is held or taken; with no item left the split is moot.
+                        state.floor = floor & !(1 << 0);
+                        if state.floor == 0 {
+                            continue;
+                        }
+                        state.robot = Some(AgentState { pos: rp, holding });
+                        state.human = Some(AgentState { pos: cells[(i * 7 + floor as usize) % cells.len()], holding: None });
+                        let goals = (0..level.items.len() as u8).map(|k| Some(SubGoal::Item(k))).chain([None, Some(SubGoal::Deliver)]);
+                        for goal in goals {
+                            let value = goal_conditioned_value(&s, &mut splits, &state, goal);
+                            assert_eq!(value, over_every_split(&s, &state, goal), "{map} {state:?} {goal:?}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// A clock on which every reading advances the time by `step` µs.
+    fn ticking(step: u64) -> Clock {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        let now = Arc::new(AtomicU64::new(0));
+        Clock::new(move || now.fetch_add(step, Ordering::Relaxed))
+    }
+
+    #[test]
+    fn past_the_deadline_only_the_likeliest_hypothesis_is_weighed_and_the_explanation_says_so() {
+        // The human has stepped toward the lettuce: it is the likeliest of three.
+        let s = solver("c...l\n.....\n.RH..\n.....\nm...G\n");
+        let start = JointState::start(s.level());
+        let ja = JointAction::new(Action::Wait, Action::Right);
+        let states = [start, step(s.level(), &start, ja)];
+        let ctx = Context { solver: &s, states: &states, actions: &[ja] };
+        let belief = BeliefTracker::new(BeliefParams::default()).update(&ctx).clone();
+        let decide = |belief: &Belief, deadline: Option<Deadline>| {
+            decide_by_expectation(&s, &mut Splits::default(), ctx.state(), belief, None, deadline)
+        };
+        let clock = ticking(1_000_000);
+        let cut = decide(&belief, Some(Deadline::start(&clock, 16.0)));
+        assert_eq!(cut.explanation.fallback, Some(Fallback::Likeliest));
+        let likeliest = Belief { probs: vec![(SubGoal::Item(1), 1.0)], idle: 0.0, ..belief.clone() };
+        assert_eq!(belief.most_likely(), Some(SubGoal::Item(1)));
+        let alone = decide(&likeliest, None);
+        assert_eq!(cut.action, alone.action);
+        for (a, b) in cut.explanation.action_values.iter().zip(&alone.explanation.action_values) {
+            assert!((a.value - b.value).abs() < 1e-9, "{a:?} {b:?}");
+        }
+        // A clock that never runs out weighs every hypothesis, as without one.
+        let clock = ticking(0);
+        assert_eq!(decide(&belief, Some(Deadline::start(&clock, 16.0))), decide(&belief, None));
+        assert_ne!(decide(&belief, None).explanation.action_values, alone.explanation.action_values);
     }
 }

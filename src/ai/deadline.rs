@@ -6,7 +6,9 @@
 //! default [`DEFAULT_DEADLINE_MS`], one frame at 60 Hz). The fast models
 //! need nothing for it; `mcts` counts its search budget inside the deadline;
 //! `joint` keeps its exact replan when it finishes in time and otherwise
-//! falls back ([`super::joint`]). Without a clock a model runs as it
+//! falls back ([`super::joint`]); `bayes` weighs the human's possible
+//! sub-goals likeliest first and leaves out those past the deadline
+//! ([`super::bayes::decide_by_expectation`]). Without a clock a model runs as it
 //! always did, to the end of its search.
 
 use serde::{Deserialize, Serialize};
@@ -59,6 +61,9 @@ pub enum Fallback {
     /// `joint`: no plan in time at all; one step toward the robot's own
     /// next sub-goal.
     Solo,
+    /// `bayes`: only the likeliest of the human's possible sub-goals were
+    /// weighed in time; the action is the best under those.
+    Likeliest,
 }
 
 /// The bound of `joint`'s fallback plan: at most 1.5 times the optimum.
@@ -73,6 +78,7 @@ impl Fallback {
         match self {
             Fallback::Bounded => format!("short of time: a plan at most {FALLBACK_WEIGHT}x the best"),
             Fallback::Solo => "short of time: no plan yet, heads for its own next item".into(),
+            Fallback::Likeliest => "short of time: weighed only your likeliest goals".into(),
         }
     }
 }

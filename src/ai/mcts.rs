@@ -38,8 +38,8 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 use super::bayes::{
-    Belief, BeliefParams, BeliefTracker, Hypothesis, blocked_human_move, distinct_robot_actions, explain, hypotheses, hypothesis_actions,
-    hypothesis_value, prior, robot_target, standoff,
+    Belief, BeliefParams, BeliefTracker, Hypothesis, Splits, blocked_human_move, distinct_robot_actions, explain, hypotheses,
+    hypothesis_actions, hypothesis_value, prior, robot_target, standoff,
 };
 pub use super::deadline::Clock;
 use super::human_model::is_open;
@@ -147,6 +147,9 @@ pub struct Mcts {
     seed: u64,
     tracker: BeliefTracker,
     tree: Tree,
+    /// The leaves' relaxed values reuse their splits across simulations and
+    /// decisions.
+    splits: Splits,
     /// What the last decision took after its search (the explanation), in
     /// microseconds: kept free in the budget of the next one.
     tail_us: u64,
@@ -155,7 +158,7 @@ pub struct Mcts {
 impl Mcts {
     pub fn new(solver: Arc<Solver>, params: MctsParams, clock: Option<Clock>, seed: u64) -> Mcts {
         let tracker = BeliefTracker::new(params.belief);
-        Mcts { solver, params, clock, seed, tracker, tree: Tree::default(), tail_us: 0 }
+        Mcts { solver, params, clock, seed, tracker, tree: Tree::default(), splits: Splits::default(), tail_us: 0 }
     }
 
     /// The robot's action for the coming step, with visit counts and mean
@@ -166,7 +169,8 @@ impl Mcts {
         let state = *ctx.state();
         let seed = self.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ state.hash64() ^ (ctx.t() as u64).rotate_left(32);
         let persist = blocked_human_move(ctx);
-        let mut search = Search::new(&self.solver, &self.params, &belief, state, persist, ChaCha8Rng::seed_from_u64(seed), &mut self.tree);
+        let rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut search = Search::new(&self.solver, &self.params, &belief, state, persist, rng, (&mut self.tree, &mut self.splits));
         match (self.params.rollouts, &self.clock, started) {
             (Some(n), _, _) => (0..n.min(MAX_SIMULATIONS)).for_each(|_| search.simulate()),
             (None, Some(clock), Some(t0)) => {
@@ -200,7 +204,7 @@ impl Mcts {
         // An action the search never tried has no value: listed with one
         // (files store NaN as 0), it would read as the best.
         let visited = values.into_iter().filter(|v| v.visits > 0).collect();
-        let explanation = explain(&self.solver, &state, &belief, persist, visited);
+        let explanation = explain(&self.solver, &mut self.splits, &state, &belief, persist, visited);
         if let (Some(clock), Some(t)) = (&self.clock, searched) {
             self.tail_us = clock.micros().saturating_sub(t);
         }
@@ -224,6 +228,7 @@ struct Search<'a> {
     persist: Option<Action>,
     hypotheses: Vec<(Hypothesis, f64)>,
     tree: &'a mut Tree,
+    splits: &'a mut Splits,
     rng: ChaCha8Rng,
 }
 
@@ -235,12 +240,12 @@ impl<'a> Search<'a> {
         root: JointState,
         persist: Option<Action>,
         rng: ChaCha8Rng,
-        tree: &'a mut Tree,
+        (tree, splits): (&'a mut Tree, &'a mut Splits),
     ) -> Search<'a> {
         tree.nodes.clear();
         tree.edges.clear();
         tree.links.clear();
-        let mut s = Search { solver, params, persist, hypotheses: hypotheses(belief), tree, rng };
+        let mut s = Search { solver, params, persist, hypotheses: hypotheses(belief), tree, splits, rng };
         s.add_node(root);
         s
     }
@@ -336,7 +341,7 @@ impl<'a> Search<'a> {
 
     fn leaf_value(&mut self, state: &JointState, goal: Option<Hypothesis>) -> f64 {
         match self.params.leaf {
-            Leaf::Solver => hypothesis_value(self.solver, state, goal).cost(),
+            Leaf::Solver => hypothesis_value(self.solver, self.splits, state, goal).cost(),
             Leaf::Rollout => self.rollout(*state, goal),
         }
     }
@@ -357,14 +362,14 @@ impl<'a> Search<'a> {
             state = next;
             steps += 1.0;
         }
-        steps + hypothesis_value(self.solver, &state, goal).cost()
+        steps + hypothesis_value(self.solver, self.splits, &state, goal).cost()
     }
 
-    fn greedy_robot_action(&self, state: &JointState, goal: Option<Hypothesis>) -> Action {
+    fn greedy_robot_action(&mut self, state: &JointState, goal: Option<Hypothesis>) -> Action {
         let Some(r) = state.robot else { return Action::Wait };
         let solver = self.solver;
         let level = solver.level();
-        let items = hypothesis_value(solver, state, goal).robot_items;
+        let items = hypothesis_value(solver, self.splits, state, goal).robot_items;
         let cost_from = |p| match robot_target(solver, &r, items) {
             Some(SubGoal::Deliver) => solver.goal_dist(p),
             Some(SubGoal::Item(k)) => solver.dist(p, level.items[k as usize].pos),

@@ -222,7 +222,13 @@ impl ModelKind {
                     None => joint,
                 })
             }
-            ModelKind::Bayes => Box::new(bayes::Bayes::new(solver, params.belief())),
+            ModelKind::Bayes => {
+                let bayes = bayes::Bayes::new(solver, params.belief());
+                Box::new(match &params.clock {
+                    Some(clock) => bayes.with_deadline(clock.clone(), params.deadline_ms),
+                    None => bayes,
+                })
+            }
             ModelKind::Mcts => Box::new(mcts::Mcts::new(solver, params.mcts(), params.clock.clone(), seed)),
             ModelKind::StaticSkip => return Box::new(static_plan::SkippingPlan::new(Agent::Robot)),
         };
