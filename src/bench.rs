@@ -160,17 +160,19 @@ pub struct LevelFigures {
     pub episodes: Vec<EpisodeFigures>,
 }
 
-/// Plays every pairing on one level, timing the model with `time`, plus the
-/// untimed `joint` episodes that C_bsr needs and the pairings lack.
+/// Plays every pairing on one level whose joint optimum is `joint_optimum`
+/// (solved by the caller, within its budget), timing the model with
+/// `time`, plus the untimed `joint` episodes that C_bsr needs and the
+/// pairings lack.
 pub fn run_level(
     problem: &Problem,
+    joint_optimum: u32,
     pairings: &[Pairing],
     model_params: &ModelParams,
     human_params: &HumanParams,
     time: Timer,
 ) -> LevelFigures {
     let solver = Arc::new(Solver::new(&problem.level));
-    let joint_optimum = solver.joint_optimum().cost();
     let play = |ai, human, time: Timer| {
         let mut sim = Sim::build(solver.clone(), ai, human, model_params, human_params, problem.seed);
         sim.run(time);

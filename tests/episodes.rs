@@ -10,7 +10,7 @@ use cobot::level::Level;
 use cobot::session::Outcome;
 use cobot::shipped::{self, ShippedLevel};
 use cobot::sim::{Sim, untimed};
-use cobot::solver::Solver;
+use cobot::solver::{Par, Solver};
 use cobot::world::{Action, Collisions, JointAction, JointState};
 
 mod common;
@@ -77,7 +77,7 @@ fn every_shipped_level_records_loads_and_replays_every_state() {
             assert_eq!(ep.level, level);
             assert_eq!(ep.models(), vec![model]);
             let report = check(&ep).unwrap();
-            assert_eq!((report.t, report.t_star), (r.footer.t, t_star));
+            assert_eq!((report.t, report.par), (r.footer.t, Par::Exact(t_star)));
             assert_eq!(report.steps_checked, r.states.len() - 1);
         }
     }
@@ -438,7 +438,7 @@ fn quitting_early_records_a_quit_without_a_score() {
     }
     let path = rec.path().to_path_buf();
     let footer = rec.finish().unwrap();
-    assert_eq!(footer, Footer { outcome: Outcome::Quit, t: 3, t_star, c: None });
+    assert_eq!(footer, Footer { outcome: Outcome::Quit, t: 3, t_star, c: None, bounds: None });
     let ep = load(&path).unwrap();
     assert_eq!(ep.outcome(), Some(Outcome::Quit));
     let r = check(&ep).unwrap();

@@ -201,3 +201,51 @@ fn an_episode_has_at_most_its_level_s_worth_of_lines() {
     let e = parse(endless.as_bytes(), "endless.jsonl").unwrap_err();
     assert!(e.message.starts_with("the line is longer than 8 MB"), "{e}");
 }
+
+/// `01-first-salad` played along its joint optimum and finished with `par`
+/// as the recorder knew it: the file's text.
+fn perfect_with_par(par: cobot::solver::Par) -> (String, u32) {
+    let level = shipped::load(shipped::find("01-first-salad").unwrap()).unwrap();
+    let solver = Arc::new(Solver::new(&level));
+    let h = Header::new(&level, None, ModelKind::Joint, ModelParams::default(), HumanSpec::Person, 1, "2026-12-12T05:41:06Z".into());
+    let disk = Disk { room: Arc::new(AtomicUsize::new(usize::MAX / 2)), ..Disk::default() };
+    let mut rec = RecordingSession::start(Box::new(disk.clone()), PathBuf::from("bounded.jsonl"), solver.clone(), h).unwrap();
+    let plan = solver.joint_optimum();
+    for a in &plan.steps {
+        rec.step(*a, &Default::default(), 1).unwrap();
+    }
+    rec.finish_with(par).unwrap();
+    let text = String::from_utf8(disk.bytes.lock().unwrap().clone()).unwrap();
+    (text, plan.cost())
+}
+
+#[test]
+fn a_footer_scored_against_bounds_says_so_and_checks_against_the_exact_t_star() {
+    use cobot::solver::Par;
+    let t_star = Solver::new(&shipped::load(shipped::find("01-first-salad").unwrap()).unwrap()).joint_optimum().cost();
+    let (text, t) = perfect_with_par(Par::Bounds { lower: t_star - 2, upper: Some(t_star + 5) });
+    let footer = text.lines().last().unwrap();
+    assert!(
+        footer.contains(&format!("\"T*\":{},", t_star - 2))
+            && footer.contains(&format!("\"T*_bounds\":{{\"lower\":{},\"upper\":{}}}", t_star - 2, t_star + 5)),
+        "{footer}"
+    );
+    let ep = parse(text.as_bytes(), "bounded.jsonl").unwrap();
+    let f = ep.footer.as_ref().unwrap();
+    assert_eq!(f.par(), Par::Bounds { lower: t_star - 2, upper: Some(t_star + 5) });
+    assert_eq!(f.c, Some(((t_star - 2) as f64 / t as f64 * 1e6).round() / 1e6), "scored against the lower bound");
+    // A check that finds T* itself takes the bounds for what they say: no mismatch.
+    let report = check(&ep).unwrap();
+    assert_eq!((report.par, report.c), (Par::Exact(t_star), Some(1.0)));
+
+    // Bounds that leave T* out are a mismatch; so is a footer whose T* is not its lower bound.
+    let (above, _) = perfect_with_par(Par::Bounds { lower: t_star + 1, upper: None });
+    let e = check(&parse(above.as_bytes(), "above.jsonl").unwrap()).unwrap_err();
+    assert_eq!(e.message, format!("the footer says T* ≥ {} but the level's joint optimum is {t_star}", t_star + 1));
+    let torn = text.replace(&format!("\"lower\":{}", t_star - 2), &format!("\"lower\":{}", t_star - 3));
+    let e = parse(torn.as_bytes(), "torn.jsonl").unwrap_err();
+    assert!(e.message.starts_with(&format!("footer says T*={} but its bounds are T* ≥ {}", t_star - 2, t_star - 3)), "{e}");
+    // An exact par writes no bounds: the footer of files older than the field.
+    let (exact, _) = perfect_with_par(Par::Exact(t_star));
+    assert!(!exact.contains("T*_bounds"));
+}

@@ -308,24 +308,57 @@ fn serpentine_episode(dir: &std::path::Path) -> PathBuf {
     file
 }
 
+/// [`serpentine_episode`] ended at once (quit, T = 0) with `footer`'s par fields.
+fn serpentine_quit(dir: &std::path::Path, name: &str, par: &str) -> PathBuf {
+    let file = serpentine_episode(dir);
+    let text = std::fs::read_to_string(&file).unwrap();
+    let to = dir.join(name);
+    std::fs::write(&to, format!("{text}{{\"kind\":\"footer\",\"outcome\":\"quit\",\"T\":0,{par},\"C\":null}}\n")).unwrap();
+    std::fs::remove_file(file).unwrap();
+    to
+}
+
 #[test]
-fn an_episode_whose_t_star_is_past_the_budget_is_not_scored() {
+fn an_episode_whose_t_star_is_past_the_budget_is_checked_against_the_bounds() {
     let dir = scratch("episode-budget");
+    // Cut short: nothing is claimed, and the bounds are said as bounds.
     let file = serpentine_episode(&dir);
     let o = cobot(&["replay", file.to_str().unwrap(), "--check", "--solve-memory", "1"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(out.contains("outcome none: incomplete (no footer: the episode was not finished)   T = 0 so far   T* ≥ "), "{out}");
+    assert!(out.contains("T* past the solve budget (10 s, 1 MB): C is scored against its lower bound"), "{out}");
+    std::fs::remove_file(file).unwrap();
+
+    // A footer with bounds that the budget's bounds prove is checked; an
+    // exact T* that they cannot prove is not taken at its word.
+    let bounded = serpentine_quit(&dir, "bounded.jsonl", "\"T*\":1,\"T*_bounds\":{\"lower\":1,\"upper\":100000}");
+    let o = cobot(&["replay", bounded.to_str().unwrap(), "--check", "--solve-memory", "1"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(out.contains("outcome quit   T = 0   T* ≥ ") && out.contains("C = -"), "{out}");
+    assert!(out.contains("the footer's par is a bound (the recorder's solve ran out of budget): T* ≥ 1 ≤ 100000, its C - scored"), "{out}");
+    let exact = serpentine_quit(&dir, "exact.jsonl", "\"T*\":900");
+    let o = cobot(&["replay", exact.to_str().unwrap(), "--check", "--solve-memory", "1"]);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(
-        err.contains(
-            "every recorded state matches, but its score cannot be checked: T* not found within the solve budget (10 s, 1 MB): T* ≥ "
-        ),
+        err.contains("exact.jsonl:2: its score cannot be checked: the footer says T*=900 but the solve budget proved only T* ≥ "),
         "{err}"
     );
+    assert!(err.trim_end().ends_with("raise --solve-timeout or --solve-memory"), "{err}");
+
     let o = cobot(&["episodes", dir.to_str().unwrap(), "--solve-memory", "1"]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(2), "{out}");
-    assert!(out.contains("serpentine.jsonl") && out.contains("its score cannot be checked: T* not found within the solve budget"), "{out}");
+    assert!(out.contains("INVALID exact.jsonl: ") && out.contains("its score cannot be checked"), "{out}");
+    let row = out.lines().find(|l| l.ends_with("bounded.jsonl")).unwrap_or_else(|| panic!("{out}"));
+    assert!(row.contains(" quit ") && row.contains(" ≥"), "the lower bound, marked: {row}");
+    let o = cobot(&["episodes", dir.to_str().unwrap(), "--solve-memory", "1", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let b = v.as_array().unwrap().iter().find(|e| e["file"].as_str().is_some_and(|f| f.ends_with("bounded.jsonl"))).unwrap();
+    assert!(b["T*_bounds"]["lower"].as_u64().is_some() && b["T*"] == b["T*_bounds"]["lower"], "{b}");
 }
 
 /// `cobot ARGS` as a user without root's rights: as root through

@@ -529,7 +529,7 @@ fn test_replay(note: Option<String>) -> Replay {
         "episode.jsonl".into(),
         ModelKind::Goal,
         vec![attempt],
-        Some(plan.cost()),
+        Some(plan.cost().into()),
         Some(cobot::session::Outcome::Success),
         note,
     )
@@ -588,7 +588,7 @@ fn replay_of_a_recorded_file() {
     let played: Vec<JointAction> = app.game().unwrap().session().actions().to_vec();
     app.game_mut().unwrap().quit();
     let ep = cobot::episode::load(std::path::Path::new(&file)).unwrap();
-    let mut replay = App::replay(Replay::from_episode(&ep), Theme::default());
+    let mut replay = App::replay(Replay::from_episode(&ep, cobot::solver::SolveLimits::default()), Theme::default());
     replay.handle_key(&key(KeyCode::End));
     assert_eq!(replay.replay_screen().unwrap().frame(), (0, played.len()));
     let s = screen(&replay, 80, 26);

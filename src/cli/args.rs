@@ -7,7 +7,7 @@ use cobot::ai::deadline::{DEFAULT_DEADLINE_MS, valid_deadline_ms};
 use cobot::ai::{ModelKind, ModelParams};
 use cobot::episode::{Header, HumanSpec, RecordingSession, default_dir, start_time};
 use cobot::human::{HumanKind, HumanParams};
-use cobot::solver::{Budget, Par, Solve, Solver};
+use cobot::solver::{Budget, Solve, SolveLimits, Solver};
 use std::time::Instant;
 
 use super::{CliError, CliResult};
@@ -200,9 +200,6 @@ impl Default for BudgetArgs {
     }
 }
 
-/// The upper-bound search's time, at most.
-const UPPER_SECONDS: f64 = 0.5;
-
 /// Parses a positive number of seconds.
 pub fn parse_seconds(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
@@ -221,18 +218,13 @@ impl BudgetArgs {
     /// [`BudgetArgs::solve`] that ends early, with the bounds proved so far,
     /// once `stop` says so (the game's par of a level the player left).
     pub fn solve_until(&self, solver: &Solver, stop: &dyn Fn() -> bool) -> Solve {
-        if stop() {
-            let lower = solver.heuristic(&cobot::JointState::start(solver.level()));
-            return Solve { par: Par::Bounds { lower, upper: None }, plan: None, expanded: 0 };
-        }
         let started = Instant::now();
-        // Once stopped the clock jumps past any limit of a search under way
-        // (a search measures from its own first reading).
-        let clock = move || started.elapsed().as_micros() as u64 + if stop() { 1 << 50 } else { 0 };
-        let memory = Budget::memory((self.solve_memory as usize).saturating_mul(1 << 20));
-        let exact = memory.with_time((self.solve_timeout * 1e6) as u64, &clock);
-        let upper = memory.with_time((self.solve_timeout.min(UPPER_SECONDS) * 1e6) as u64, &clock);
-        solver.par_within(&exact, &upper)
+        self.limits().solve(solver, &|| started.elapsed().as_micros() as u64, stop)
+    }
+
+    /// The limits in the solver's units.
+    pub fn limits(&self) -> SolveLimits {
+        SolveLimits { seconds: self.solve_timeout, memory: (self.solve_memory as usize).saturating_mul(1 << 20) }
     }
 
     /// T* when the exact solve fits this budget; past it, the sentence

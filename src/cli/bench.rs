@@ -248,7 +248,7 @@ fn matrix_table(rows: &[Row], md: bool) -> String {
     render(&header, &cells, md)
 }
 
-fn problems(args: &Args, pool: &rayon::ThreadPool) -> Result<(Vec<Problem>, String), CliError> {
+fn problems(args: &Args, pool: &rayon::ThreadPool) -> Result<(Vec<Solved>, String), CliError> {
     if let Some(dir) = &args.levels {
         let entries = load_dir(dir).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
         let (mut levels, mut files) = (Vec::new(), Vec::new());
@@ -287,6 +287,10 @@ fn problems(args: &Args, pool: &rayon::ThreadPool) -> Result<(Vec<Problem>, Stri
     Ok((set, what))
 }
 
+/// A problem and its T\*, solved once (within the budget) for every
+/// episode played on it.
+type Solved = (Problem, u32);
+
 /// The problems whose T* fits the solve budget, solved in the pool. Each
 /// other one is skipped with one line on stderr naming it and its bounds:
 /// one hard level does not end a bench over a directory. With
@@ -298,7 +302,7 @@ fn within_budget(
     names: &[PathBuf],
     budget: &BudgetArgs,
     refuse_short: bool,
-) -> Result<(Vec<Problem>, usize), CliError> {
+) -> Result<(Vec<Solved>, usize), CliError> {
     let optima: Vec<Result<u32, String>> = pool.install(|| set.par_iter().map(|p| budget.exact(&Solver::new(&p.level))).collect());
     let (mut kept, mut skipped) = (Vec::new(), 0);
     for ((problem, optimum), name) in set.into_iter().zip(optima).zip(names) {
@@ -313,7 +317,7 @@ fn within_budget(
         if let Some(why) = problem.level.too_few_steps(t_star).filter(|_| refuse_short) {
             return Err(CliError::Input(format!("{}: {why}", name.display())));
         }
-        kept.push(problem);
+        kept.push((problem, t_star));
     }
     Ok((kept, skipped))
 }
@@ -365,7 +369,7 @@ fn thesis_values() -> Vec<ThesisValue> {
 /// a terminal): the figures and the wall time in seconds.
 fn play_levels(
     pool: &rayon::ThreadPool,
-    problems: &[Problem],
+    problems: &[Solved],
     pairings: &[Pairing],
     model_params: &ModelParams,
     human_params: &HumanParams,
@@ -376,8 +380,8 @@ fn play_levels(
     let figures = pool.install(|| {
         problems
             .par_iter()
-            .map(|p| {
-                let f = run_level(p, pairings, model_params, human_params, &mut wall_clock);
+            .map(|(p, t_star)| {
+                let f = run_level(p, *t_star, pairings, model_params, human_params, &mut wall_clock);
                 bar.inc(1);
                 f
             })
@@ -388,10 +392,14 @@ fn play_levels(
 }
 
 /// The problems again under `collisions = "none"`, for the second set of
-/// thesis tables that plain `cobot bench` prints.
-fn under_no_collisions(problems: &[Problem]) -> Result<Vec<Problem>, CliError> {
+/// thesis tables that plain `cobot bench` prints, with T\* solved again
+/// under that rule (within the budget).
+fn under_no_collisions(pool: &rayon::ThreadPool, problems: &[Solved], budget: &BudgetArgs) -> Result<Vec<Solved>, CliError> {
     let rule = super::CollisionsArg { collisions: Some(cobot::world::Collisions::None) };
-    problems.iter().map(|p| Ok(Problem { level: rule.apply(p.level.clone())?, ..p.clone() })).collect()
+    let set: Vec<Problem> =
+        problems.iter().map(|(p, _)| Ok(Problem { level: rule.apply(p.level.clone())?, ..p.clone() })).collect::<Result<_, CliError>>()?;
+    let names: Vec<PathBuf> = set.iter().map(|p| PathBuf::from(format!("level {} under collisions = \"none\"", p.level.name))).collect();
+    Ok(within_budget(pool, set, &names, budget, false)?.0)
 }
 
 /// `--compare A,B`: the paired comparison in the format asked for.
@@ -450,7 +458,7 @@ pub fn run(args: Args) -> CliResult {
         model_params.deadline_ms = f64::INFINITY;
     }
     let threads = pool.current_num_threads();
-    let play = |problems: &[Problem]| play_levels(&pool, problems, &pairings, &model_params, &human_params);
+    let play = |problems: &[Solved]| play_levels(&pool, problems, &pairings, &model_params, &human_params);
     let (figures, wall_s) = play(&problems);
     let rows = aggregate(&figures, &pairings);
     if let [a, b] = args.compare[..] {
@@ -482,7 +490,7 @@ pub fn run(args: Args) -> CliResult {
             println!();
             print!("{}", fluency_table(&rows, md));
             if !matrix && args.collisions.collisions.is_none() {
-                let none = under_no_collisions(&problems)?;
+                let none = under_no_collisions(&pool, &problems, &args.budget)?;
                 let (figures, _) = play(&none);
                 let rows = aggregate(&figures, &pairings);
                 println!(

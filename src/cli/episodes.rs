@@ -14,8 +14,10 @@ use super::{CliError, CliResult};
 /// outcome, T, T* and C (C = T*/T; none for a quit episode).
 ///
 /// Files that cannot be read are listed with their error; the exit status is
-/// then 2. So is an episode whose level's T* is past the solve budget
-/// (`--solve-timeout`, `--solve-memory`): its score cannot be checked.
+/// then 2. A level whose T* is past the solve budget (`--solve-timeout`,
+/// `--solve-memory`) shows its lower bound (`≥40`), which C is scored
+/// against; an episode whose footer those bounds cannot prove is listed as
+/// not checked (exit status 2 too).
 ///
 /// Example: cobot episodes --json
 #[derive(clap::Args, Debug)]
@@ -55,8 +57,8 @@ pub fn run(args: Args) -> CliResult {
         return Err(CliError::Input(format!("{}: not a directory", dir.display())));
     }
     let budget = args.budget;
-    let entries =
-        list_with(&dir, &mut |level| budget.exact(&Solver::new(level))).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
+    let entries = list_with(&dir, &mut |level| budget.solve(&Solver::new(level)).par)
+        .map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
     let bad = entries.iter().filter(|(_, r)| r.is_err()).count();
     if args.json {
         let items: Vec<serde_json::Value> = entries
@@ -84,7 +86,10 @@ pub fn run(args: Args) -> CliResult {
                 Ok(s) => {
                     let date = s.start().map_or_else(|| s.start_time.clone(), |t| t.display_at(local));
                     let models: Vec<&str> = s.models.iter().map(|m| m.name()).collect();
-                    let t_star = s.t_star.map_or("-".into(), |t| t.to_string());
+                    // A bounded T* shows its lower bound, which C is scored against.
+                    let bound = if s.t_star_bounds.is_some() { "≥" } else { "" };
+                    let t_star = s.t_star.map_or("-".into(), |t| format!("{bound}{t}"));
+                    let c = if s.c.is_some() { format!("{bound}{}", show_c(s.c)) } else { show_c(s.c) };
                     println!(
                         "{:<16} {:<24} {:<14} {:<9} {:<12} {:>4} {:>4} {:>6}  {file}",
                         date,
@@ -94,7 +99,7 @@ pub fn run(args: Args) -> CliResult {
                         show_outcome(s),
                         s.t,
                         t_star,
-                        show_c(s.c)
+                        c
                     );
                 }
                 Err(e) => println!("INVALID {file}: {e}"),

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use cobot::ai::Explanation;
 use cobot::episode::{Completeness, Episode, EventRecord, HumanSpec, check_against, load};
 use cobot::level::Level;
-use cobot::solver::Solver;
+use cobot::solver::{Par, Solver};
 use cobot::world::step_events;
 
 use super::text::show_c;
@@ -21,8 +21,10 @@ use super::{CliError, CliResult};
 /// On a terminal the replay screen opens; elsewhere, or with --table, the
 /// step table is printed. With --check, only the check: T, T*, C and the
 /// outcome, or the step where the file and the rules disagree (exit status 2);
-/// T* is solved within the solve budget (`--solve-timeout`, `--solve-memory`),
-/// and past it the score is not checked (exit status 2).
+/// T* is solved within the solve budget (`--solve-timeout`, `--solve-memory`);
+/// past it T* is given as bounds, C is scored against the lower one, and a
+/// footer the bounds cannot prove is not checked (exit status 2). A footer
+/// whose par was a bound (`T*_bounds`) must contain T*.
 ///
 /// Example: cobot replay assets/sample-02-thesis-example.jsonl --check
 #[derive(clap::Args, Debug)]
@@ -47,19 +49,19 @@ pub fn run(args: Args) -> CliResult {
     if args.check {
         return check_episode(&episode, &args.budget);
     }
-    show(&episode, args.table, args.ascii)
+    show(&episode, args.table, args.ascii, &args.budget)
 }
 
 /// The replay of an episode without `--check`: the replay screen of the
 /// terminal game (`src/tui/`) on a terminal; the step table with `--table`,
 /// when the output is not a terminal, or in a build without the game.
-fn show(episode: &Episode, table: bool, ascii: bool) -> CliResult {
+fn show(episode: &Episode, table: bool, ascii: bool, budget: &super::args::BudgetArgs) -> CliResult {
     #[cfg(feature = "tui")]
     if !table && std::io::IsTerminal::is_terminal(&std::io::stdout()) {
-        return super::terminal::replay_screen(episode, ascii);
+        return super::terminal::replay_screen(episode, ascii, budget.limits());
     }
     #[cfg(not(feature = "tui"))]
-    let _ = (table, ascii);
+    let _ = (table, ascii, budget);
     print!("{}", describe(episode));
     Ok(())
 }
@@ -72,10 +74,8 @@ fn human_name(h: &HumanSpec) -> String {
 }
 
 fn check_episode(ep: &Episode, budget: &super::args::BudgetArgs) -> CliResult {
-    let t_star = budget
-        .exact(&Solver::new(&ep.level))
-        .map_err(|why| CliError::Input(format!("{}: every recorded state matches, but its score cannot be checked: {why}", ep.file)))?;
-    let r = check_against(ep, t_star).map_err(|e| CliError::Input(e.to_string()))?;
+    let par = budget.solve(&Solver::new(&ep.level)).par;
+    let r = check_against(ep, par).map_err(|e| CliError::Input(e.to_string()))?;
     let restarts = if r.attempts > 1 { format!(" in {} attempts", r.attempts) } else { String::new() };
     println!("{}: {} steps{restarts} re-simulated, every recorded state matches", ep.file, r.steps_checked);
     println!(
@@ -86,12 +86,36 @@ fn check_episode(ep: &Episode, budget: &super::args::BudgetArgs) -> CliResult {
         ep.header.seed,
         ep.level.collisions
     );
-    let c = show_c(r.c);
+    let c = show_c_of(r.c, r.par);
     match r.outcome {
-        Some(o) if r.complete => println!("outcome {}   T = {}   T* = {}   C = {c}", o, r.t, r.t_star),
-        _ => println!("outcome none: incomplete ({})   T = {} so far   T* = {}", incomplete_reason(ep), r.t, r.t_star),
+        Some(o) if r.complete => println!("outcome {}   T = {}   T* {}   {c}", o, r.t, equals(r.par)),
+        _ => println!("outcome none: incomplete ({})   T = {} so far   T* {}", incomplete_reason(ep), r.t, equals(r.par)),
+    }
+    if par.exact().is_none() {
+        println!("T* past the solve budget ({}): C is scored against its lower bound", budget.describe());
+    }
+    if let Some(f) = ep.footer.as_ref().filter(|f| f.bounds.is_some()) {
+        println!(
+            "the footer's par is a bound (the recorder's solve ran out of budget): T* {}, its C {} scored against the lower bound",
+            f.par(),
+            show_c(f.c)
+        );
     }
     Ok(())
+}
+
+/// `= 45` for T\*, or its bounds `≥ 40 ≤ 71`.
+fn equals(par: Par) -> String {
+    match par {
+        Par::Exact(t) => format!("= {t}"),
+        Par::Bounds { .. } => par.to_string(),
+    }
+}
+
+/// `C = 0.562`, or `C ≥ 0.500` when scored against a lower bound of T\*.
+fn show_c_of(c: Option<f64>, par: Par) -> String {
+    let sign = if par.exact().is_some() || c.is_none() { "=" } else { "≥" };
+    format!("C {sign} {}", show_c(c))
 }
 
 fn incomplete_reason(ep: &Episode) -> &str {
@@ -177,8 +201,8 @@ fn describe(ep: &Episode) -> String {
     out.push('\n');
     match (&ep.footer, &ep.completeness) {
         (Some(f), Completeness::Complete) => {
-            let c = show_c(f.c);
-            out.push_str(&format!("outcome {}   T = {}   T* = {}   C = {c}\n", f.outcome, f.t, f.t_star));
+            let par = f.par();
+            out.push_str(&format!("outcome {}   T = {}   T* {}   {}\n", f.outcome, f.t, equals(par), show_c_of(f.c, par)));
         }
         _ => out.push_str(&format!("incomplete ({}): {} whole steps\n", incomplete_reason(ep), ep.last().t())),
     }

@@ -23,7 +23,7 @@ pub fn start_logging(log: Option<&Path>) -> CliResult {
 }
 
 /// The replay screen of a loaded episode: the hook of `cobot replay FILE`.
-pub fn replay_screen(episode: &Episode, ascii: bool) -> CliResult {
+pub fn replay_screen(episode: &Episode, ascii: bool, limits: cobot::solver::SolveLimits) -> CliResult {
     start_logging(None)?;
-    cobot::tui::run_replay(Replay::from_episode(episode), Theme::from_env(ascii)).map_err(|e| CliError::Other(format!("{e:#}")))
+    cobot::tui::run_replay(Replay::from_episode(episode, limits), Theme::from_env(ascii)).map_err(|e| CliError::Other(format!("{e:#}")))
 }

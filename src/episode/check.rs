@@ -1,7 +1,7 @@
 //! `replay --check`: everything a loaded episode claims, checked.
 
 use crate::session::Outcome;
-use crate::solver::Solver;
+use crate::solver::{Par, SolveLimits, Solver};
 
 use super::format::Footer;
 use super::load::{Episode, EpisodeError};
@@ -14,9 +14,10 @@ pub struct CheckReport {
     pub attempts: usize,
     /// The last attempt's length.
     pub t: u32,
-    /// The level's joint optimum, recomputed.
-    pub t_star: u32,
-    /// T\* / T, except for a quit episode.
+    /// The level's par, recomputed: T\*, or its bounds past the solve budget.
+    pub par: Par,
+    /// T\* / T, except for a quit episode; with bounds, scored against the
+    /// lower bound (at most the true C).
     pub c: Option<f64>,
     /// `None` for an incomplete file.
     pub outcome: Option<Outcome>,
@@ -24,23 +25,25 @@ pub struct CheckReport {
 }
 
 /// Checks a loaded episode (whose states [`super::load`] has already
-/// compared step by step) against the level's joint optimum, recomputed
-/// with the exact solver: the footer's T\* and C must be right. The
-/// planners of the AI models are never run.
+/// compared step by step) against the level's par, recomputed within the
+/// default solve limits (memory only: the core has no clock). The planners
+/// of the AI models are never run.
 pub fn check(ep: &Episode) -> Result<CheckReport, EpisodeError> {
-    check_against(ep, Solver::new(&ep.level).joint_optimum().cost())
+    check_against(ep, SolveLimits::default().solve_without_clock(&Solver::new(&ep.level)).par)
 }
 
-/// [`check`] for a caller that knows the level's joint optimum `t_star`
-/// (a listing of many episodes of one level solves it once).
-pub fn check_against(ep: &Episode, t_star: u32) -> Result<CheckReport, EpisodeError> {
+/// [`check`] for a caller that knows the level's par (a listing of many
+/// episodes of one level solves it once; the binary solves it on its
+/// clock). The footer's T\* must agree with it and its C must be T\*/T:
+/// an exact T\* equal, bounds (`T*_bounds`, a par past the recorder's
+/// budget) containing it. Where `par` is itself only bounds, a footer they
+/// do not prove is an error that says so, never taken at its word.
+pub fn check_against(ep: &Episode, par: Par) -> Result<CheckReport, EpisodeError> {
     let t = ep.last().t();
     if let Some(f) = &ep.footer {
         let at = |message: String| EpisodeError { file: ep.file.clone(), line: ep.footer_line, message };
-        if f.t_star != t_star {
-            return Err(at(format!("the footer says T*={} but the level's joint optimum is {t_star}", f.t_star)));
-        }
-        let expected = Footer::new(f.outcome, f.t, t_star).c;
+        agree(f.par(), par).map_err(at)?;
+        let expected = Footer::with_par(f.outcome, f.t, f.par()).c;
         let same = match (f.c, expected) {
             (Some(a), Some(b)) => (a - b).abs() <= 1e-9,
             (None, None) => true,
@@ -52,9 +55,82 @@ pub fn check_against(ep: &Episode, t_star: u32) -> Result<CheckReport, EpisodeEr
         }
     }
     let outcome = ep.outcome();
-    let c = match outcome {
-        Some(o) => Footer::new(o, t, t_star).c,
-        None => None,
+    let c = outcome.and_then(|o| Footer::with_par(o, t, par).c);
+    Ok(CheckReport { steps_checked: ep.total_steps(), attempts: ep.attempts.len(), t, par, c, outcome, complete: ep.is_complete() })
+}
+
+/// Whether a footer's par (`claimed`) agrees with the recomputed one
+/// (`known`): `Err` says how it does not, or why it cannot be told.
+fn agree(claimed: Par, known: Par) -> Result<(), String> {
+    let says = |p: Par| match p {
+        Par::Exact(t) => format!("T*={t}"),
+        Par::Bounds { .. } => format!("T* {p}"),
     };
-    Ok(CheckReport { steps_checked: ep.total_steps(), attempts: ep.attempts.len(), t, t_star, c, outcome, complete: ep.is_complete() })
+    // The claim contradicts what is proved: T* lies outside it.
+    let contradicts = claimed.lower() > known.upper().unwrap_or(u32::MAX) || claimed.upper().is_some_and(|u| u < known.lower());
+    if contradicts || (claimed.exact().is_some() && known.exact().is_some() && claimed != known) {
+        let known = match known {
+            Par::Exact(t) => format!("the level's joint optimum is {t}"),
+            Par::Bounds { .. } => format!("the solve proved T* {known}"),
+        };
+        return Err(format!("the footer says {} but {known}", says(claimed)));
+    }
+    // Proved: an exact T* that is the claim or lies within its bounds; or a
+    // claimed lower bound (and upper) that the proved lower bound covers.
+    let proved = match (claimed, known) {
+        (_, Par::Exact(_)) => true,
+        (Par::Bounds { lower, upper }, Par::Bounds { lower: l, .. }) => lower <= l && upper.is_none_or(|u| u >= l),
+        (Par::Exact(_), Par::Bounds { .. }) => false,
+    };
+    if proved {
+        Ok(())
+    } else {
+        Err(format!(
+            "its score cannot be checked: the footer says {} but the solve budget proved only T* {known}; raise --solve-timeout or --solve-memory",
+            says(claimed)
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bounds(lower: u32, upper: Option<u32>) -> Par {
+        Par::Bounds { lower, upper }
+    }
+
+    #[test]
+    fn bounds_in_a_footer_agree_with_the_t_star_they_contain() {
+        assert_eq!(agree(bounds(40, Some(71)), Par::Exact(45)), Ok(()));
+        assert_eq!(agree(bounds(40, None), Par::Exact(40)), Ok(()));
+        assert_eq!(agree(Par::Exact(45), Par::Exact(45)), Ok(()));
+        assert_eq!(
+            agree(bounds(46, Some(71)), Par::Exact(45)),
+            Err("the footer says T* ≥ 46 ≤ 71 but the level's joint optimum is 45".into())
+        );
+        assert_eq!(
+            agree(bounds(40, Some(44)), Par::Exact(45)),
+            Err("the footer says T* ≥ 40 ≤ 44 but the level's joint optimum is 45".into())
+        );
+        assert_eq!(agree(Par::Exact(44), Par::Exact(45)), Err("the footer says T*=44 but the level's joint optimum is 45".into()));
+    }
+
+    #[test]
+    fn bounds_against_bounds_are_proved_contradicted_or_unknown() {
+        assert_eq!(agree(bounds(40, Some(71)), bounds(42, Some(70))), Ok(()));
+        assert_eq!(agree(bounds(40, None), bounds(40, None)), Ok(()));
+        assert_eq!(
+            agree(bounds(80, Some(90)), bounds(42, Some(70))),
+            Err("the footer says T* ≥ 80 ≤ 90 but the solve proved T* ≥ 42 ≤ 70".into())
+        );
+        assert_eq!(agree(Par::Exact(30), bounds(42, Some(70))), Err("the footer says T*=30 but the solve proved T* ≥ 42 ≤ 70".into()));
+        for (claimed, known) in [(bounds(44, Some(71)), bounds(42, Some(70))), (Par::Exact(50), bounds(42, Some(70)))] {
+            let e = agree(claimed, known).unwrap_err();
+            assert!(
+                e.starts_with("its score cannot be checked: the footer says ") && e.ends_with("raise --solve-timeout or --solve-memory"),
+                "{e}"
+            );
+        }
+    }
 }

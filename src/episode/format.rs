@@ -7,6 +7,7 @@ use crate::ai::{Explanation, ModelKind, ModelParams};
 use crate::human::{HumanKind, HumanParams};
 use crate::level::Level;
 use crate::session::{Outcome, score};
+use crate::solver::Par;
 use crate::world::{Action, Collisions, JointAction, JointState};
 
 /// The format this cobot writes, and the newest it reads.
@@ -205,17 +206,52 @@ pub struct Footer {
     /// for a quit episode, whose T says nothing about the team.
     #[serde(rename = "C")]
     pub c: Option<f64>,
+    /// Present when par was not known exactly as the episode ended (its
+    /// solve ran out of budget): `T*` is then these bounds' `lower`, and C
+    /// is scored against it, so it is at most the true C. Absent (and in
+    /// files older than it) `T*` is the joint optimum itself.
+    #[serde(rename = "T*_bounds", default, skip_serializing_if = "Option::is_none")]
+    pub bounds: Option<ParBounds>,
+}
+
+/// A par that is not exact, as a footer holds it: T\* is at least `lower`
+/// and, when an upper bound was found, at most `upper`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ParBounds {
+    pub lower: u32,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upper: Option<u32>,
 }
 
 impl Footer {
-    /// The footer of an episode of `t` steps that ended with `outcome`.
-    /// C <= 1 always: T < T\* happens only when a level's `max_steps` is
-    /// below its T\* ([`Level::too_few_steps`]), and then a failure has no C.
+    /// The footer of an episode of `t` steps that ended with `outcome`, on
+    /// a level whose joint optimum is `t_star`.
     pub fn new(outcome: Outcome, t: u32, t_star: u32) -> Footer {
+        Footer::with_par(outcome, t, Par::Exact(t_star))
+    }
+
+    /// The footer of an episode on a level whose par is `par`: bounds are
+    /// scored against the lower bound. C <= 1 always: T < T\* happens only
+    /// when a level's `max_steps` is below its T\* ([`Level::too_few_steps`]),
+    /// and then a failure has no C.
+    pub fn with_par(outcome: Outcome, t: u32, par: Par) -> Footer {
+        let t_star = par.lower();
         // Six decimals: they read back exactly (serde_json's float parsing is
         // exact only for short numbers), so a footer compares equal on reload.
         let c = (outcome != Outcome::Quit && t > 0 && t >= t_star).then(|| (score(t_star, t as usize) * 1e6).round() / 1e6);
-        Footer { outcome, t, t_star, c }
+        let bounds = match par {
+            Par::Exact(_) => None,
+            Par::Bounds { lower, upper } => Some(ParBounds { lower, upper }),
+        };
+        Footer { outcome, t, t_star, c, bounds }
+    }
+
+    /// The par the footer was scored against: T\* itself, or its bounds.
+    pub fn par(&self) -> Par {
+        match self.bounds {
+            None => Par::Exact(self.t_star),
+            Some(b) => Par::Bounds { lower: b.lower, upper: b.upper },
+        }
     }
 }
 

@@ -8,11 +8,11 @@ use crate::ai::ModelKind;
 use crate::session::Outcome;
 
 use super::check::{CheckReport, check_against};
+use super::format::ParBounds;
 use super::load::{Episode, EpisodeError, load};
 use super::stamp::Timestamp;
 use crate::level::Level;
-use crate::solver::{Budget, Solver};
-use crate::world::JointState;
+use crate::solver::{Par, SolveLimits, Solver};
 
 /// One episode in a listing.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -35,8 +35,13 @@ pub struct Summary {
     /// Steps of the last attempt (of those recorded, when incomplete).
     #[serde(rename = "T")]
     pub t: u32,
+    /// T\* of a complete episode, or the lower bound of `T*_bounds`.
     #[serde(rename = "T*")]
     pub t_star: Option<u32>,
+    /// The level's par was past the solve budget: its bounds, and C is
+    /// scored against the lower one (at most the true C).
+    #[serde(rename = "T*_bounds", skip_serializing_if = "Option::is_none")]
+    pub t_star_bounds: Option<ParBounds>,
     #[serde(rename = "C")]
     pub c: Option<f64>,
 }
@@ -56,7 +61,11 @@ impl Summary {
             outcome: report.outcome,
             complete: report.complete,
             t: report.t,
-            t_star: report.complete.then_some(report.t_star),
+            t_star: report.complete.then_some(report.par.lower()),
+            t_star_bounds: match report.par {
+                Par::Bounds { lower, upper } if report.complete => Some(ParBounds { lower, upper }),
+                _ => None,
+            },
             c: report.c,
         }
     }
@@ -87,42 +96,32 @@ pub fn best_scores(dir: &Path) -> HashMap<u64, f64> {
 /// a footer whose T\* or C is not the rules' makes the file invalid): the
 /// episodes newest first, then the files that failed, by name. Each level
 /// is solved once, however many episodes it has, within the default
-/// memory cap ([`bounded_optimum`]).
+/// memory cap ([`bounded_par`]).
 pub fn list(dir: &Path) -> std::io::Result<Vec<(PathBuf, Result<Summary, EpisodeError>)>> {
-    list_with(dir, &mut bounded_optimum)
+    list_with(dir, &mut bounded_par)
 }
 
-/// A level's T\* within [`Budget::DEFAULT_MEMORY`] of states (the core has
-/// no clock, so no time limit), or why it is not known: an episode whose
-/// score cannot be checked is listed as such, never with its footer's word.
-pub fn bounded_optimum(level: &Level) -> Result<u32, String> {
-    let budget = Budget::memory(Budget::DEFAULT_MEMORY);
-    match Solver::new(level).plan_within(&JointState::start(level), &budget) {
-        Ok((plan, _)) => Ok(plan.cost()),
-        Err(out) => Err(format!("T* not found within the solve budget ({} MB): T* ≥ {}", Budget::DEFAULT_MEMORY >> 20, out.lower)),
-    }
+/// A level's par within the default limits' memory cap (the core has no
+/// clock, so no time limit): T\*, or the bounds proved, which an episode's
+/// check takes for no more than they prove.
+pub fn bounded_par(level: &Level) -> Par {
+    SolveLimits::default().solve_without_clock(&Solver::new(level)).par
 }
 
-/// [`list`] with the level's T\* from `optimum`: the binary's solve budget.
-/// An episode whose level has no T\* is an error that says why.
-pub fn list_with(
-    dir: &Path,
-    optimum: &mut dyn FnMut(&Level) -> Result<u32, String>,
-) -> std::io::Result<Vec<(PathBuf, Result<Summary, EpisodeError>)>> {
+/// [`list`] with the level's par from `par_of`: the binary's solve budget.
+pub fn list_with(dir: &Path, par_of: &mut dyn FnMut(&Level) -> Par) -> std::io::Result<Vec<(PathBuf, Result<Summary, EpisodeError>)>> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.is_file() && p.extension().is_some_and(|e| e == "jsonl"))
         .collect();
     paths.sort();
-    let mut optima: HashMap<u64, Result<u32, String>> = HashMap::new();
+    let mut pars: HashMap<u64, Par> = HashMap::new();
     let mut out: Vec<(PathBuf, Result<Summary, EpisodeError>)> = paths
         .into_iter()
         .map(|p| {
             let s = load(&p).and_then(|ep| {
-                let t_star = optima.entry(ep.header.level_hash).or_insert_with(|| optimum(&ep.level)).clone().map_err(|why| {
-                    EpisodeError { file: ep.file.clone(), line: None, message: format!("its score cannot be checked: {why}") }
-                })?;
-                check_against(&ep, t_star).map(|report| Summary::of(&ep, &report))
+                let par = *pars.entry(ep.header.level_hash).or_insert_with(|| par_of(&ep.level));
+                check_against(&ep, par).map(|report| Summary::of(&ep, &report))
             });
             (p, s)
         })

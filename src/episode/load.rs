@@ -362,6 +362,11 @@ impl Replayer {
                 if f.outcome != replayed {
                     return Err(format!("footer says {} but the steps end in {}", f.outcome, replayed));
                 }
+                if let Some(b) = f.bounds
+                    && (b.lower != f.t_star || b.upper.is_some_and(|u| u < b.lower))
+                {
+                    return Err(format!("footer says T*={} but its bounds are T* {}", f.t_star, f.par()));
+                }
                 self.footer = Some(f);
                 self.footer_line = Some(number);
             }

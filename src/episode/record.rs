@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use crate::ai::{Explanation, ModelKind};
 use crate::session::Session;
-use crate::solver::Solver;
+use crate::solver::{Par, SolveLimits, Solver};
 use crate::world::{Events, JointAction};
 
 use super::format::{EventRecord, Footer, Header, Record, StepRecord, StepTiming, level_hash};
@@ -253,17 +253,20 @@ impl RecordingSession {
     }
 
     /// Ends the episode (as quit if it is not over) and writes the footer,
-    /// computing T\* with the exact solver.
+    /// with par solved within the default limits' memory cap (the core has
+    /// no clock): T\*, or past the cap its bounds (`T*_bounds`).
     pub fn finish(self) -> io::Result<Footer> {
-        let t_star = self.session.solver().joint_optimum().cost();
-        self.finish_with(t_star)
+        let par = SolveLimits::default().solve_without_clock(self.session.solver()).par;
+        self.finish_with(par)
     }
 
-    /// [`RecordingSession::finish`] for a caller that already knows T\*.
-    pub fn finish_with(mut self, t_star: u32) -> io::Result<Footer> {
+    /// [`RecordingSession::finish`] for a caller that already knows par:
+    /// T\* (a `u32`), or bounds, which the footer marks as such and scores
+    /// against the lower one.
+    pub fn finish_with(mut self, par: impl Into<Par>) -> io::Result<Footer> {
         self.session.quit();
         let outcome = self.session.outcome().expect("a quit session has an outcome");
-        let footer = Footer::new(outcome, self.t(), t_star);
+        let footer = Footer::with_par(outcome, self.t(), par.into());
         self.write(&Record::Footer(footer.clone()))?;
         self.file.sync().map_err(|e| with_path(&self.path, e))?;
         Ok(footer)

@@ -110,6 +110,62 @@ impl fmt::Display for Par {
     }
 }
 
+/// A known T*.
+impl From<u32> for Par {
+    fn from(t_star: u32) -> Par {
+        Par::Exact(t_star)
+    }
+}
+
+/// The limits of a par solve, as `--solve-timeout` and `--solve-memory`
+/// give them: every solve of a level's par goes through one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolveLimits {
+    /// The exact search's time limit, in seconds.
+    pub seconds: f64,
+    /// The cap on the states kept, in bytes.
+    pub memory: usize,
+}
+
+impl Default for SolveLimits {
+    /// The documented defaults: [`Budget::DEFAULT_TIMEOUT_S`], [`Budget::DEFAULT_MEMORY`].
+    fn default() -> SolveLimits {
+        SolveLimits { seconds: Budget::DEFAULT_TIMEOUT_S, memory: Budget::DEFAULT_MEMORY }
+    }
+}
+
+/// The upper-bound search's time after an exact search out of budget, at most.
+const UPPER_SECONDS: f64 = 0.5;
+
+impl SolveLimits {
+    /// Par of the solver's level within these limits on `clock` (monotonic
+    /// microseconds: the core has no clock of its own), ending early with
+    /// the bounds proved so far once `stop` says so. Past the exact
+    /// search's limit, the upper bound's search gets at most half a second
+    /// more.
+    pub fn solve(&self, solver: &Solver, clock: &dyn Fn() -> u64, stop: &dyn Fn() -> bool) -> Solve {
+        if stop() {
+            let lower = solver.heuristic(&JointState::start(solver.level()));
+            return Solve { par: Par::Bounds { lower, upper: None }, plan: None, expanded: 0 };
+        }
+        // Once stopped the clock jumps past any limit of a search under way
+        // (a search measures from its own first reading).
+        let clock = || clock() + if stop() { 1 << 50 } else { 0 };
+        let memory = Budget::memory(self.memory);
+        let exact = memory.with_time((self.seconds * 1e6) as u64, &clock);
+        let upper = memory.with_time((self.seconds.min(UPPER_SECONDS) * 1e6) as u64, &clock);
+        solver.par_within(&exact, &upper)
+    }
+
+    /// Par within the memory cap alone, for callers without a clock (a
+    /// library user's [`crate::episode::RecordingSession::finish`], the
+    /// picker's best scores): bounded in memory, hence in time.
+    pub fn solve_without_clock(&self, solver: &Solver) -> Solve {
+        let memory = Budget::memory(self.memory);
+        solver.par_within(&memory, &memory)
+    }
+}
+
 /// What a budgeted solve found.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Solve {

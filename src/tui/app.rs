@@ -15,11 +15,11 @@ use ratatui::widgets::{Paragraph, Widget};
 use crate::ai::{ModelKind, ModelParams};
 use crate::level::Level;
 use crate::solver::cache::ParCache;
-use crate::solver::{Par, Solver};
+use crate::solver::{Par, SolveLimits, Solver};
 
 use super::game::{Game, Pace, RecordTo};
 use super::keys;
-use super::par::{ParCell, ParWorker, SolveFn};
+use super::par::{ParCell, ParSource, ParWorker, SolveFn};
 use super::robot::{ModelFactory, Waker};
 use super::screen::{Screen, Transition};
 use super::screens::play::{self, PlayOptions};
@@ -41,10 +41,11 @@ pub struct LevelEntry {
 }
 
 impl LevelEntry {
-    /// Solves the level for its T* at once, with no budget (tests, benchmarks).
+    /// Solves the level's par at once, within the default limits (tests,
+    /// benchmarks).
     pub fn new(level: &Level, path: Option<String>) -> LevelEntry {
         let solver = Arc::new(Solver::new(level));
-        let par = solver.joint_optimum().cost().into();
+        let par = ParCell::ready(super::par::solve_now(&solver, SolveLimits::default()), ParSource::Solved);
         LevelEntry { solver, par, path, best_c: None }
     }
 

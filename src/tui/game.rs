@@ -155,8 +155,8 @@ impl Play {
     /// returns the file it is in.
     /// The footer's T* waits for par (the level being played is solved
     /// first, within its budget; a game left early stops the solve at the
-    /// bounds it has). Bounds write the lower bound: a C never above the
-    /// true one.
+    /// bounds it has). Bounds are marked as such (`T*_bounds`) and C is
+    /// scored against the lower one: a C never above the true one.
     fn finish(&mut self, par: &ParCell) -> Result<Option<String>, String> {
         let mut session = self.session().clone();
         session.quit();
@@ -166,7 +166,7 @@ impl Play {
                 let path = r.path().display().to_string();
                 let left_early = session.outcome() == Some(Outcome::Quit);
                 *self = Play::Finished { session, path: path.clone() };
-                r.finish_with(par.wait(left_early).lower()).map(|_| Some(path)).map_err(io_err)
+                r.finish_with(par.wait(left_early)).map(|_| Some(path)).map_err(io_err)
             }
             Play::Finished { session, path } => {
                 *self = Play::Finished { session, path: path.clone() };

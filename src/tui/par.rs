@@ -13,9 +13,10 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread;
+use std::time::Instant;
 
 use crate::solver::cache::ParCache;
-use crate::solver::{Par, Solve, Solver};
+use crate::solver::{Par, Solve, SolveLimits, Solver};
 use crate::world::JointState;
 
 use super::theme::Theme;
@@ -120,6 +121,13 @@ pub fn show_short(par: Option<Par>, theme: &Theme) -> String {
         Some(Par::Bounds { lower, .. }) => show(Some(Par::Bounds { lower, upper: None }), theme).replace(' ', ""),
         _ => show(par, theme),
     }
+}
+
+/// Par within `limits` on the wall clock, at once: for a screen that needs
+/// it before it opens (a study trial, the replay of a file cut short).
+pub fn solve_now(solver: &Solver, limits: SolveLimits) -> Par {
+    let started = Instant::now();
+    limits.solve(solver, &|| started.elapsed().as_micros() as u64, &|| false).par
 }
 
 /// How a level is solved: the command line's budget on the wall clock; the

@@ -10,15 +10,16 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget};
 
 use crate::ai::{Explanation, ModelKind};
-use crate::episode::{Completeness, Episode, EventRecord, HumanSpec};
+use crate::episode::{Completeness, Episode, EventRecord, Footer, HumanSpec};
 use crate::level::Level;
 use crate::session::Outcome;
-use crate::solver::Solver;
+use crate::solver::{Par, SolveLimits, Solver};
 use crate::world::{Events, JointAction, JointState, step_events};
 
 use super::super::app::Shared;
 use super::super::game::Note;
 use super::super::keys::{self, Binding, bind, lookup};
+use super::super::par;
 use super::super::screen::{Screen, Transition};
 use super::super::theme::Theme;
 use super::super::view::{self, Scene, Thought, render_scene};
@@ -150,7 +151,9 @@ pub struct ReplayAttempt {
 
 pub struct Replay {
     level: Level,
-    par: u32,
+    /// T\*, or its bounds (a footer's past the recorder's budget, or a
+    /// solve of a file without a footer past its own).
+    par: Par,
     file: String,
     /// Why the file replays only part of an episode, if it does.
     note: Option<String>,
@@ -173,17 +176,18 @@ pub struct Replay {
 }
 
 impl Replay {
-    /// A replay of attempts played on `level`; `note` says why it is partial.
+    /// A replay of attempts played on `level`; `note` says why it is partial;
+    /// `par` unknown is solved within the default limits.
     pub fn new(
         level: Level,
         file: String,
         first_model: ModelKind,
         attempts: Vec<ReplayAttempt>,
-        par: Option<u32>,
+        par: Option<Par>,
         outcome: Option<Outcome>,
         note: Option<String>,
     ) -> Replay {
-        let par = par.unwrap_or_else(|| Solver::new(&level).joint_optimum().cost());
+        let par = par.unwrap_or_else(|| par::solve_now(&Solver::new(&level), SolveLimits::default()));
         let events: Vec<Vec<Events>> =
             attempts.iter().map(|a| a.steps.iter().zip(&a.states).map(|(s, st)| step_events(&level, st, s.action).1).collect()).collect();
         let frames: Vec<(usize, usize)> = attempts.iter().enumerate().flat_map(|(i, a)| (0..=a.steps.len()).map(move |t| (i, t))).collect();
@@ -217,8 +221,9 @@ impl Replay {
         }
     }
 
-    /// The replay of a loaded episode file.
-    pub fn from_episode(ep: &Episode) -> Replay {
+    /// The replay of a loaded episode file: par from its footer, or (a file
+    /// cut short) solved within `limits`.
+    pub fn from_episode(ep: &Episode, limits: SolveLimits) -> Replay {
         let attempts = ep
             .attempts
             .iter()
@@ -250,15 +255,8 @@ impl Replay {
                 Some(format!("incomplete file ({why}): replayed up to its last whole step, {}", ep.last().t()))
             }
         };
-        let mut replay = Replay::new(
-            ep.level.clone(),
-            ep.file.clone(),
-            ep.header.model,
-            attempts,
-            ep.footer.as_ref().map(|f| f.t_star),
-            ep.outcome(),
-            note,
-        );
+        let par = ep.footer.as_ref().map_or_else(|| par::solve_now(&Solver::new(&ep.level), limits), |f| f.par());
+        let mut replay = Replay::new(ep.level.clone(), ep.file.clone(), ep.header.model, attempts, Some(par), ep.outcome(), note);
         if let HumanSpec::Simulated { model, .. } = ep.header.human {
             replay.human = format!("simulated human ({})", model.name());
         }
@@ -366,7 +364,7 @@ impl Replay {
             actions: self.actions.get(a).map_or(&[][..], |x| &x[..t]),
             events: self.events.get(a).map_or(&[][..], |x| &x[..t]),
             notes: self.notes.get(a).map_or(&[][..], |x| &x[..]),
-            par: Some(crate::solver::Par::Exact(self.par)),
+            par: Some(self.par),
             model,
             blind: None,
             thought,
@@ -423,9 +421,14 @@ impl Replay {
                 None => "",
             };
             if !end.is_empty() && t == total {
-                let c = (self.outcome == Some(Outcome::Success) && total > 0).then(|| self.par as f64 / total as f64);
-                let c = c.map_or("-".to_string(), |c| format!("{c:.2}"));
-                info.push(Span::styled(format!("  ends: {end}, T = {total}, T* = {}, C = {c}", self.par), theme.title()));
+                let outcome = self.outcome.unwrap_or(Outcome::Quit);
+                let c = Footer::with_par(outcome, total as u32, self.par).c.map_or("-".to_string(), |c| format!("{c:.2}"));
+                // Bounds: C is scored against the lower one, so it is at least that.
+                let (t_star, is) = match self.par {
+                    Par::Exact(t) => (format!("= {t}"), "="),
+                    Par::Bounds { .. } => (par::show(Some(self.par), theme), if theme.ascii { ">=" } else { "≥" }),
+                };
+                info.push(Span::styled(format!("  ends: {end}, T = {total}, T* {t_star}, C {is} {c}"), theme.title()));
             } else if !end.is_empty() {
                 info.push(Span::styled(format!("  ends: {end}"), theme.dim()));
             }

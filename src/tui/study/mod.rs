@@ -22,7 +22,7 @@ use time::format_description::well_known::Rfc3339;
 
 use crate::ai::{ModelKind, ModelParams};
 use crate::episode::RecordingSession;
-use crate::solver::Solver;
+use crate::solver::{SolveLimits, Solver};
 use crate::study::{Condition, Next, ParticipantSession};
 
 use super::app::Shared;
@@ -143,7 +143,8 @@ impl StudyScreen {
         };
         let (level, condition) = (level.clone(), condition.cloned());
         let solver = Arc::new(Solver::new(&level));
-        let par = solver.joint_optimum().cost();
+        // Within the default limits: a level past them is scored against its bounds.
+        let par = super::par::ParCell::ready(super::par::solve_now(&solver, SolveLimits::default()), super::par::ParSource::Solved);
         let seed = header.seed;
         let recording = match trial {
             None => RecordingSession::create_in(&path, solver, header),
