@@ -251,3 +251,65 @@ fn analyze_prints_the_metrics_of_an_episode_as_json_with_the_issue_keys() {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_cobot")).args(["analyze", "Cargo.toml"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn the_same_level_under_both_rules_is_two_levels_for_t_star_and_the_best_score() {
+    // Issue 11: `--collisions none` keeps the level's text (and its
+    // level_hash); T* (20 under block, 18 under none) and a person's best C
+    // go by the text and the rule.
+    let home = scratch("two_rules");
+    let dir = home.join("episodes");
+    for (rule, file) in [("block", "a.jsonl"), ("none", "b.jsonl")] {
+        let path = dir.join(file);
+        let out = cobot(
+            &[
+                "sim",
+                "levels/05-kitchen-counter.toml",
+                "--model",
+                "joint",
+                "--human",
+                "joint",
+                "--collisions",
+                rule,
+                "--record",
+                path.to_str().unwrap(),
+            ],
+            &home,
+        );
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    let out = cobot(&["episodes", dir.to_str().unwrap(), "--json"], &home);
+    assert!(out.status.success(), "both files are valid: {}{}", stdout(&out), stderr(&out));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let mut got: Vec<(String, u64)> =
+        v.as_array().unwrap().iter().map(|s| (s["collisions"].as_str().unwrap().to_string(), s["T*"].as_u64().unwrap())).collect();
+    got.sort();
+    assert_eq!(got, [("block".to_string(), 20), ("none".to_string(), 18)]);
+    let table = stdout(&cobot(&["episodes", dir.to_str().unwrap()], &home));
+    assert!(table.contains("Kitchen counter [none]"), "{table}");
+
+    let level = cobot::Level::parse(&std::fs::read_to_string("levels/05-kitchen-counter.toml").unwrap(), "05").unwrap();
+    let none = level.clone().with_collisions(cobot::world::Collisions::None, "05").unwrap();
+    assert_eq!(cobot::episode::level_hash(&level.source), cobot::episode::level_hash(&none.source));
+    assert_ne!(cobot::episode::level_key(&level), cobot::episode::level_key(&none));
+    // A person's perfect game without collisions is no best score under block.
+    let people = home.join("people");
+    let solver = std::sync::Arc::new(cobot::solver::Solver::new(&none));
+    let params = cobot::ai::ModelParams::default();
+    let h = cobot::episode::Header::new(
+        &none,
+        None,
+        cobot::ai::ModelKind::Joint,
+        params,
+        cobot::episode::HumanSpec::Person,
+        1,
+        "2026-12-14T02:00:00Z".into(),
+    );
+    let mut rec = cobot::episode::RecordingSession::create_in(&people, solver.clone(), h).unwrap();
+    for a in solver.joint_optimum().steps {
+        rec.step(a, &Default::default(), 1).unwrap();
+    }
+    rec.finish().unwrap();
+    let best = cobot::episode::best_scores(&people);
+    assert_eq!((best.get(&cobot::episode::level_key(&none)), best.get(&cobot::episode::level_key(&level))), (Some(&1.0), None));
+}

@@ -132,8 +132,8 @@ fn the_best_score_is_the_level_s_own_not_its_namesake_s() {
     assert_eq!(namesake.name, shipped.name);
     record_perfect(&dir, &namesake);
     let best = cobot::episode::best_scores(&dir);
-    assert_eq!(best.get(&cobot::episode::level_hash(&namesake.source)), Some(&1.0));
-    assert_eq!(best.get(&cobot::episode::level_hash(&shipped.source)), None, "another level's episode does not count");
+    assert_eq!(best.get(&cobot::episode::level_key(&namesake)), Some(&1.0));
+    assert_eq!(best.get(&cobot::episode::level_key(&shipped)), None, "another level's episode does not count");
 }
 
 #[test]

@@ -90,10 +90,15 @@ pub fn run(args: Args) -> CliResult {
                     let bound = if s.t_star_bounds.is_some() { "≥" } else { "" };
                     let t_star = s.t_star.map_or("-".into(), |t| format!("{bound}{t}"));
                     let c = if s.c.is_some() { format!("{bound}{}", show_c(s.c)) } else { show_c(s.c) };
+                    // The same level without collisions is another game (another T*).
+                    let level = match s.collisions {
+                        cobot::world::Collisions::None => format!("{} [none]", s.level),
+                        cobot::world::Collisions::Block => s.level.clone(),
+                    };
                     println!(
                         "{:<16} {:<24} {:<14} {:<9} {:<12} {:>4} {:>4} {:>6}  {file}",
                         date,
-                        s.level,
+                        level,
                         models.join(","),
                         s.human,
                         show_outcome(s),

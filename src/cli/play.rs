@@ -100,11 +100,12 @@ fn picker_levels(arg: Option<&Path>, collisions: super::CollisionsArg) -> Result
 }
 
 /// The player's best C on each level, from the recorded episodes (checked
-/// by the listing); a level is known by its hash, not its name.
+/// by the listing); a level is known by its text and the rule played, not
+/// its name.
 fn best_scores(levels: &mut [LevelEntry], dir: &Path) {
     let best = cobot::episode::best_scores(dir);
     for e in levels.iter_mut() {
-        e.best_c = best.get(&cobot::episode::level_hash(&e.level().source)).copied();
+        e.best_c = best.get(&cobot::episode::level_key(e.level())).copied();
     }
 }
 

@@ -13,6 +13,21 @@ use super::load::{Episode, EpisodeError, load};
 use super::stamp::Timestamp;
 use crate::level::Level;
 use crate::solver::{Par, SolveLimits, Solver};
+use crate::world::Collisions;
+
+/// What a level's T\* and a person's best C belong to: the level's text
+/// ([`super::level_hash`], the header's `level_hash`) and the collision
+/// rule it was played under (the header's `collisions`). The same text
+/// played with `--collisions none` is another game, with another T\*; the
+/// recorded `level_hash` stays the hash of the embedded text alone, as it
+/// checks that text, and old files without the rule are `block`.
+pub type LevelKey = (u64, Collisions);
+
+/// The [`LevelKey`] of a level as it is played (its `collisions` after any
+/// override).
+pub fn level_key(level: &Level) -> LevelKey {
+    (super::level_hash(&level.source), level.collisions)
+}
 
 /// One episode in a listing.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -25,6 +40,8 @@ pub struct Summary {
     /// (two levels may share a name).
     #[serde(with = "super::format::hex64")]
     pub level_hash: u64,
+    /// The collision rule it was played under.
+    pub collisions: Collisions,
     /// The AI models used, in order of first use.
     pub models: Vec<ModelKind>,
     /// `person` or the simulated human's name.
@@ -56,6 +73,7 @@ impl Summary {
             start_time: ep.header.start_time.clone(),
             level: ep.level.name.clone(),
             level_hash: ep.header.level_hash,
+            collisions: ep.level.collisions,
             models: ep.models(),
             human: ep.header.human.name(),
             outcome: report.outcome,
@@ -77,15 +95,15 @@ impl Summary {
     }
 }
 
-/// A person's best C on each level recorded in `dir`, by
-/// [`super::level_hash`]: a level is known by its text, not its name, and
-/// only episodes that pass [`list`]'s check count.
-pub fn best_scores(dir: &Path) -> HashMap<u64, f64> {
-    let mut best: HashMap<u64, f64> = HashMap::new();
+/// A person's best C on each level recorded in `dir`, by [`LevelKey`]: a
+/// level is known by its text and rule, not its name, and only episodes
+/// that pass [`list`]'s check count.
+pub fn best_scores(dir: &Path) -> HashMap<LevelKey, f64> {
+    let mut best: HashMap<LevelKey, f64> = HashMap::new();
     for (_, s) in list(dir).unwrap_or_default() {
         let Ok(s) = s else { continue };
         if let (Some(c), "person") = (s.c, s.human.as_str()) {
-            let b = best.entry(s.level_hash).or_insert(c);
+            let b = best.entry((s.level_hash, s.collisions)).or_insert(c);
             *b = b.max(c);
         }
     }
@@ -95,8 +113,8 @@ pub fn best_scores(dir: &Path) -> HashMap<u64, f64> {
 /// Every `*.jsonl` file of `dir`, loaded and checked ([`check_against`]:
 /// a footer whose T\* or C is not the rules' makes the file invalid): the
 /// episodes newest first, then the files that failed, by name. Each level
-/// is solved once, however many episodes it has, within the default
-/// memory cap ([`bounded_par`]).
+/// (and rule, [`LevelKey`]) is solved once, however many episodes it has,
+/// within the default memory cap ([`bounded_par`]).
 pub fn list(dir: &Path) -> std::io::Result<Vec<(PathBuf, Result<Summary, EpisodeError>)>> {
     list_with(dir, &mut bounded_par)
 }
@@ -115,12 +133,12 @@ pub fn list_with(dir: &Path, par_of: &mut dyn FnMut(&Level) -> Par) -> std::io::
         .filter(|p| p.is_file() && p.extension().is_some_and(|e| e == "jsonl"))
         .collect();
     paths.sort();
-    let mut pars: HashMap<u64, Par> = HashMap::new();
+    let mut pars: HashMap<LevelKey, Par> = HashMap::new();
     let mut out: Vec<(PathBuf, Result<Summary, EpisodeError>)> = paths
         .into_iter()
         .map(|p| {
             let s = load(&p).and_then(|ep| {
-                let par = *pars.entry(ep.header.level_hash).or_insert_with(|| par_of(&ep.level));
+                let par = *pars.entry(level_key(&ep.level)).or_insert_with(|| par_of(&ep.level));
                 check_against(&ep, par).map(|report| Summary::of(&ep, &report))
             });
             (p, s)
