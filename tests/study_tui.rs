@@ -95,7 +95,8 @@ fn the_study_play_screen_names_no_model() {
     std::fs::remove_dir_all(&d).unwrap();
 }
 
-/// Plays first-salad's human part (the human fetches the tomato; the robot the lettuce).
+/// Plays first-salad's human part (the human fetches the tomato; the robot
+/// the lettuce) to the card that says how the kitchen ended, and goes on.
 fn play_first_salad(app: &mut App) {
     for code in [
         KeyCode::Up,
@@ -112,10 +113,18 @@ fn play_first_salad(app: &mut App) {
     }
     for _ in 0..60 {
         if app.game().is_none() {
-            return;
+            break;
         }
         key(app, KeyCode::Char('.'));
     }
+    let s = screen(app);
+    assert!(s.contains("Kitchen done") && s.contains("Every vegetable delivered, in "), "{s}");
+    // Keys still typed for the kitchen do not skip the card; Enter goes on.
+    for code in [KeyCode::Char(' '), KeyCode::Char('.'), KeyCode::Left, KeyCode::Char('3')] {
+        key(app, code);
+    }
+    assert!(screen(app).contains("Kitchen done"));
+    key(app, KeyCode::Enter);
 }
 
 #[test]
@@ -126,7 +135,11 @@ fn a_session_asks_every_question_and_resumes_after_a_crash() {
     key(&mut a, KeyCode::Enter);
     play_first_salad(&mut a);
     let s = screen(&a);
-    assert!(s.contains("How smooth was cooperation with your partner?"), "{s}");
+    assert!(
+        s.contains("How smooth was cooperation with your partner?") && s.contains("Trial 1 of 2") && s.contains("question 1 of 1"),
+        "{s}"
+    );
+    assert!(s.contains("digits/arrows choose") && !s.contains("arrows choose | arrows"), "{s}");
     // Enter without a choice does not go on; an out-of-scale digit chooses nothing.
     key(&mut a, KeyCode::Enter);
     key(&mut a, KeyCode::Char('9'));

@@ -38,6 +38,14 @@ impl Tmux {
         String::from_utf8_lossy(&self.cmd(&["capture-pane", "-p", "-t", "game"]).stdout).into_owned()
     }
 
+    /// Runs `line` in the game's pane instead of what runs there: the
+    /// session and its server stay up (a kill-session of the last session
+    /// ends the server, and a new-session racing with its exit fails).
+    fn respawn(&self, line: &str) {
+        let out = self.cmd(&["respawn-pane", "-k", "-t", "game", &format!("env TERM=xterm-256color {line}")]);
+        assert!(out.status.success(), "tmux respawn-pane: {}", String::from_utf8_lossy(&out.stderr));
+    }
+
     /// Polls the screen until `pred` holds; fails with the last screen after `timeout`.
     fn wait_for(&self, what: &str, timeout: Duration, pred: impl Fn(&str) -> bool) -> String {
         let start = Instant::now();
@@ -242,26 +250,19 @@ fn sigterm_restores_the_terminal_and_records_a_quit() {
 /// every episode replaying to its recorded states, and the report's rows.
 #[test]
 fn a_two_by_one_study_in_tmux_survives_a_kill() {
-    let Some(tmux) = shell("study") else { return };
+    let Some(tmux) = shell_sized("study", 80, 24) else { return };
     let dir = temp_dir("study");
     let protocol = dir.join("study.toml");
     std::fs::write(&protocol, STUDY_2X1).unwrap();
     let data = dir.join("data");
     let t = Duration::from_secs(30);
     let run = |tmux: &Tmux| {
-        // A second session keeps the server up while "game" is replaced:
-        // killing the last session ends the server, and a new-session
-        // racing with its exit fails ("server exited unexpectedly").
-        let _ = tmux.cmd(&["new-session", "-d", "-s", "keep", "sleep 600"]);
-        let _ = tmux.cmd(&["kill-session", "-t", "game"]);
-        let line = format!(
+        tmux.respawn(&format!(
             "sh -c 'echo $$ > {pid}; exec {BIN} study run {protocol} --participant P2 --dir {data}'; r=$?; printf '\\r\\nCOBOT-EXIT=%s\\r\\n' $r; sleep 600",
             pid = dir.join("pid").display(),
             protocol = protocol.display(),
             data = data.display()
-        );
-        let out = tmux.cmd(&["new-session", "-d", "-s", "game", "-x", "80", "-y", "24", &format!("env TERM=xterm-256color {line}")]);
-        assert!(out.status.success(), "tmux new-session: {}", String::from_utf8_lossy(&out.stderr));
+        ));
     };
     run(&tmux);
     tmux.wait_for("the instructions", t, |s| s.contains("Cook with two partners.") && s.contains("Press Enter to begin"));
@@ -270,7 +271,8 @@ fn a_two_by_one_study_in_tmux_survives_a_kill() {
     tmux.wait_for("trial 1's page", t, |s| s.contains("Trial 1 of 2") && s.contains("Your partner in this kitchen: Partner B."));
     tmux.send(&["Enter"]);
     play_study_trial(&tmux, "Partner B");
-    answer(&tmux, "Trial 1 of 2", &["Right", "Left", "Left"], "[5]");
+    // The first arrow chooses the middle of the scale (4), not an end.
+    answer(&tmux, "Trial 1 of 2", &["Right", "Right", "Right", "Left"], "[5]");
     tmux.wait_for("trial 2's page", t, |s| s.contains("Trial 2 of 2") && s.contains("Partner A."));
     tmux.send(&["Enter"]);
     tmux.wait_for("trial 2's kitchen", t, |s| s.contains("steps 0 ·"));
@@ -351,8 +353,9 @@ text = "Anything else?"
 "#;
 
 /// Plays first-salad's human part (the tomato; the robot takes the lettuce),
-/// then waits until the kitchen is done and the questions come, checking
-/// on every screen that the partner is named only by its label.
+/// then waits until the kitchen is done, checking on every screen that the
+/// partner is named only by its label; then the card that says how the
+/// kitchen ended, and Enter to the questions.
 fn play_study_trial(tmux: &Tmux, label: &str) {
     let t = Duration::from_secs(30);
     let first = tmux.wait_for("the study's kitchen", t, |s| s.contains("steps 0 ·"));
@@ -361,16 +364,22 @@ fn play_study_trial(tmux: &Tmux, label: &str) {
     for step in 1..=40 {
         tmux.send(&[keys.get(step - 1).copied().unwrap_or(".")]);
         let want = format!("steps {step} ·");
-        let s = tmux.wait_for(&want, t, |s| s.contains(&want) || s.contains("How smooth"));
+        let s = tmux.wait_for(&want, t, |s| s.contains(&want) || s.contains(END_CARD));
         for word in ["joint", "Joint", "Goal-Predicting", "Best Shared-Reward", "guesses", "plans the best", "belief", "AI 3", "AI 4"] {
             assert!(!s.contains(word), "the study's screen shows \"{word}\":\n{s}");
         }
-        if s.contains("How smooth") {
+        if s.contains(END_CARD) {
+            assert!(s.contains("Kitchen done") && s.contains("Every vegetable delivered, in "), "{s}");
+            tmux.send(&["Enter"]);
+            tmux.wait_for("the questions", t, |s| s.contains("How smooth"));
             return;
         }
     }
     panic!("the kitchen did not end in 40 steps:\n{}", tmux.screen());
 }
+
+/// What the card at the end of a study's kitchen asks.
+const END_CARD: &str = "Press Enter to answer";
 
 /// Answers the rating question on the page titled `title` with `keys`,
 /// checks the point marked, and confirms; Enter before any choice does nothing.
@@ -451,7 +460,7 @@ fn the_tutorial_at_80x24_says_what_each_rule_did() {
 #[test]
 #[ignore]
 fn six_participants_of_the_example_study_in_tmux() {
-    let Some(tmux) = shell("study6") else { return };
+    let Some(tmux) = shell_sized("study6", 120, 40) else { return };
     let dir = temp_dir("study6");
     let data = dir.join("data");
     let protocol = std::fs::canonicalize("assets/study-example.toml").unwrap();
@@ -460,14 +469,11 @@ fn six_participants_of_the_example_study_in_tmux() {
         p.practice.iter().chain(&p.levels).map(|l| (l.level.name.clone(), human_plan(&l.name))).collect();
     let t = Duration::from_secs(60);
     for n in 1..=6 {
-        let _ = tmux.cmd(&["kill-session", "-t", "game"]);
-        let line = format!(
+        tmux.respawn(&format!(
             "{BIN} study run {} --participant P{n} --dir {}; r=$?; printf '\\r\\nCOBOT-EXIT=%s\\r\\n' $r; sleep 600",
             protocol.display(),
             data.display()
-        );
-        let out = tmux.cmd(&["new-session", "-d", "-s", "game", "-x", "120", "-y", "40", &format!("env TERM=xterm-256color {line}")]);
-        assert!(out.status.success(), "tmux new-session: {}", String::from_utf8_lossy(&out.stderr));
+        ));
         tmux.wait_for("the instructions", t, |s| s.contains("Press Enter to begin"));
         tmux.send(&["Enter"]);
         tmux.wait_for("the practice page", t, |s| s.contains("Practice 1 of 1"));
@@ -515,8 +521,11 @@ fn play_by_plan(tmux: &Tmux, plans: &[(String, Vec<String>)], until: &str) {
     for step in 1..=400 {
         tmux.send(&[plan.get(step - 1).map_or(".", |a| key_of(a))]);
         let want = format!("steps {step} ·");
-        let s = tmux.wait_for(&want, t, |s| s.contains(&want) || s.contains(until));
-        if s.contains(until) {
+        let s = tmux.wait_for(&want, t, |s| s.contains(&want) || s.contains("Press Enter to"));
+        if s.contains("Press Enter to") {
+            assert!(s.contains("Kitchen done"), "{s}");
+            tmux.send(&["Enter"]);
+            tmux.wait_for(until, t, |s| s.contains(until));
             return;
         }
     }

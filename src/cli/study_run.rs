@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use cobot::ai::ModelKind;
-use cobot::study::{ParticipantSession, Protocol};
+use cobot::study::{ParticipantSession, Progress, Protocol};
 use cobot::tui::study::StudyScreen;
 use cobot::tui::{App, Pace, Settings, Theme};
 
@@ -63,9 +63,20 @@ pub fn run(args: Args) -> CliResult {
     }
     super::terminal::start_logging(None)?;
     let settings = Settings { theme: Theme::from_env(args.ascii), pace: Pace::TurnBased, episodes: None, seed: 0 };
+    let session_file = session.dir().join(cobot::study::participant::SESSION_FILE);
     let screen = Box::new(StudyScreen::new(session, note));
     let app = App::with_screen(Vec::new(), ModelKind::Joint, settings, cobot::tui::robot::registry_factory(), screen);
     cobot::tui::run(app, None).map_err(|e| CliError::Other(format!("{e:#}")))?;
-    eprintln!("answers and episodes of {} are in {}", args.participant, dir.display());
+    // Said to the researcher, who may not have seen the session stop (Ctrl-C).
+    let finished = Progress::read(&session_file).is_ok_and(|p| p.finished);
+    if finished {
+        eprintln!("{}'s session is complete; answers and episodes are in {}", args.participant, dir.display());
+    } else {
+        eprintln!(
+            "{}'s session stopped before its end: run the same command again to resume it (answers and episodes so far are in {})",
+            args.participant,
+            dir.display()
+        );
+    }
     Ok(())
 }

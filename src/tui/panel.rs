@@ -303,7 +303,11 @@ impl Widget for Panel<'_, '_> {
         let state = scene.state();
         let t = scene.t();
         let mut lines = scene.tutorial.as_deref().map_or_else(Vec::new, |t| para(t, width, theme.key()));
-        lines.extend(para(&level.description, width, ratatui::style::Style::new()));
+        // A level's description may tell what a model does (e.g. 04's): a
+        // blinded game, a study's, leaves it to the study's instructions.
+        if scene.blind.is_none() {
+            lines.extend(para(&level.description, width, ratatui::style::Style::new()));
+        }
         let sep = theme.sep().trim().to_string();
         let par = super::par::show(scene.par, theme);
         let mut score =

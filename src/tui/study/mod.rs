@@ -1,7 +1,8 @@
 //! `cobot study run`: one participant's session as one screen that goes
 //! through its phases: the instructions, practice, each trial blinded (the
-//! partner shown only by its label), the questions after each trial, the
-//! end-of-session questions and a thank-you page.
+//! partner shown only by its label) and how its kitchen ended, the
+//! questions after each trial, the end-of-session questions and a
+//! thank-you page.
 //!
 //! Where to go on is always asked of the [`ParticipantSession`] (the
 //! answers file), never kept here, so a resumed session and a fresh one
@@ -16,12 +17,14 @@ use ratatui::buffer::Buffer;
 use ratatui::crossterm::event::KeyCode::{Char, Enter};
 use ratatui::crossterm::event::KeyEvent;
 use ratatui::layout::Rect;
-use ratatui::text::Line;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Clear, Paragraph, Widget, Wrap};
 use time::OffsetDateTime;
 use time::format_description::well_known::Rfc3339;
 
 use crate::ai::{ModelKind, ModelParams};
 use crate::episode::RecordingSession;
+use crate::session::Outcome;
 use crate::solver::{SolveLimits, Solver};
 use crate::study::{Condition, Next, ParticipantSession};
 
@@ -63,9 +66,18 @@ enum Phase {
         trial: Option<usize>,
         label: String,
     },
+    /// The kitchen just played, over: how it ended (recorded already), until
+    /// Enter. The game's score is not shown, so it does not lead the answers.
+    Ended {
+        game: Box<Game>,
+        trial: Option<usize>,
+        label: String,
+    },
     Rating {
         trial: Option<usize>,
         rating: Rating,
+        /// The question's place among those asked here (1-based) and their number.
+        place: (usize, usize),
     },
     Text(String),
     Thanks,
@@ -105,8 +117,14 @@ impl StudyScreen {
         self.phase = match self.session.next() {
             Next::Practice => Phase::Intro(None),
             Next::Play(i) => Phase::Intro(Some(i)),
-            Next::Question { trial, question } => Phase::Rating { trial: Some(trial), rating: Rating::new(p.questions[question].clone()) },
-            Next::EndQuestion(q) => Phase::Rating { trial: None, rating: Rating::new(p.end_questions[q].clone()) },
+            Next::Question { trial, question } => Phase::Rating {
+                trial: Some(trial),
+                rating: Rating::new(p.questions[question].clone()),
+                place: (question + 1, p.questions.len()),
+            },
+            Next::EndQuestion(q) => {
+                Phase::Rating { trial: None, rating: Rating::new(p.end_questions[q].clone()), place: (q + 1, p.end_questions.len()) }
+            }
             Next::FreeText => Phase::Text(String::new()),
             Next::Done => match self.session.finish(&now()) {
                 Ok(()) => Phase::Thanks,
@@ -162,7 +180,8 @@ impl StudyScreen {
         self.phase = Phase::Playing { game: Box::new(game), trial, label };
     }
 
-    /// After a key, tick or answer of the robot: the episode may be over.
+    /// After a key, tick or answer of the robot: the episode may be over;
+    /// then it is recorded as such and its end is shown.
     fn after_step(&mut self) {
         let Phase::Playing { game, trial, .. } = &self.phase else { return };
         if let Some(e) = game.record_error() {
@@ -175,15 +194,24 @@ impl StudyScreen {
         let r = match trial {
             None => {
                 self.practice += 1;
-                if self.practice < self.session.protocol.practice.len() {
-                    self.phase = Phase::Intro(None);
-                    return;
-                }
-                self.session.practice_done(&now())
+                if self.practice < self.session.protocol.practice.len() { Ok(()) } else { self.session.practice_done(&now()) }
             }
             Some(i) => self.session.end_trial(i, outcome, &now()),
         };
-        if !self.fail(r) {
+        if self.fail(r) {
+            return;
+        }
+        if let Phase::Playing { game, trial, label } = std::mem::replace(&mut self.phase, Phase::Welcome) {
+            self.phase = Phase::Ended { game, trial, label };
+        }
+    }
+
+    /// After the page of a kitchen's end: the next practice level, or where
+    /// the answers file says.
+    fn after_end(&mut self, trial: Option<usize>) {
+        if trial.is_none() && self.practice < self.session.protocol.practice.len() {
+            self.phase = Phase::Intro(None);
+        } else {
             self.go_on();
         }
     }
@@ -232,14 +260,14 @@ impl StudyScreen {
                 ];
                 (self.title(Some(*i)), body)
             }
-            Phase::Rating { trial, rating } => {
+            Phase::Rating { trial, rating, place: (k, n) } => {
                 let mut body = Vec::new();
                 if let Some(i) = trial {
                     body.push(Line::styled(format!("About {}, your partner in the kitchen you just played:", self.label(*i)), theme.dim()));
                     body.push(Line::raw(""));
                 }
                 body.extend(rating.lines(theme));
-                (self.title(*trial), body)
+                (format!("{} · question {k} of {n}", self.title(*trial)), body)
             }
             Phase::Text(text) => {
                 let q = p.free_text.as_ref().map_or(String::new(), |f| f.text.clone());
@@ -268,8 +296,42 @@ impl StudyScreen {
                     Line::raw("Please call the researcher: the session can be resumed where it stopped."),
                 ],
             ),
-            Phase::Playing { .. } => (String::new(), Vec::new()),
+            Phase::Playing { .. } | Phase::Ended { .. } => (String::new(), Vec::new()),
         }
+    }
+}
+
+/// The card over a kitchen that just ended: how, in plain words, and what
+/// comes next.
+struct EndCard<'a> {
+    game: &'a Game,
+    /// `None` for practice.
+    partner: Option<&'a str>,
+    theme: &'a crate::tui::Theme,
+}
+
+impl Widget for EndCard<'_> {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let EndCard { game, partner, theme } = self;
+        let (t, done, all) = (game.session().t(), game.state().delivered.count_ones(), game.solver().level().n_items());
+        let (title, style, what) = match game.outcome() {
+            Some(Outcome::Success) => (" Kitchen done ", theme.good(), format!("Every vegetable delivered, in {t} steps.")),
+            _ => (" Out of steps ", theme.bad(), format!("{done} of {all} vegetables delivered in {t} steps: the time is up.")),
+        };
+        let next = match partner {
+            Some(label) => format!("Press Enter to answer a few questions about {label}."),
+            None => "That was practice. Press Enter to go on.".into(),
+        };
+        let lines = vec![Line::raw(what), Line::raw(""), Line::styled(next, theme.key())];
+        let width = 60u16.min(area.width);
+        let rows: u16 = lines
+            .iter()
+            .map(|l| view::wrap_words(&l.to_string(), width.saturating_sub(2).max(1) as usize, usize::MAX).len().max(1) as u16)
+            .sum();
+        let rect = view::centered(area, width, rows + 2);
+        Clear.render(rect, buf);
+        let block = theme.block().title(Span::styled(title, style)).border_style(style);
+        Paragraph::new(lines).wrap(Wrap { trim: false }).block(block).render(rect, buf);
     }
 }
 
@@ -283,7 +345,13 @@ impl Screen for StudyScreen {
                 }
                 self.after_step();
             }
-            Phase::Rating { trial, rating } => {
+            Phase::Ended { trial, .. } => {
+                if lookup(&PAGE, ev).is_some() {
+                    let trial = *trial;
+                    self.after_end(trial);
+                }
+            }
+            Phase::Rating { trial, rating, .. } => {
                 if let Some(v) = rating.key(ev) {
                     let (trial, id) = (*trial, rating.question.id.clone());
                     let r = self.session.answer(trial, &id, v, &now());
@@ -350,15 +418,24 @@ impl Screen for StudyScreen {
 
     fn size(&self, _app: &Shared) -> (u16, u16) {
         match &self.phase {
-            Phase::Playing { game, .. } => view::needed_size(game.solver().level()),
+            Phase::Playing { game, .. } | Phase::Ended { game, .. } => view::needed_size(game.solver().level()),
             _ => PAGE_SIZE,
         }
     }
 
     fn draw(&self, app: &Shared, area: Rect, buf: &mut Buffer) {
-        if let Phase::Playing { game, label, .. } = &self.phase {
-            render_game(game, &PlayOptions { blind: Some(label.clone()) }, false, app.theme(), area, buf);
-            return;
+        match &self.phase {
+            Phase::Playing { game, label, .. } => {
+                render_game(game, &PlayOptions { blind: Some(label.clone()) }, false, app.theme(), area, buf);
+                return;
+            }
+            Phase::Ended { game, label, trial } => {
+                render_game(game, &PlayOptions { blind: Some(label.clone()) }, false, app.theme(), area, buf);
+                let partner = trial.map(|_| label.as_str());
+                EndCard { game, partner, theme: app.theme() }.render(area, buf);
+                return;
+            }
+            _ => {}
         }
         let (title, body) = self.page(app);
         render_page(&title, body, app.theme(), area, buf);
@@ -378,7 +455,7 @@ impl Screen for StudyScreen {
             Phase::Rating { .. } => RateInput::hints(),
             Phase::Text(_) => text_hints(),
             Phase::Thanks | Phase::Failed(_) => super::keys::hints(&LAST_PAGE),
-            Phase::Welcome | Phase::Intro(_) => super::keys::hints(&PAGE),
+            Phase::Welcome | Phase::Intro(_) | Phase::Ended { .. } => super::keys::hints(&PAGE),
         }
     }
 

@@ -1,6 +1,7 @@
 //! The questionnaire after a trial and at the end of the session: one
-//! rating at a time (digits or arrows choose, Enter confirms; nothing goes
-//! on until a point is chosen), and the one free-text question.
+//! rating at a time (digits or arrows choose, the first arrow from the
+//! middle of the scale; Enter confirms; nothing goes on until a point is
+//! chosen), and the one free-text question.
 
 use ratatui::buffer::Buffer;
 use ratatui::crossterm::event::KeyCode::{self, Backspace, Char, Enter, Left, Right};
@@ -27,18 +28,18 @@ const DIGITS: [KeyCode; 10] =
     [Char('0'), Char('1'), Char('2'), Char('3'), Char('4'), Char('5'), Char('6'), Char('7'), Char('8'), Char('9')];
 
 static RATE: [Binding<RateInput>; 13] = [
-    bind(&[DIGITS[0]], "0", "choose 0", Some(("digits", "choose")), RateInput::Digit(0)),
-    bind(&[DIGITS[1]], "1", "choose 1", Some(("digits", "choose")), RateInput::Digit(1)),
-    bind(&[DIGITS[2]], "2", "choose 2", Some(("digits", "choose")), RateInput::Digit(2)),
-    bind(&[DIGITS[3]], "3", "choose 3", Some(("digits", "choose")), RateInput::Digit(3)),
-    bind(&[DIGITS[4]], "4", "choose 4", Some(("digits", "choose")), RateInput::Digit(4)),
-    bind(&[DIGITS[5]], "5", "choose 5", Some(("digits", "choose")), RateInput::Digit(5)),
-    bind(&[DIGITS[6]], "6", "choose 6", Some(("digits", "choose")), RateInput::Digit(6)),
-    bind(&[DIGITS[7]], "7", "choose 7", Some(("digits", "choose")), RateInput::Digit(7)),
-    bind(&[DIGITS[8]], "8", "choose 8", Some(("digits", "choose")), RateInput::Digit(8)),
-    bind(&[DIGITS[9]], "9", "choose 9", Some(("digits", "choose")), RateInput::Digit(9)),
-    bind(&[Left, Char('h')], "Left h", "one point lower", Some(("arrows", "choose")), RateInput::Lower),
-    bind(&[Right, Char('l')], "Right l", "one point higher", Some(("arrows", "choose")), RateInput::Higher),
+    bind(&[DIGITS[0]], "0", "choose 0", Some(("digits/arrows", "choose")), RateInput::Digit(0)),
+    bind(&[DIGITS[1]], "1", "choose 1", Some(("digits/arrows", "choose")), RateInput::Digit(1)),
+    bind(&[DIGITS[2]], "2", "choose 2", Some(("digits/arrows", "choose")), RateInput::Digit(2)),
+    bind(&[DIGITS[3]], "3", "choose 3", Some(("digits/arrows", "choose")), RateInput::Digit(3)),
+    bind(&[DIGITS[4]], "4", "choose 4", Some(("digits/arrows", "choose")), RateInput::Digit(4)),
+    bind(&[DIGITS[5]], "5", "choose 5", Some(("digits/arrows", "choose")), RateInput::Digit(5)),
+    bind(&[DIGITS[6]], "6", "choose 6", Some(("digits/arrows", "choose")), RateInput::Digit(6)),
+    bind(&[DIGITS[7]], "7", "choose 7", Some(("digits/arrows", "choose")), RateInput::Digit(7)),
+    bind(&[DIGITS[8]], "8", "choose 8", Some(("digits/arrows", "choose")), RateInput::Digit(8)),
+    bind(&[DIGITS[9]], "9", "choose 9", Some(("digits/arrows", "choose")), RateInput::Digit(9)),
+    bind(&[Left, Char('h')], "Left h", "one point lower", Some(("digits/arrows", "choose")), RateInput::Lower),
+    bind(&[Right, Char('l')], "Right l", "one point higher", Some(("digits/arrows", "choose")), RateInput::Higher),
     bind(&[Enter], "Enter", "confirm and go on", Some(("enter", "confirm")), RateInput::Confirm),
 ];
 
@@ -69,8 +70,9 @@ impl Rating {
         match RateInput::from_key_event(ev)? {
             RateInput::Digit(d) if q.points().contains(&(d as i64)) => self.choice = Some(d as i64),
             RateInput::Digit(_) => {}
-            RateInput::Lower => self.choice = Some(self.choice.map_or(q.min, |c| (c - 1).max(q.min))),
-            RateInput::Higher => self.choice = Some(self.choice.map_or(q.max, |c| (c + 1).min(q.max))),
+            // The first arrow starts from the middle, not an end, so as not to lead.
+            RateInput::Lower => self.choice = Some(self.choice.map_or((q.min + q.max).div_euclid(2), |c| (c - 1).max(q.min))),
+            RateInput::Higher => self.choice = Some(self.choice.map_or((q.min + q.max + 1).div_euclid(2), |c| (c + 1).min(q.max))),
             RateInput::Confirm => return self.choice,
         }
         None
@@ -129,4 +131,29 @@ pub fn text_hints() -> Vec<(&'static str, &'static str)> {
 pub fn render_page(title: &str, body: Vec<Line<'static>>, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let block = theme.block().title(Span::styled(format!(" {title} "), theme.title()));
     Paragraph::new(body).block(block).wrap(Wrap { trim: false }).render(area, buf);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rate(min: i64, max: i64, keys: &[KeyCode]) -> Option<i64> {
+        let q = Question { id: "q".into(), text: "?".into(), min, max, anchors: ("no".into(), "yes".into()) };
+        let mut r = Rating::new(q);
+        for k in keys {
+            r.key(&KeyEvent::new(*k, KeyModifiers::NONE));
+        }
+        r.choice
+    }
+
+    #[test]
+    fn the_first_arrow_starts_from_the_middle_and_the_ends_hold() {
+        assert_eq!(rate(1, 7, &[Right]), Some(4));
+        assert_eq!(rate(1, 7, &[Left]), Some(4));
+        assert_eq!(rate(1, 6, &[Left]), Some(3));
+        assert_eq!(rate(1, 6, &[Right]), Some(4));
+        assert_eq!(rate(0, 4, &[Right, Right, Right, Right]), Some(4));
+        assert_eq!(rate(1, 7, &[Char('2'), Left, Left]), Some(1));
+        assert_eq!(rate(1, 7, &[Char('9'), Enter]), None);
+    }
 }
