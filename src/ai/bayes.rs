@@ -462,13 +462,9 @@ fn blocked_at(ctx: &Context, t: usize) -> Option<Action> {
 /// step aside and a step back).
 pub const STANDOFF: f64 = 2.0;
 
-/// [`STANDOFF`] when `next` repeats `state` during a standoff, else 0.
-pub fn standoff(state: &JointState, next: &JointState, persist: Option<Action>) -> f64 {
-    standoff_with(state, next, persist, STANDOFF)
-}
-
-/// [`standoff`] with another charge.
-fn standoff_with(state: &JointState, next: &JointState, persist: Option<Action>, charge: f64) -> f64 {
+/// `charge` ([`Tuning::standoff`], by default [`STANDOFF`]) when `next`
+/// repeats `state` during a standoff, else 0.
+pub fn standoff_with(state: &JointState, next: &JointState, persist: Option<Action>, charge: f64) -> f64 {
     if persist.is_some() && next == state { charge } else { 0.0 }
 }
 

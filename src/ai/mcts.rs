@@ -39,7 +39,7 @@ use std::sync::Arc;
 
 use super::bayes::{
     Belief, BeliefParams, BeliefTracker, Hypothesis, Splits, blocked_human_move, distinct_robot_actions, explain, hypotheses,
-    hypothesis_actions, hypothesis_value, prior, robot_target, standoff,
+    hypothesis_actions, hypothesis_value, prior, robot_target, standoff_with,
 };
 pub use super::deadline::Clock;
 use super::human_model::is_open;
@@ -404,7 +404,7 @@ impl<'a> Search<'a> {
             let ah = self.human_action(&state, goal, at_root);
             let next = step(level, &state, JointAction::new(ar, ah));
             goal = self.next_goal(&state, &next, goal);
-            let cost = 1.0 + if at_root { standoff(&state, &next, self.persist) } else { 0.0 };
+            let cost = 1.0 + if at_root { standoff_with(&state, &next, self.persist, self.params.belief.tuning.standoff) } else { 0.0 };
             path.push((node, e, cost));
             let mut link = self.tree.edges[e].first_child;
             while link != NONE && self.tree.links[link as usize].state != next {
