@@ -74,7 +74,7 @@ for v in 2..1 0..0 1..100 17..17 255x1 1x255 16x16 0x0 300x300; do
   run bench --items $v --per-n 1; run bench --size $v --per-n 1 --items 2..2; run gen --size $v --items 2; run solver-bench --items $v --per-n 1
 done
 # output that cannot be written: a full disk and a closed pipe
-for c in "solve 01-first-salad" "sim 01-first-salad --json" "bench --per-n 1 --items 2..2" "levels" "episodes $W/eps-ok" "replay assets/sample-02-thesis-example.jsonl --check" "analyze $W/eps-ok" "gen --items 3" "solver-bench --per-n 1 --items 2..2"; do
+for c in "--help" "--version" "sim --help" "solve 01-first-salad" "sim 01-first-salad --json" "bench --per-n 1 --items 2..2" "levels" "episodes $W/eps-ok" "replay assets/sample-02-thesis-example.jsonl --check" "analyze $W/eps-ok" "gen --items 3" "solver-bench --per-n 1 --items 2..2"; do
   n=$((n+1)); timeout 20 "$B" $c > /dev/full 2> $W/err; rc=$?
   if [ $rc != 1 ] || [ "$(wc -l < $W/err)" != 1 ]; then bad=$((bad+1)); echo "$rc	FULL	$c	$(head -c 300 $W/err | tr '\n' '|')" >> $LOG; fi
   n=$((n+1)); timeout 20 "$B" $c 2> $W/err | head -c 1 > /dev/null; rc=${PIPESTATUS[0]}

@@ -10,7 +10,10 @@ use common::{cobot, cobot_cmd, scratch, stderr};
 
 #[test]
 fn a_full_stdout_is_one_line_and_a_failure_not_a_panic() {
-    for args in [&["gen", "--items", "2"][..], &["levels"], &["solve", "01-first-salad"], &["episodes", "tests/fixtures"]] {
+    let help: [&[&str]; 4] = [&["--help"], &["--version"], &["sim", "--help"], &["help", "bench"]];
+    for args in
+        [&["gen", "--items", "2"][..], &["levels"], &["solve", "01-first-salad"], &["episodes", "tests/fixtures"]].into_iter().chain(help)
+    {
         let o = cobot_cmd(args).stdout(File::create("/dev/full").unwrap()).output().unwrap();
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");

@@ -321,17 +321,28 @@ fn a_search_past_its_state_cap_gives_a_proved_lower_bound() {
     assert!(out.lower <= plan.cost(), "lower {} > upper {}", out.lower, plan.cost());
 }
 
+/// A fake clock in microseconds that advances 1 ms per reading.
+#[derive(Default)]
+struct Ticks(std::cell::Cell<u64>);
+
+impl Ticks {
+    fn read(&self) -> u64 {
+        self.0.set(self.0.get() + 1000);
+        self.0.get()
+    }
+    fn get(&self) -> u64 {
+        self.0.get()
+    }
+}
+
 #[test]
 fn a_search_stops_at_its_time_limit_on_the_given_clock() {
     // A fake clock that advances 1 ms per reading: a 30 ms limit stops the
     // search after at most 30 readings, whatever the machine's speed.
     let level = serpentine();
     let solver = Solver::new(&level);
-    let ticks = std::cell::Cell::new(0u64);
-    let clock = || {
-        ticks.set(ticks.get() + 1000);
-        ticks.get()
-    };
+    let ticks = Ticks::default();
+    let clock = || ticks.read();
     let budget = Budget::unlimited().with_time(30_000, &clock);
     let out = solver.plan_within(&JointState::start(&level), &budget).expect_err("out of time");
     assert!(ticks.get() <= 32_000, "read the clock {} times", ticks.get() / 1000);
@@ -352,19 +363,46 @@ fn small_levels_get_an_exact_par_within_a_budget() {
     assert_eq!(solve.plan.map(|p| p.cost()), Some(59));
 }
 
+/// The guarantee of the issue, "a solve past its time limit ends within the
+/// limit plus 1 s", on an injected clock that moves 1 ms per reading: the
+/// exact search stops at its limit and the upper bound's search within half
+/// a second more, whatever the machine's speed or load. The real clock is
+/// read just as often (every 16 states taken from the queue).
 #[test]
-fn solve_past_its_time_limit_says_so_within_a_second_more() {
-    let started = std::time::Instant::now();
+fn a_par_solve_past_its_time_limit_ends_within_the_limit_and_half_a_second() {
+    let level = serpentine();
+    let solver = Solver::new(&level);
+    let ticks = Ticks::default();
+    let clock = || ticks.read();
+    let limits = cobot::solver::SolveLimits { seconds: 2.0, ..Default::default() };
+    let solve = limits.solve(&solver, &clock, &|| false);
+    assert!(matches!(solve.par, Par::Bounds { .. }), "a level that needs minutes: {:?}", solve.par);
+    // The searches' own readings, and at most one each past its limit.
+    assert!(ticks.get() <= 2_500_000 + 2_000, "the searches ran {} ms on their clock for a 2 s limit", ticks.get() / 1000);
+    assert!(ticks.get() >= 2_000_000, "the exact search used its time: {} ms", ticks.get() / 1000);
+    // Asked to stop, the solve ends at its next reading of the clock.
+    let readings = std::cell::Cell::new(0u32);
+    let stop = || {
+        readings.set(readings.get() + 1);
+        readings.get() > 3
+    };
+    let solve = limits.solve(&solver, &clock, &stop);
+    assert!(matches!(solve.par, Par::Bounds { .. }));
+    assert!(readings.get() <= 8, "stopped after {} readings", readings.get());
+}
+
+#[test]
+fn solve_past_its_time_limit_says_so_with_the_bounds() {
+    // No timing is asserted (tests never depend on the machine's speed):
+    // the limit itself is tested on an injected clock above.
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_cobot"))
-        .args(["solve", SERPENTINE, "--solve-timeout", "2"])
+        .args(["solve", SERPENTINE, "--solve-timeout", "0.5"])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("runs");
-    let elapsed = started.elapsed().as_secs_f64();
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(2), "{stdout}");
-    assert!(elapsed < 3.0, "took {elapsed:.2} s for a 2 s limit");
-    assert!(stdout.contains("T* not found within the budget (2 s, 1024 MB): T* >= "), "{stdout}");
+    assert!(stdout.contains("T* not found within the budget (0.5 s, 1024 MB): T* >= "), "{stdout}");
     assert!(String::from_utf8_lossy(&out.stderr).contains("--solve-timeout"));
 }
 

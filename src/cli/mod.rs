@@ -96,6 +96,27 @@ pub fn flush_output() {
     }
 }
 
+/// The command line, parsed; help, version and usage errors are printed
+/// and end the process. clap's own `exit` drops a failed write of the help
+/// (`cobot --help > /dev/full` ended 0 with nothing written): here it is a
+/// failed output like any other.
+pub fn parse_args() -> Cli {
+    let e = match <Cli as clap::Parser>::try_parse() {
+        Ok(cli) => return cli,
+        Err(e) => e,
+    };
+    let printed = e.print();
+    // Help and version go to stdout; errors go to stderr, whose failure
+    // has nowhere to be said.
+    if !e.use_stderr() {
+        if let Err(w) = printed {
+            output_failed(&w);
+        }
+        flush_output();
+    }
+    std::process::exit(e.exit_code())
+}
+
 fn output_failed(e: &std::io::Error) -> ! {
     if e.kind() != std::io::ErrorKind::BrokenPipe {
         eprintln!("cobot: cannot write the output: {e}");

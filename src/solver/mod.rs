@@ -154,7 +154,8 @@ impl SolveLimits {
         let memory = Budget::memory(self.memory);
         let exact = memory.with_time((self.seconds * 1e6) as u64, &clock);
         let upper = memory.with_time((self.seconds.min(UPPER_SECONDS) * 1e6) as u64, &clock);
-        solver.par_within(&exact, &upper)
+        // Stopped during the exact search: no upper bound's search after it.
+        solver.par_or_bounds(&exact, &|start| if stop() { None } else { solver.plan_bounded(start, UPPER_WEIGHT, &upper) })
     }
 
     /// Par within the memory cap alone, for callers without a clock (a
@@ -368,11 +369,16 @@ impl Solver {
     /// past the budget, the proved lower bound and, as the upper bound, a
     /// weighted A* plan (at most 3 T*) found within `upper_budget`.
     pub fn par_within(&self, budget: &Budget, upper_budget: &Budget) -> Solve {
+        self.par_or_bounds(budget, &|start| self.plan_bounded(start, UPPER_WEIGHT, upper_budget))
+    }
+
+    /// [`Solver::par_within`] with the upper bound's plan from `upper`.
+    fn par_or_bounds(&self, budget: &Budget, upper: &dyn Fn(&JointState) -> Option<Plan>) -> Solve {
         let start = JointState::start(&self.level);
         match self.plan_within(&start, budget) {
             Ok((plan, expanded)) => Solve { par: Par::Exact(plan.cost()), plan: Some(plan), expanded },
             Err(out) => {
-                let plan = self.plan_bounded(&start, UPPER_WEIGHT, upper_budget);
+                let plan = upper(&start);
                 Solve { par: Par::Bounds { lower: out.lower, upper: plan.as_ref().map(Plan::cost) }, plan, expanded: out.expanded }
             }
         }
