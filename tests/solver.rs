@@ -426,6 +426,27 @@ fn reversals(plan: &Plan, agent: Agent) -> usize {
     longest
 }
 
+/// The tie-break's second rule: a cook that waits on the cell where it picks
+/// up does that first. In 06, the robot on the broccoli while the person
+/// carries the pepper down the corridor, which it cannot enter yet, picks
+/// the broccoli up now rather than after its waits (played: it stood on the
+/// broccoli saying "I'll fetch the broccoli" for 8 steps).
+#[test]
+fn a_cook_that_waits_where_it_picks_up_picks_up_first() {
+    let level = cobot::shipped::load(cobot::shipped::find("06-narrow-corridor").unwrap()).unwrap();
+    let solver = Solver::new(&level);
+    let mut s = JointState::start(&level);
+    let human = [Action::Up, Action::Left, Action::Interact, Action::Up, Action::Right];
+    let robot = [Action::Up, Action::Wait, Action::Wait, Action::Wait, Action::Wait];
+    for (r, h) in robot.into_iter().zip(human) {
+        s = step(&level, &s, JointAction::new(r, h));
+    }
+    assert_eq!(s.agent(Agent::Robot).map(|a| a.pos), Some(Pos::new(0, 0)), "the robot stands on the broccoli");
+    let plan = solver.plan_from(&s);
+    replay(&level, &s, &plan).unwrap();
+    assert_eq!(plan.steps[0].robot, Action::Interact, "{:?}", plan.steps.iter().take(8).map(|ja| ja.robot).collect::<Vec<_>>());
+}
+
 /// The solver's tie-break (src/solver/heading.rs): no cook's plan
 /// alternates Left/Right or Up/Down more than twice, on every shipped level
 /// and on random open and congested kitchens under both rules, while the

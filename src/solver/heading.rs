@@ -10,7 +10,9 @@
 //! through [`crate::world::step`]. A cook that must step aside to let its
 //! partner pass keeps that move: without it the replay fails. Moves that go
 //! somewhere stay as they are, so what remains of a cook's idle time is
-//! Waits or monotone moves. The cost never changes, so T* does not either.
+//! Waits or monotone moves. A cook that waits where it will pick up or
+//! deliver does that first ([`interact_early`]). The cost never changes, so
+//! T* does not either.
 
 use crate::grid::Grid;
 use crate::world::{Action, Agent, JointAction, JointState, step};
@@ -50,9 +52,39 @@ pub(super) fn keep_heading(grid: &Grid, start: &JointState, mut steps: Vec<Joint
             }
         }
         if !changed {
-            return steps;
+            return interact_early(grid, start, steps);
         }
     }
+}
+
+/// A cook that waits on the cell where it will pick up or deliver does it
+/// first and waits after (Interact, Wait, Wait rather than Wait, Wait,
+/// Interact), when the plan still delivers everything on its last step: the
+/// cost is the same, and a person reads a robot that stands on the broccoli
+/// saying "I'll fetch the broccoli" while it waits as stuck.
+fn interact_early(grid: &Grid, start: &JointState, mut steps: Vec<JointAction>) -> Vec<JointAction> {
+    let mut states = replay(grid, start, &steps);
+    for agent in Agent::BOTH {
+        for i in 0..steps.len() {
+            if steps[i].of(agent) != Action::Interact {
+                continue;
+            }
+            let waits = steps[..i].iter().rev().take_while(|ja| ja.of(agent) == Action::Wait).count();
+            let from = i - waits;
+            for first in from..i {
+                let mut trial = steps.clone();
+                trial[first] = with_action(trial[first], agent, Action::Interact);
+                for ja in &mut trial[first + 1..=i] {
+                    *ja = with_action(*ja, agent, Action::Wait);
+                }
+                if let Some(replayed) = still_delivers(grid, &states, &trial, first, i) {
+                    (steps, states) = (trial, replayed);
+                    break;
+                }
+            }
+        }
+    }
+    steps
 }
 
 fn with_action(ja: JointAction, agent: Agent, a: Action) -> JointAction {

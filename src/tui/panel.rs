@@ -292,6 +292,10 @@ fn log_lines(scene: &Scene, theme: &Theme, room: usize, width: usize) -> Vec<Lin
     out
 }
 
+/// The rows of "Last moves" that the level's description leaves free once
+/// the game has moves to show (before, the description may take them).
+const MIN_LOG_LINES: usize = 3;
+
 impl Widget for Panel<'_, '_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let Panel { scene, theme } = self;
@@ -303,11 +307,6 @@ impl Widget for Panel<'_, '_> {
         let state = scene.state();
         let t = scene.t();
         let mut lines = scene.tutorial.as_deref().map_or_else(Vec::new, |t| para(t, width, theme.key()));
-        // A level's description may tell what a model does (e.g. 04's): a
-        // blinded game, a study's, leaves it to the study's instructions.
-        if scene.blind.is_none() {
-            lines.extend(para(&level.description, width, ratatui::style::Style::new()));
-        }
         let sep = theme.sep().trim().to_string();
         let par = super::par::show(scene.par, theme);
         let mut score =
@@ -323,6 +322,16 @@ impl Widget for Panel<'_, '_> {
         lines.extend(robot_lines(scene, theme, width));
         lines.extend(legend(scene, theme, width));
         lines.push(Line::styled("Last moves", theme.title()));
+        // The level's description gives way first, down to one line, so a
+        // short panel still shows the last moves.
+        let tutorial = scene.tutorial.as_deref().map_or(0, |t| para(t, width, theme.key()).len());
+        let log = if t == 0 { 1 } else { MIN_LOG_LINES };
+        let spare = (inner.height as usize).saturating_sub(lines.len() + log).max(1);
+        // A level's description may tell what a model does (e.g. 04's): a
+        // blinded game, a study's, leaves it to the study's instructions.
+        let description = if scene.blind.is_none() { wrap_words(&level.description, width, spare) } else { Vec::new() };
+        let at = tutorial.min(lines.len());
+        lines.splice(at..at, description.into_iter().map(Line::raw));
         let room = (inner.height as usize).saturating_sub(lines.len());
         lines.extend(log_lines(scene, theme, room, width));
         Paragraph::new(lines).render(inner, buf);
