@@ -175,13 +175,17 @@ fn edited_level_texts_reach_the_level_parser_without_panics() {
 
 /// The hostile corpus of `tests/fixtures/hostile/`: each file and what the
 /// loader must make of it (`Ok` for a file that loads, else the error's start).
-const HOSTILE: [(&str, Result<(), &str>); 6] = [
+const HOSTILE: [(&str, Result<(), &str>); 9] = [
     ("bom.jsonl", Ok(())),
     ("escape-name.jsonl", Ok(())),
     ("forged-c.jsonl", Ok(())),
     ("forged-t-star.jsonl", Ok(())),
     ("duplicate-key.jsonl", Err("duplicate-key.jsonl:12: the line is not JSON (the key \"C\" appears twice")),
     ("torn-then-more.jsonl", Err("torn-then-more.jsonl:6: the line is not JSON")),
+    // A footer scored against bounds that contain T*; bounds that do not; a T* that is not its bounds' lower one.
+    ("bounded-par.jsonl", Ok(())),
+    ("forged-bounds.jsonl", Ok(())),
+    ("bounds-not-t-star.jsonl", Err("bounds-not-t-star.jsonl:12: footer says T*=8 but its bounds are T* ≥ 7 ≤ 12")),
 ];
 
 fn hostile(name: &str) -> std::path::PathBuf {
@@ -210,7 +214,7 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
 
     #[test]
-    fn byte_mutations_of_the_hostile_corpus_never_panic(pick in 0usize..6, edits in proptest::collection::vec(byte_edit(), 1..4)) {
+    fn byte_mutations_of_the_hostile_corpus_never_panic(pick in 0usize..HOSTILE.len(), edits in proptest::collection::vec(byte_edit(), 1..4)) {
         let mut bytes = std::fs::read(hostile(HOSTILE[pick].0)).unwrap();
         mutate(&mut bytes, edits);
         match parse(&bytes, "mutated.jsonl") {

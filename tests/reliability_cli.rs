@@ -330,7 +330,7 @@ fn an_episode_whose_t_star_is_past_the_budget_is_checked_against_the_bounds() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(out.contains("outcome none: incomplete (no footer: the episode was not finished)   T = 0 so far   T* ≥ "), "{out}");
-    assert!(out.contains("T* past the solve budget (10 s, 1 MB): C is scored against its lower bound"), "{out}");
+    assert!(out.contains("T* past the solve budget (10 s, 1 MB): its bounds are given, and C is scored against the lower one"), "{out}");
     std::fs::remove_file(file).unwrap();
 
     // A footer with bounds that the budget's bounds prove is checked; an
@@ -340,7 +340,7 @@ fn an_episode_whose_t_star_is_past_the_budget_is_checked_against_the_bounds() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(out.contains("outcome quit   T = 0   T* ≥ ") && out.contains("C = -"), "{out}");
-    assert!(out.contains("the footer's par is a bound (the recorder's solve ran out of budget): T* ≥ 1 ≤ 100000, its C - scored"), "{out}");
+    assert!(out.lines().any(|l| l == "the footer's par is a bound (the recorder's solve ran out of budget): T* ≥ 1 ≤ 100000"), "{out}");
     let exact = serpentine_quit(&dir, "exact.jsonl", "\"T*\":900");
     let o = cobot(&["replay", exact.to_str().unwrap(), "--check", "--solve-memory", "1"]);
     let err = stderr(&o);
@@ -362,6 +362,27 @@ fn an_episode_whose_t_star_is_past_the_budget_is_checked_against_the_bounds() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let b = v.as_array().unwrap().iter().find(|e| e["file"].as_str().is_some_and(|f| f.ends_with("bounded.jsonl"))).unwrap();
     assert!(b["T*_bounds"]["lower"].as_u64().is_some() && b["T*"] == b["T*_bounds"]["lower"], "{b}");
+}
+
+#[test]
+fn a_footer_scored_against_bounds_is_checked_against_t_star_and_said() {
+    let o = cobot(&["replay", "tests/fixtures/hostile/bounded-par.jsonl", "--check"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(out.contains("outcome success   T = 10   T* = 10   C = 1.000\n"), "the true C: {out}");
+    assert!(
+        out.contains(
+            "the footer's par is a bound (the recorder's solve ran out of budget): T* ≥ 8 ≤ 12, its C = 0.800 scored against the lower one"
+        ),
+        "{out}"
+    );
+    let o = cobot(&["replay", "tests/fixtures/hostile/forged-bounds.jsonl", "--check"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).ends_with("forged-bounds.jsonl:12: the footer says T* ≥ 11 but the level's joint optimum is 10\n"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 /// `cobot ARGS` as a user without root's rights: as root through

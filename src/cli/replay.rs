@@ -92,14 +92,11 @@ fn check_episode(ep: &Episode, budget: &super::args::BudgetArgs) -> CliResult {
         _ => println!("outcome none: incomplete ({})   T = {} so far   T* {}", incomplete_reason(ep), r.t, equals(r.par)),
     }
     if par.exact().is_none() {
-        println!("T* past the solve budget ({}): C is scored against its lower bound", budget.describe());
+        println!("T* past the solve budget ({}): its bounds are given, and C is scored against the lower one", budget.describe());
     }
     if let Some(f) = ep.footer.as_ref().filter(|f| f.bounds.is_some()) {
-        println!(
-            "the footer's par is a bound (the recorder's solve ran out of budget): T* {}, its C {} scored against the lower bound",
-            f.par(),
-            show_c(f.c)
-        );
+        let scored = f.c.map_or(String::new(), |c| format!(", its C = {} scored against the lower one", show_c(Some(c))));
+        println!("the footer's par is a bound (the recorder's solve ran out of budget): T* {}{scored}", f.par());
     }
     Ok(())
 }
