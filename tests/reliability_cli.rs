@@ -263,6 +263,19 @@ fn play_says_what_is_wrong_before_it_takes_the_terminal() {
     assert_eq!(stderr(&o).trim(), "cobot: play needs a terminal; try `cobot sim LEVEL` to play a simulated human headless");
 }
 
+/// `study run` without a terminal says so, and opens no session (it logged
+/// a resume and then failed with "No such device or address").
+#[test]
+fn study_run_without_a_terminal_says_it_needs_one_and_writes_nothing() {
+    let dir = scratch("study-no-tty");
+    let d = dir.to_str().unwrap();
+    let o = cobot(&["study", "run", "assets/study-example.toml", "--participant", "P01", "--dir", d]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).starts_with("cobot: study run needs a terminal;"), "{}", stderr(&o));
+    assert!(!dir.join("P01").exists(), "no participant directory without a session");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// A level whose exact solve would run for minutes, with a state cap that
 /// stops it at once (1 MB: deterministic, unlike a time limit).
 const SERPENTINE: &str = "tests/fixtures/serpentine.toml";

@@ -1,6 +1,5 @@
 //! `cobot play` (and `cobot` alone): the terminal game.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
@@ -158,9 +157,7 @@ pub fn run(args: Args) -> CliResult {
         check_episodes_dir(dir)?;
     }
     start_logging(args.log.as_deref())?;
-    if !(std::io::stdin().is_terminal() && std::io::stdout().is_terminal()) {
-        return Err(CliError::Input("play needs a terminal; try `cobot sim LEVEL` to play a simulated human headless".into()));
-    }
+    super::terminal::need_terminal("play", "try `cobot sim LEVEL` to play a simulated human headless")?;
     if let Some(dir) = &episodes {
         best_scores(&mut levels, dir);
     }

@@ -46,6 +46,8 @@ fn now() -> String {
 
 pub fn run(args: Args) -> CliResult {
     let protocol = Protocol::load(&args.protocol)?;
+    // Before the session is opened, so a run with no terminal logs no resume.
+    super::terminal::need_terminal("study run", "run it in the participant's terminal (`cobot study report DIR` needs none)")?;
     let dir = args.dir.clone().unwrap_or_else(|| default_dir(&protocol));
     let mut session = ParticipantSession::open(&dir, protocol, &args.participant, &now()).map_err(|e| match e.kind() {
         std::io::ErrorKind::InvalidInput | std::io::ErrorKind::WouldBlock => CliError::Input(e.to_string()),

@@ -10,6 +10,16 @@ use super::{CliError, CliResult};
 
 /// Sends the log to `log`, or to the default log file: the terminal belongs
 /// to the screen.
+/// The screen commands' first check: stdin and stdout are a terminal, else
+/// a one-line error that says so (and `hint`), before anything is written.
+pub fn need_terminal(command: &str, hint: &str) -> CliResult {
+    use std::io::IsTerminal;
+    if std::io::stdin().is_terminal() && std::io::stdout().is_terminal() {
+        return Ok(());
+    }
+    Err(CliError::Input(format!("{command} needs a terminal; {hint}")))
+}
+
 pub fn start_logging(log: Option<&Path>) -> CliResult {
     let path = match log {
         Some(p) => p.to_path_buf(),
