@@ -190,6 +190,20 @@ fn a_session_resumes_after_a_crash_where_it_stopped() {
     assert_eq!(s.next(), Next::Done);
     s.log_resume(T0).unwrap();
     assert!(cobot::study::Progress::read(&dir.join("P2").join(SESSION_FILE)).unwrap().finished);
+    drop(s);
+    // A finished participant is not run again (a mistyped id, most likely).
+    let again = cobot(&[
+        "study",
+        "run",
+        &dir.join("protocol.toml").display().to_string(),
+        "--participant",
+        "P2",
+        "--dir",
+        &dir.display().to_string(),
+    ]);
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert_eq!(again.status.code(), Some(2), "{err}");
+    assert!(err.contains("P2's session in") && err.contains("is already complete"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -523,7 +523,9 @@ fn play_by_plan(tmux: &Tmux, plans: &[(String, Vec<String>)], until: &str) {
         let want = format!("steps {step} ·");
         let s = tmux.wait_for(&want, t, |s| s.contains(&want) || s.contains("Press Enter to"));
         if s.contains("Press Enter to") {
-            assert!(s.contains("Kitchen done"), "{s}");
+            // The partner need not play its part of the plan (bayes on
+            // 07 may leave the human holding the carrot): out of steps then.
+            assert!(s.contains("Kitchen done") || s.contains("Out of steps"), "{s}");
             tmux.send(&["Enter"]);
             tmux.wait_for(until, t, |s| s.contains(until));
             return;

@@ -79,7 +79,13 @@ fn report(args: ReportArgs) -> CliResult {
 }
 
 fn num(v: Option<f64>, places: usize) -> String {
-    v.map_or_else(|| "-".into(), |v| format!("{v:.places$}"))
+    let Some(v) = v else { return "-".into() };
+    let s = format!("{v:.places$}");
+    // A difference of nothing rounds from -1e-17 to "-0.000": zero has no sign.
+    match s.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => s,
+    }
 }
 
 fn ci(e: &Estimate, places: usize) -> String {
@@ -162,4 +168,18 @@ fn render(s: &Summary, md: bool) -> String {
         s.order.iter().map(|o| vec![o.position.to_string(), o.c.n.to_string(), num(o.c.mean, 3), ci(&o.c, 3)]).collect();
     out.push_str(&table(&strings(&["position", "n", "C", "95% CI"]), &rows, md));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::num;
+
+    #[test]
+    fn zero_has_no_sign_and_a_missing_value_is_a_dash() {
+        assert_eq!(num(Some(-1e-17), 3), "0.000");
+        assert_eq!(num(Some(-0.0), 2), "0.00");
+        assert_eq!(num(Some(-0.0006), 3), "-0.001");
+        assert_eq!(num(Some(2.5), 1), "2.5");
+        assert_eq!(num(None, 2), "-");
+    }
 }

@@ -54,6 +54,14 @@ pub fn run(args: Args) -> CliResult {
         _ => CliError::Other(e.to_string()),
     })?;
     session.recover(&now())?;
+    if session.progress().finished {
+        // Most likely a mistyped id: the next participant must not meet a thank-you page.
+        return Err(CliError::Input(format!(
+            "{}'s session in {} is already complete: nothing to run (each participant needs an id of their own)",
+            args.participant,
+            dir.display()
+        )));
+    }
     let note = if session.is_resumed() {
         session.log_resume(&now())?;
         Some(session.resume_note())
