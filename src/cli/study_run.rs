@@ -1,6 +1,6 @@
 //! `cobot study run`: one participant's session in the terminal.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use cobot::ai::ModelKind;
 use cobot::study::{ParticipantSession, Progress, Protocol};
@@ -44,24 +44,31 @@ fn now() -> String {
     time::OffsetDateTime::now_utc().format(&time::format_description::well_known::Rfc3339).unwrap_or_default()
 }
 
+/// Refuses a participant whose session is complete: most likely a mistyped
+/// id, and the next participant must not meet a thank-you page.
+fn refuse_finished(dir: &Path, participant: &str) -> CliResult {
+    cobot::study::design::check_participant(participant).map_err(CliError::Input)?;
+    let file = dir.join(participant).join(cobot::study::participant::SESSION_FILE);
+    if Progress::read(&file).is_ok_and(|p| p.finished) {
+        return Err(CliError::Input(format!(
+            "{participant}'s session in {} is already complete: nothing to run (each participant needs an id of their own)",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
 pub fn run(args: Args) -> CliResult {
     let protocol = Protocol::load(&args.protocol)?;
+    let dir = args.dir.clone().unwrap_or_else(|| default_dir(&protocol));
+    refuse_finished(&dir, &args.participant)?;
     // Before the session is opened, so a run with no terminal logs no resume.
     super::terminal::need_terminal("study run", "run it in the participant's terminal (`cobot study report DIR` needs none)")?;
-    let dir = args.dir.clone().unwrap_or_else(|| default_dir(&protocol));
     let mut session = ParticipantSession::open(&dir, protocol, &args.participant, &now()).map_err(|e| match e.kind() {
         std::io::ErrorKind::InvalidInput | std::io::ErrorKind::WouldBlock => CliError::Input(e.to_string()),
         _ => CliError::Other(e.to_string()),
     })?;
     session.recover(&now())?;
-    if session.progress().finished {
-        // Most likely a mistyped id: the next participant must not meet a thank-you page.
-        return Err(CliError::Input(format!(
-            "{}'s session in {} is already complete: nothing to run (each participant needs an id of their own)",
-            args.participant,
-            dir.display()
-        )));
-    }
     let note = if session.is_resumed() {
         session.log_resume(&now())?;
         Some(session.resume_note())
