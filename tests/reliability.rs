@@ -134,6 +134,9 @@ fn the_best_score_is_the_level_s_own_not_its_namesake_s() {
     let best = cobot::episode::best_scores(&dir);
     assert_eq!(best.get(&cobot::episode::level_key(&namesake)), Some(&1.0));
     assert_eq!(best.get(&cobot::episode::level_key(&shipped)), None, "another level's episode does not count");
+    // A level whose par proves nothing (the game does not solve a level it does not show) gives no best C.
+    let unproved = cobot::episode::best_scores_with(&dir, &mut |_| cobot::solver::Par::Bounds { lower: 0, upper: None });
+    assert!(unproved.is_empty(), "{unproved:?}");
 }
 
 #[test]

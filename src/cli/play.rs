@@ -100,9 +100,18 @@ fn picker_levels(arg: Option<&Path>, collisions: super::CollisionsArg) -> Result
 
 /// The player's best C on each level, from the recorded episodes (checked
 /// by the listing); a level is known by its text and the rule played, not
-/// its name.
-fn best_scores(levels: &mut [LevelEntry], dir: &Path) {
-    let best = cobot::episode::best_scores(dir);
+/// its name. Only the picker's levels are solved, within the budget: of
+/// any other nothing is proved (T* ≥ 0), so its episodes count for nothing.
+fn best_scores(levels: &mut [LevelEntry], dir: &Path, budget: &BudgetArgs) {
+    let shown: std::collections::HashSet<_> = levels.iter().map(|e| cobot::episode::level_key(e.level())).collect();
+    let mut par_of = |level: &cobot::Level| {
+        if shown.contains(&cobot::episode::level_key(level)) {
+            budget.solve(&Solver::new(level)).par
+        } else {
+            cobot::solver::Par::Bounds { lower: 0, upper: None }
+        }
+    };
+    let best = cobot::episode::best_scores_with(dir, &mut par_of);
     for e in levels.iter_mut() {
         e.best_c = best.get(&cobot::episode::level_key(e.level())).copied();
     }
@@ -159,7 +168,7 @@ pub fn run(args: Args) -> CliResult {
     start_logging(args.log.as_deref())?;
     super::terminal::need_terminal("play", "try `cobot sim LEVEL` to play a simulated human headless")?;
     if let Some(dir) = &episodes {
-        best_scores(&mut levels, dir);
+        best_scores(&mut levels, dir, &budget);
     }
     let pace = args.realtime.map_or(Pace::TurnBased, |ms| Pace::Realtime(Duration::from_millis(ms)));
     let settings = Settings { theme: Theme::from_env(args.ascii), pace, episodes, seed: args.seed.unwrap_or_else(clock_seed) };

@@ -99,8 +99,14 @@ impl Summary {
 /// level is known by its text and rule, not its name, and only episodes
 /// that pass [`list`]'s check count.
 pub fn best_scores(dir: &Path) -> HashMap<LevelKey, f64> {
+    best_scores_with(dir, &mut bounded_par)
+}
+
+/// [`best_scores`] with each level's par from `par_of` (the game's budget,
+/// and no solve at all for a level it does not show).
+pub fn best_scores_with(dir: &Path, par_of: &mut dyn FnMut(&Level) -> Par) -> HashMap<LevelKey, f64> {
     let mut best: HashMap<LevelKey, f64> = HashMap::new();
-    for (_, s) in list(dir).unwrap_or_default() {
+    for (_, s) in list_with(dir, par_of).unwrap_or_default() {
         let Ok(s) = s else { continue };
         if let (Some(c), "person") = (s.c, s.human.as_str()) {
             let b = best.entry((s.level_hash, s.collisions)).or_insert(c);
