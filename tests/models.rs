@@ -286,3 +286,33 @@ fn joint_takes_over_the_item_its_plan_gave_a_partner_who_waits() {
         }
     }
 }
+
+#[test]
+fn joint_says_what_it_heads_for_and_expects_at_every_step_of_a_conflict() {
+    // On 06 and 16 the greedy human walks into the robot again and again:
+    // every step off the plan (a collision answered, a detour, a step of
+    // its own) still names the robot's target and the human's sub-goal
+    // (before, such steps named nothing).
+    for name in ["06-narrow-corridor", "16-two-doors"] {
+        let solver = Arc::new(Solver::new(&shipped::load(shipped::find(name).unwrap()).unwrap()));
+        let sim = play(&solver, ModelKind::Joint, HumanKind::Greedy, 0);
+        let session = sim.session();
+        let (states, actions) = (session.states(), session.actions());
+        let mut failed_moves = 0;
+        for (t, d) in sim.decisions().iter().enumerate() {
+            let s = &states[t];
+            let (r, h) = (s.robot.unwrap(), s.human.unwrap());
+            let e = &d.explanation;
+            if s.floor != 0 || r.holding.is_some() {
+                assert!(e.target.is_some(), "{name} T={t}: {e:?}");
+            }
+            if s.floor != 0 || h.holding.is_some() {
+                assert!(e.predicted_goal.is_some(), "{name} T={t}: {e:?}");
+            }
+            if t > 0 && states[t - 1].human.unwrap().pos == h.pos && Action::MOVES.contains(&actions[t - 1].human) {
+                failed_moves += 1;
+            }
+        }
+        assert!(failed_moves > 0, "{name}: no conflict to explain");
+    }
+}

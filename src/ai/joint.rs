@@ -34,6 +34,11 @@
 //! next sub-goal; the explanation's `fallback` says which. While it plays
 //! a fallback plan it tries the exact replan again at every step.
 //!
+//! Every step explains itself: on the plan, the plan's next sub-goals and
+//! the partner's planned action; off it, what the step heads for, the
+//! partner's action it answers (its last one repeated, or a wait for a
+//! partner it walks around) and each cook's next sub-goal on its own.
+//!
 //! The same type plays the `joint` simulated human (the ideal partner). It
 //! gives way only to a robot that walked into it with the action it played
 //! the step before (a plan follower pushing on); an adaptive robot, which
@@ -292,6 +297,28 @@ impl JointFollower {
         self.cursor.checked_sub(1).and_then(|i| self.next_goal[agent.index()].get(i).copied().flatten())
     }
 
+    /// What this agent says off the plan (a detour, an answer to a stall, a
+    /// step of its own): its `target`, the partner's `predicted` action,
+    /// and where no plan in force says more, each cook's next sub-goal on
+    /// its own. Those are the guesses the conflict rules make for a model
+    /// that names none, so saying them changes no decision (the last
+    /// plan's sub-goals, tried instead, misled the rules: 16-two-doors with
+    /// the goal human failed). Before, these steps said nothing, and the
+    /// panel went from the plan to "I follow my plan" and back at every
+    /// collision.
+    fn off_plan_explanation(&self, ctx: &Context, target: Option<SubGoal>, predicted: Option<Action>) -> Explanation {
+        let state = ctx.state();
+        let other = self.me.other();
+        let alone = |agent: Agent| SoloState::of(state, agent).and_then(|s| s.next_subgoal(ctx.solver));
+        Explanation {
+            predicted_action: state.agent(other).and(predicted),
+            predicted_goal: alone(other),
+            target: target.or_else(|| alone(self.me)),
+            fallback: self.fallback,
+            ..Explanation::default()
+        }
+    }
+
     /// With nothing left for itself in the plan, the item the plan gave the
     /// partner. Back in a state already seen, the partner is not doing it
     /// (a `goal` human who waits for this agent to take it), and every
@@ -323,13 +350,16 @@ impl JointFollower {
             self.takeover = Some(g);
             toward(ctx.solver, me, state.floor, g)
         };
-        Some(Decision { action, explanation: Explanation { target: Some(g), ..Explanation::default() } })
+        // The partner waits for this agent: it is expected to go on waiting.
+        let explanation = Explanation { predicted_goal: None, ..self.off_plan_explanation(ctx, Some(g), Some(Action::Wait)) };
+        Some(Decision { action, explanation })
     }
 
     fn detour_step(&self, ctx: &Context) -> Option<Decision> {
         let d = self.detour?;
         let action = d.step(ctx, self.me)?;
-        Some(Decision { action, explanation: Explanation { target: Some(d.target), ..Explanation::default() } })
+        // A detour goes around a partner who stands still.
+        Some(Decision { action, explanation: self.off_plan_explanation(ctx, Some(d.target), Some(Action::Wait)) })
     }
 
     pub fn decide(&mut self, ctx: &Context) -> Decision {
@@ -410,14 +440,16 @@ impl JointFollower {
                 }
             }
             let action = toward(solver, me, state.floor, g);
-            return Some(Decision { action, explanation: Explanation { target: Some(g), ..Explanation::default() } });
+            return Some(Decision { action, explanation: self.off_plan_explanation(ctx, Some(g), None) });
         }
         if stalled {
             let action = self.answer_stall(ctx, deadline);
             // Replan at the next step, whatever the partner does.
             self.states.clear();
             self.plan.clear();
-            return Some(Decision { action, explanation: Explanation::default() });
+            // The answer is to the partner repeating its last action.
+            let repeated = ctx.actions[t - 1].of(self.me.other());
+            return Some(Decision { action, explanation: self.off_plan_explanation(ctx, None, Some(repeated)) });
         }
         if self.replan(solver, state, deadline) {
             return None;
@@ -428,7 +460,7 @@ impl JointFollower {
         self.fallback = Some(Fallback::Solo);
         let target = mine.or_else(|| SoloState::of(state, self.me).and_then(|s| s.next_subgoal(solver)));
         let action = target.map_or(Action::Wait, |g| toward(solver, me, state.floor, g));
-        Some(Decision { action, explanation: Explanation { target, fallback: self.fallback, ..Explanation::default() } })
+        Some(Decision { action, explanation: self.off_plan_explanation(ctx, target, None) })
     }
 
     /// The next step of the plan.
