@@ -37,7 +37,8 @@
 //! Every step explains itself: on the plan, the plan's next sub-goals and
 //! the partner's planned action; off it, what the step heads for, the
 //! partner's action it answers (its last one repeated, or a wait for a
-//! partner it walks around) and each cook's next sub-goal on its own.
+//! partner it walks around) and each cook's next sub-goal on its own (none
+//! for a partner whose item it takes over).
 //!
 //! The same type plays the `joint` simulated human (the ideal partner). It
 //! gives way only to a robot that walked into it with the action it played
@@ -350,8 +351,9 @@ impl JointFollower {
             self.takeover = Some(g);
             toward(ctx.solver, me, state.floor, g)
         };
-        // The partner waits for this agent: it is expected to go on waiting.
-        let explanation = Explanation { predicted_goal: None, ..self.off_plan_explanation(ctx, Some(g), Some(Action::Wait)) };
+        // The partner is not doing its item (it waits for this agent):
+        // nothing is predicted of it but that.
+        let explanation = Explanation { predicted_goal: None, ..self.off_plan_explanation(ctx, Some(g), None) };
         Some(Decision { action, explanation })
     }
 
