@@ -6,11 +6,13 @@
 //! rules, in this order (the first that applies decides):
 //!
 //! 1. **Giving way** (kept until it is over): walk to the chosen cell off the
-//!    partner's predicted path and wait there. It ends once the partner is
-//!    no longer on any shortest path from the robot to its target (it has
-//!    passed), once the robot has waited there and the partner stood still
-//!    for [`PATIENCE`] steps (the partner waits for the robot: go), or after
-//!    [`MAX_GIVE_WAY`] steps.
+//!    partner's predicted path and wait there. It ends once the partner has
+//!    moved and is no longer on any shortest path from the robot to its
+//!    target (it has passed), once the robot has stood there [`OFFER`]
+//!    steps and the partner stood still for [`PATIENCE`] steps (the partner
+//!    waits for the robot: go), or after [`MAX_GIVE_WAY`] steps. When the
+//!    walk there fails [`MAX_PUSHES`] times in a row (the partner heads for
+//!    the same cell), the robot waits instead.
 //! 2. **Goal taken**: holding an item, with the partner standing on the
 //!    nearest goal cell for a second step, the robot delivers to the nearest
 //!    free goal instead, walking around the partner.
@@ -42,8 +44,11 @@
 //!    that the partner is in or about to enter, it heads out, and holds its
 //!    ground (waits) when the partner is in the way: only the partner can
 //!    back out. A partner who has pushed [`HOLD_AGAINST`] times in a row is
-//!    left to the model.
-//! 6. **No dithering**: a move that does not bring the robot closer to its
+//!    left to the model. Standing still at the mouth of a passage that the
+//!    partner is in and will come out through, the robot gives way.
+//! 6. **Both waiting**: when both cooks have stood still for [`PATIENCE`]
+//!    steps and the model would wait again, the robot goes first.
+//! 7. **No dithering**: a move that does not bring the robot closer to its
 //!    target and would undo the move before last (Left, Right, Left) is a
 //!    `Wait`: idle moves are `Wait` or monotone.
 //!
@@ -78,6 +83,12 @@ pub const MAX_GIVE_WAY: usize = 10;
 /// Steps the robot waits at its give-way cell for a partner who stands
 /// still before it goes on (the partner is waiting for it).
 pub const PATIENCE: usize = 2;
+/// Steps the robot stands at its give-way cell, offering the way, before a
+/// partner who stood still meanwhile is taken to wait for the robot: one
+/// more than a yielding human waits for a robot that waits for it
+/// ([`crate::human::yielding::ROBOT_WAITS`]), so that the two do not both
+/// go at the same step (they met again and again at a goal).
+pub const OFFER: usize = 3;
 /// Failed moves of the partner into the robot in a row after which the
 /// robot, holding its ground in a passage, stops waiting for it to back out.
 pub const HOLD_AGAINST: usize = 4;
@@ -294,8 +305,14 @@ impl Scene<'_> {
     /// predicted to head for. A partner walking away from it is not coming,
     /// whatever it holds: without this the robot stepped aside and back at a
     /// corridor's mouth, Up, Down, Up, while a person carried an item away.
+    /// One that the robot has stopped within [`HEAD_ON_WINDOW`] steps is
+    /// taken to be coming (it steps back to make room, and returns).
     fn approaching(&self) -> bool {
         let t = self.ctx.t();
+        if blocked_within(self.ctx, Agent::Human, HEAD_ON_WINDOW) > 0 {
+            // Backing off from the robot is not leaving: it comes back.
+            return true;
+        }
         let Some(before) = t.checked_sub(1).and_then(|i| self.ctx.states[i].human).map(|a| a.pos) else {
             return true;
         };
@@ -376,6 +393,7 @@ impl Resolving {
             .or_else(|| self.done(s))
             .or_else(|| self.standoff(s, proposed))
             .or_else(|| self.passage(s, proposed))
+            .or_else(|| both_waiting(s, proposed))
             .or_else(|| dither(s, proposed))
     }
 
@@ -387,8 +405,12 @@ impl Resolving {
             return self.keep_going_around(s, g);
         }
         let partner_still = s.partner_still(self.me.other());
-        let waited = s.me == g.cell && t >= g.started + PATIENCE;
-        let passed = g.reason != Reason::Done && !on_path(s.solver, s.me, s.my_to, s.partner) && t > g.started;
+        // It offers the way for longer than a person takes to accept it.
+        let waited = s.me == g.cell && stood_still(s.ctx, self.me, OFFER);
+        // A partner that has not moved since has passed nothing: it may be
+        // waiting for the robot, which PATIENCE then finds out.
+        let moved = s.ctx.states[g.started].agent(self.me.other()).is_some_and(|a| a.pos != s.partner);
+        let passed = g.reason != Reason::Done && moved && !on_path(s.solver, s.me, s.my_to, s.partner);
         let declined = waited && partner_still && g.reason != Reason::Done;
         if declined {
             self.declined = Some(t);
@@ -398,6 +420,12 @@ impl Resolving {
         if over || in_the_way || s.me == s.partner {
             self.give_way = None;
             return None;
+        }
+        if blocked_run(s.ctx, self.me) >= MAX_PUSHES {
+            // The partner heads for the same cell (its own way out of the
+            // robot's way): no more pushing, the robot lets it go first.
+            self.give_way = None;
+            return Some((Action::Wait, format!("the partner at ({},{}) heads for the same cell: waiting", s.partner.x, s.partner.y)));
         }
         let action = if s.me == g.cell { Action::Wait } else { step_around(s.solver, s.me, g.cell, s.partner).unwrap_or(Action::Wait) };
         Some((action, self.describe(s, g)))
@@ -513,7 +541,7 @@ impl Resolving {
         let target = move_target(s.solver.level(), s.me, proposed);
         let here = is_passage(s.solver, s.me);
         if target == s.me && !here {
-            return None;
+            return self.clear_the_mouth(s);
         }
         let cells = passage_of(s.solver, if here { s.me } else { target });
         if cells.is_empty() {
@@ -560,7 +588,44 @@ impl Resolving {
     }
 }
 
-/// Rule 6: an idle move that undoes the move before last is a `Wait`.
+impl Resolving {
+    /// Rule 5, standing still next to a passage the partner is in: a robot
+    /// that waits at its mouth, where the partner has to come out, waits
+    /// off the partner's way instead (it stood in the way of a partner
+    /// coming out of a dead end, which backed off for the robot to come in,
+    /// and the two took turns to step aside and back).
+    fn clear_the_mouth(&mut self, s: &Scene) -> Option<(Action, String)> {
+        let level = s.solver.level();
+        let inside = Action::MOVES
+            .into_iter()
+            .map(|a| move_target(level, s.me, a))
+            .any(|q| q != s.me && passage_of(s.solver, q).contains(&s.partner));
+        let waits_for_me = s.partner_still(self.me.other()) && self.declined.is_some_and(|d| s.ctx.t() < d + MAX_GIVE_WAY);
+        if !inside || waits_for_me || s.route_time(s.me).is_none() {
+            return None;
+        }
+        self.start(s, Reason::Passage)
+    }
+}
+
+/// Rule 6: when both cooks have stood still for [`PATIENCE`] steps and the
+/// model would wait again, each waits for the other: the robot goes first,
+/// a step toward its target around the partner. (A partner who had backed
+/// off the item it stood on waited for the robot to take it, while the
+/// robot, predicting it to come back, waited for it.)
+fn both_waiting(s: &Scene, proposed: Action) -> Option<(Action, String)> {
+    let level = s.solver.level();
+    if proposed == Action::Interact || move_target(level, s.me, proposed) != s.me || s.my_to == s.me {
+        return None;
+    }
+    if !stood_still(s.ctx, Agent::Robot, PATIENCE) || !stood_still(s.ctx, Agent::Human, PATIENCE) {
+        return None;
+    }
+    let a = step_around(s.solver, s.me, s.my_to, s.partner).filter(|&a| move_target(level, s.me, a) != s.partner)?;
+    Some((a, "both waiting for the other: going first".into()))
+}
+
+/// Rule 7: an idle move that undoes the move before last is a `Wait`.
 fn dither(s: &Scene, proposed: Action) -> Option<(Action, String)> {
     let t = s.ctx.t();
     if t < 2 {

@@ -3,14 +3,18 @@
 //!
 //! The rule, the same for every planning human (`static`, `greedy`, `goal`,
 //! `joint`, `boltzmann`, `fickle`): after its move has failed because of the
-//! robot [`BLOCKED_BEFORE_YIELD`] times within [`BLOCKED_WINDOW`] steps, the
-//! human yields for [`YIELD_STEPS`] steps, counted again from each new
-//! block. While it yields, the first of these that applies decides:
+//! robot [`BLOCKED_BEFORE_YIELD`] times within [`BLOCKED_WINDOW`] steps (or
+//! the robot's move has failed because of it as often: it stands in the
+//! robot's way), the human yields for [`YIELD_STEPS`] steps, counted again
+//! from each new block. While it yields, the first of these that applies
+//! decides:
 //!
-//! - on the cell of its item or goal, it plays its own policy (the
-//!   Interact is in nobody's way);
+//! - on the cell of its item or goal, about to Interact, it plays its own
+//!   policy (the Interact is in nobody's way);
 //! - when the robot has stood still [`ROBOT_WAITS`] steps by choice and is
-//!   not on the human's way, the robot waits for it: it goes on;
+//!   not on the human's way, the robot waits for it: it goes on (unless its
+//!   own policy would walk into the robot);
+//! - once at the cell it backed off to (below), it waits there;
 //! - when the robot stands on its way and a way around the robot's cell
 //!   exists, at most [`DETOUR_SLACK`] steps longer than the direct one, it
 //!   walks that way (the robot as an obstacle);
@@ -19,7 +23,10 @@
 //!   the human guesses it: the robot's greedy solo plan, or with nothing
 //!   left to do the way out of its passage): out of a passage that the
 //!   robot has to leave first. It waits there; the yield lasts until it has
-//!   arrived and waited [`WAIT_AT_REFUGE`] steps.
+//!   arrived and waited [`WAIT_AT_REFUGE`] steps. Already off the robot's
+//!   path, with the robot moving along its own way, it waits until the
+//!   robot has passed, up to [`MAX_YIELD`] steps from the start of the
+//!   yield.
 //!
 //! With nothing left to do it leaves the goal cells, the one-cell passages
 //! and the robot's path, to the nearest cell that is none of these.
@@ -35,7 +42,7 @@ use crate::agent::solo::{SoloState, step_around, subgoal_cell};
 use crate::ai::conflict::{blocked_within, guessed_cell, is_passage, on_path, refuge, stood_still};
 use crate::grid::Collisions;
 use crate::human::{HumanKind, SimHuman};
-use crate::world::{Action, Agent};
+use crate::world::{Action, Agent, Pos, move_target};
 
 /// Failed moves into the robot within [`BLOCKED_WINDOW`] steps before the
 /// human gives way.
@@ -53,31 +60,47 @@ pub const DETOUR_SLACK: u32 = 4;
 pub const ROBOT_WAITS: usize = 2;
 /// Steps it waits off the robot's path once it has backed off there.
 pub const WAIT_AT_REFUGE: usize = 3;
+/// The longest it keeps waiting off the robot's way for a robot that comes
+/// along it, in steps from the start of the yield.
+pub const MAX_YIELD: usize = 10;
 
 /// A planning human that gives way (see the module docs).
 pub struct Yielding {
     inner: Box<dyn SimHuman>,
     /// The yield lasts while `t < until`.
     until: usize,
+    /// The cell it backs off to in this yield: once there, it waits there.
+    refuge: Option<Pos>,
+    /// When this yield began.
+    started: usize,
 }
 
 impl Yielding {
     pub fn new(inner: Box<dyn SimHuman>) -> Yielding {
-        Yielding { inner, until: 0 }
+        Yielding { inner, until: 0, refuge: None, started: 0 }
     }
 
-    fn yield_step(&mut self, ctx: &Context) -> Option<Action> {
+    fn yield_step(&mut self, ctx: &Context, own: Action) -> Option<Action> {
         let solver = ctx.solver;
         let state = ctx.state();
         let (h, r) = (state.human?, state.robot?);
+        // Its own policy may head elsewhere than its greedy sub-goal: it
+        // never "goes on" into the robot.
+        let into_robot = move_target(solver.level(), h.pos, own) == r.pos;
         let mine = SoloState::of(state, Agent::Human).and_then(|s| s.next_subgoal(solver)).map(|g| subgoal_cell(solver, h.pos, g));
-        if mine == Some(h.pos) {
+        if mine == Some(h.pos) && own == Action::Interact {
             // On its item or goal: the Interact is in nobody's way.
             return None;
         }
-        if mine.is_some_and(|to| !on_path(solver, h.pos, to, r.pos)) && stood_still(ctx, Agent::Robot, ROBOT_WAITS) {
+        if !into_robot && mine.is_some_and(|to| !on_path(solver, h.pos, to, r.pos)) && stood_still(ctx, Agent::Robot, ROBOT_WAITS) {
             // The robot waits off its way: go.
             return None;
+        }
+        if self.refuge == Some(h.pos) {
+            // Backed off: it waits there, rather than take a way around
+            // that leads back past the robot it made room for (the two
+            // stepped aside and back in step for 180 steps).
+            return Some(Action::Wait);
         }
         if let Some(to) = mine.filter(|&to| to != r.pos && on_path(solver, h.pos, to, r.pos))
             && let Some(a) = step_around(solver, h.pos, to, r.pos)
@@ -88,9 +111,17 @@ impl Yielding {
         }
         let robot_to = guessed_cell(solver, state, Agent::Robot)?;
         let (cell, a) = refuge(solver, h.pos, r.pos, robot_to)?;
+        let t = ctx.t();
         if cell != h.pos {
             // Backing off: the yield lasts until it has arrived and waited.
-            self.until = self.until.max(ctx.t() + 1 + WAIT_AT_REFUGE);
+            self.until = self.until.max(t + 1 + WAIT_AT_REFUGE);
+            self.refuge = Some(cell);
+        } else if mine.is_some_and(|to| on_path(solver, h.pos, to, r.pos)) && !stood_still(ctx, Agent::Robot, 1) {
+            // Off the robot's way, with the robot coming along its own: it
+            // waits until the robot has passed (a robot that took its
+            // waiting as "after you" met it in the passage when its yield
+            // ran out), for at most MAX_YIELD steps.
+            self.until = self.until.max((t + 2).min(self.started + MAX_YIELD));
         }
         Some(a)
     }
@@ -113,14 +144,14 @@ impl Yielding {
 }
 
 /// The length of the shortest way from `from` to `to` around `avoid`.
-fn around_len(ctx: &Context, from: crate::world::Pos, to: crate::world::Pos, avoid: crate::world::Pos) -> Option<u32> {
+fn around_len(ctx: &Context, from: Pos, to: Pos, avoid: Pos) -> Option<u32> {
     let level = ctx.solver.level();
     let mut p = from;
     for n in 0..level.cells() as u32 {
         if p == to {
             return Some(n);
         }
-        p = crate::world::move_target(level, p, step_around(ctx.solver, p, to, avoid)?);
+        p = move_target(level, p, step_around(ctx.solver, p, to, avoid)?);
     }
     None
 }
@@ -136,11 +167,21 @@ impl SimHuman for Yielding {
             return own;
         }
         let t = ctx.t();
-        if blocked_within(ctx, Agent::Human, BLOCKED_WINDOW) >= BLOCKED_BEFORE_YIELD {
+        if t >= self.until {
+            self.refuge = None;
+        }
+        // Blocked by the robot, or bumped into by it while standing about
+        // (a person in the robot's way who waits for it to fetch an item
+        // steps aside when it bumps into them).
+        let blocks = blocked_within(ctx, Agent::Human, BLOCKED_WINDOW).max(blocked_within(ctx, Agent::Robot, BLOCKED_WINDOW));
+        if blocks >= BLOCKED_BEFORE_YIELD {
+            if t >= self.until {
+                self.started = t;
+            }
             self.until = t + YIELD_STEPS;
         }
         if t < self.until
-            && let Some(a) = self.yield_step(ctx)
+            && let Some(a) = self.yield_step(ctx, own)
         {
             return a;
         }
