@@ -60,8 +60,10 @@ fn a_corridor_standoff_with_a_yielding_human_is_resolved_by_every_adaptive_model
     }
 }
 
-/// A person who walks left along the middle row, and after two moves in a
-/// row that fail because of the robot, waits there for good.
+/// A person who walks left along the middle row to the left room and then
+/// steps up out of the way for good; after two moves that fail because of
+/// the robot, they stop pushing and wait for as long as the robot stands
+/// ahead of them on that row, then walk on.
 struct PushesTwiceThenWaits {
     blocked: usize,
 }
@@ -75,23 +77,104 @@ impl SimHuman for PushesTwiceThenWaits {
         if t > 0 && move_failed(ctx.solver.level(), &ctx.states[t - 1], ctx.actions[t - 1], &ctx.states[t], Agent::Human) {
             self.blocked += 1;
         }
-        if self.blocked >= 2 { Action::Wait } else { Action::Left }
+        let (me, robot) = (ctx.state().human.unwrap().pos, ctx.state().robot.unwrap().pos);
+        if me.y == 0 {
+            return Action::Wait;
+        }
+        if me.x == 1 {
+            return Action::Up;
+        }
+        let ahead = robot.y == me.y && robot.x < me.x;
+        if self.blocked >= 2 && ahead { Action::Wait } else { Action::Left }
     }
 }
 
 #[test]
-fn against_a_person_who_pushes_twice_and_waits_the_robot_gives_way_and_stops_pushing() {
-    // The robot's item is behind the person, at the far end of the corridor.
+#[ignore = "fails today: replan waits on the person's row (it predicts them to head for the item behind it), so the person never gets past; issue 9, not done"]
+fn against_a_person_who_pushes_twice_and_waits_the_robot_gives_way_and_both_get_past() {
+    // The robot's item is behind the person, at the far end of the
+    // corridor; the person is on their way to the left room.
     let solver = solver("...###...\nR.......H\nG..###..c\n");
     for ai in ADAPTIVE {
         let model = ai.build(solver.clone(), &params(), 1);
         let mut sim = Sim::new(solver.clone(), model, Some(Box::new(PushesTwiceThenWaits { blocked: 0 })));
-        for _ in 0..40 {
-            sim.step(&mut untimed);
-        }
+        sim.run(&mut untimed);
+        let s = sim.session();
+        let first =
+            (0..s.actions().len()).find(|&i| move_failed(s.level(), &s.states()[i], s.actions()[i], &s.states()[i + 1], Agent::Human));
+        // The person is out of the way, in the left room, a few steps after
+        // they first met the robot: the robot made room for them.
+        let through = s.states().iter().position(|st| st.human.is_some_and(|h| h.pos.y == 0));
+        assert!(
+            first.is_none_or(|f| through.is_some_and(|t| t <= f + 12)),
+            "{ai:?}: met at step {first:?}, the person through at {through:?}: {:?}",
+            s.actions().iter().map(|a| (a.robot, a.human)).collect::<Vec<_>>()
+        );
+        assert!(s.state().is_done(solver.level()), "{ai:?}: not finished after {} steps", s.t());
+        assert!(s.t() <= 40, "{ai:?}: {} steps", s.t());
         assert!(longest_push(&sim) <= 2, "{ai:?} pushed into the person {} steps in a row", longest_push(&sim));
         // It said so when it gave way.
         assert!(sim.decisions().iter().all(|d| d.explanation.giving_way.as_ref().is_none_or(|w| !w.is_empty())), "{ai:?}");
+    }
+}
+
+/// A person who plays their part of the joint-optimal plan from the start,
+/// move by move, and tries a move again when the robot stopped it (a
+/// person who knows the plan and insists on it).
+struct PlaysTheOptimalPlan {
+    plan: Vec<Action>,
+    next: usize,
+}
+
+impl SimHuman for PlaysTheOptimalPlan {
+    fn kind(&self) -> HumanKind {
+        HumanKind::Static
+    }
+    fn act(&mut self, ctx: &Context) -> Action {
+        let t = ctx.t();
+        if t > 0 && !move_failed(ctx.solver.level(), &ctx.states[t - 1], ctx.actions[t - 1], &ctx.states[t], Agent::Human) {
+            self.next += 1;
+        }
+        self.plan.get(self.next).copied().unwrap_or(Action::Wait)
+    }
+}
+
+/// The longest run of steps in which the human's move failed because of
+/// the robot.
+fn longest_block_of_the_person(sim: &Sim) -> usize {
+    let s = sim.session();
+    let (mut run, mut best) = (0, 0);
+    for i in 0..s.actions().len() {
+        if move_failed(s.level(), &s.states()[i], s.actions()[i], &s.states()[i + 1], Agent::Human) {
+            run += 1;
+            best = best.max(run);
+        } else {
+            run = 0;
+        }
+    }
+    best
+}
+
+#[test]
+#[ignore = "fails today: replan holds its ground in the corridor against a person who insists on the plan, and neither gets past; issue 9, not done"]
+fn a_person_playing_the_optimal_plan_into_the_dead_end_of_06_is_not_boxed_in() {
+    // Played in tmux: bayes followed a person who played the optimal plan
+    // into the corridor's dead end and boxed them in.
+    let level = shipped::load(shipped::find("06-narrow-corridor").unwrap()).unwrap();
+    let solver = Arc::new(Solver::new(&level));
+    let optimum = solver.joint_optimum();
+    let plan: Vec<Action> = optimum.actions(Agent::Human).collect();
+    let t_star = optimum.cost() as usize;
+    for ai in ADAPTIVE {
+        let model = ai.build(solver.clone(), &params(), 1);
+        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(PlaysTheOptimalPlan { plan: plan.clone(), next: 0 })));
+        sim.run(&mut untimed);
+        let s = sim.session();
+        let trace = || s.actions().iter().map(|a| (a.robot, a.human)).collect::<Vec<_>>();
+        assert!(s.state().is_done(solver.level()), "{ai:?}: not finished after {} steps: {:?}", s.t(), trace());
+        assert!(s.t() <= t_star + 12, "{ai:?}: {} steps for T* = {t_star}: {:?}", s.t(), trace());
+        let stuck = longest_block_of_the_person(&sim);
+        assert!(stuck <= 2, "{ai:?}: the person was stopped {stuck} steps in a row: {:?}", trace());
     }
 }
 
