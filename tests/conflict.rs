@@ -278,3 +278,41 @@ fn a_person_carrying_an_item_away_from_the_corridor_is_not_given_way_again_and_a
         assert_eq!(alternates(&sim), None, "{ai:?}: {:?}", sim.session().actions().iter().map(|a| a.robot).collect::<Vec<_>>());
     }
 }
+
+/// A person who picks up the carrot in 07, stops beside the goal with it
+/// and waits there for good, thinking (played: `bayes`, holding the kale on
+/// the goal's other side, waited with them for 11 steps, each expecting the
+/// other to go first).
+struct WaitsBesideTheGoal;
+
+impl SimHuman for WaitsBesideTheGoal {
+    fn kind(&self) -> HumanKind {
+        HumanKind::Static
+    }
+    fn act(&mut self, ctx: &Context) -> Action {
+        const WAY: [Action; 6] = [Action::Down, Action::Down, Action::Interact, Action::Up, Action::Up, Action::Left];
+        WAY.get(ctx.t()).copied().unwrap_or(Action::Wait)
+    }
+}
+
+#[test]
+fn a_robot_does_not_wait_with_a_person_who_waits_for_it() {
+    let level = shipped::load(shipped::find("07-garden-salad").unwrap()).unwrap();
+    let solver = Arc::new(Solver::new(&level));
+    for ai in ADAPTIVE {
+        let model = ai.build(solver.clone(), &params(), 1);
+        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(WaitsBesideTheGoal)));
+        let (mut run, mut longest) = (0, 0);
+        for _ in 0..40 {
+            sim.step(&mut untimed);
+            let s = sim.session();
+            let last = s.actions()[s.t() - 1];
+            run = if last.robot == Action::Wait && last.human == Action::Wait { run + 1 } else { 0 };
+            longest = longest.max(run);
+        }
+        assert!(longest <= 4, "{ai:?} waited with the waiting person {longest} steps in a row");
+        // The robot does its share: of the five items all but the person's carrot.
+        let delivered = sim.session().state().delivered.count_ones();
+        assert!(delivered >= 2, "{ai:?} delivered {delivered} items in 40 steps");
+    }
+}
