@@ -508,6 +508,11 @@ fn colours_and_no_color() {
 }
 
 fn test_replay(note: Option<String>) -> Replay {
+    test_replay_giving_way(note, None)
+}
+
+/// [`test_replay`] with every decision giving way for `why`.
+fn test_replay_giving_way(note: Option<String>, why: Option<&str>) -> Replay {
     let s = shipped::find("02-thesis-example").unwrap();
     let level = shipped::load(s).unwrap();
     let plan = Solver::new(&level).joint_optimum();
@@ -518,6 +523,7 @@ fn test_replay(note: Option<String>) -> Replay {
         let explanation = Explanation {
             predicted_action: Some(ja.human),
             belief: vec![(SubGoal::Item(0), 0.75), (SubGoal::Item(1), 0.25)],
+            giving_way: why.map(str::to_string),
             ..Explanation::default()
         };
         steps.push(ReplayStep { action: *ja, model, explanation, decision_us: 40 + t as u64 });
@@ -543,6 +549,15 @@ fn replay_screen() {
     }
     assert_eq!(app.replay_screen().unwrap().frame(), (0, 4));
     insta::assert_snapshot!(screen(&app, 80, 26));
+}
+
+#[test]
+fn the_panel_says_when_the_robot_gives_way_and_why() {
+    let why = "standoff with the partner at (1,2): waiting at (0,2) off its path";
+    let mut app = App::replay(test_replay_giving_way(None, Some(why)), Theme::default());
+    app.handle_key(&key(KeyCode::Right));
+    let s = screen(&app, 120, 40);
+    assert!(s.contains("giving way: standoff with the partner at (1,2)"), "{s}");
 }
 
 #[test]

@@ -185,6 +185,10 @@ fn robot_lines(scene: &Scene, theme: &Theme, width: usize) -> Vec<Line<'static>>
             if let Some(f) = explanation.fallback {
                 out.extend(para(&f.describe(), width, theme.dim()));
             }
+            // A conflict rule changed the model's move: say which, and why.
+            if let Some(why) = explanation.giving_way.as_deref().filter(|w| !w.is_empty()) {
+                out.extend(para(&format!("giving way: {why}"), width, theme.dim()));
+            }
             if scene.details {
                 out.extend(details(scene, explanation, *decision_us, theme, width));
             }
