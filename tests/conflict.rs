@@ -29,13 +29,13 @@ fn params() -> ModelParams {
     ModelParams { rollouts: Some(40), ..ModelParams::default() }
 }
 
-/// The longest run of steps in which the robot's move failed because of
-/// the human.
-fn longest_push(sim: &Sim) -> usize {
+/// The longest run of steps in which `agent`'s move failed because of its
+/// partner.
+fn longest_failed_run(sim: &Sim, agent: Agent) -> usize {
     let s = sim.session();
     let (mut run, mut best) = (0, 0);
     for i in 0..s.actions().len() {
-        if move_failed(s.level(), &s.states()[i], s.actions()[i], &s.states()[i + 1], Agent::Robot) {
+        if move_failed(s.level(), &s.states()[i], s.actions()[i], &s.states()[i + 1], agent) {
             run += 1;
             best = best.max(run);
         } else {
@@ -43,6 +43,12 @@ fn longest_push(sim: &Sim) -> usize {
         }
     }
     best
+}
+
+/// The longest run of steps in which the robot's move failed because of
+/// the human.
+fn longest_push(sim: &Sim) -> usize {
+    longest_failed_run(sim, Agent::Robot)
 }
 
 #[test]
@@ -142,17 +148,7 @@ impl SimHuman for PlaysTheOptimalPlan {
 /// The longest run of steps in which the human's move failed because of
 /// the robot.
 fn longest_block_of_the_person(sim: &Sim) -> usize {
-    let s = sim.session();
-    let (mut run, mut best) = (0, 0);
-    for i in 0..s.actions().len() {
-        if move_failed(s.level(), &s.states()[i], s.actions()[i], &s.states()[i + 1], Agent::Human) {
-            run += 1;
-            best = best.max(run);
-        } else {
-            run = 0;
-        }
-    }
-    best
+    longest_failed_run(sim, Agent::Human)
 }
 
 #[test]
