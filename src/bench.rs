@@ -7,7 +7,7 @@ use serde::Serialize;
 use std::sync::Arc;
 
 use crate::ai::{ModelKind, ModelParams};
-use crate::generate::{GenParams, SetStyle, generate, problem_seed, set_level};
+use crate::generate::{SetStyle, problem_seed, set_level};
 use crate::human::{HumanKind, HumanParams};
 use crate::level::{Level, LevelError};
 use crate::metrics::{Collisions, Measures, Trace};
@@ -87,15 +87,7 @@ pub fn problem_set(
     per_n: usize,
     seed: u64,
 ) -> Result<Vec<Problem>, LevelError> {
-    let mut out = Vec::new();
-    for n in items {
-        for i in 0..per_n {
-            let level_seed = problem_seed(seed, n, i);
-            let level = generate(GenParams { width, height, items: n, walls: 0, seed: level_seed })?;
-            out.push(Problem { n, seed: level_seed, level });
-        }
-    }
-    Ok(out)
+    style_set(SetStyle::Open, Some((width, height)), items, per_n, seed)
 }
 
 /// A seeded set of kitchens of one style (`bench --style`): `per_n` levels
