@@ -157,3 +157,21 @@ fn the_episode_file_marks_the_fallback() {
         assert!(o.status.success(), "{model}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn decisions_can_be_timed_and_held_to_the_deadline_by_the_processor_clock() {
+    for command in [
+        &["sim", "01-first-salad", "--model", "mcts", "--budget-ms", "1"][..],
+        &["bench", "--per-n", "1", "--items", "2..2", "--models", "joint,mcts", "--humans", "greedy", "--budget-ms", "1"],
+    ] {
+        let mut args = command.to_vec();
+        args.extend(["--clock", "cpu"]);
+        let o = cobot(&args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        let out = common::stdout(&o);
+        assert!(out.contains("(decisions on the processor clock)"), "{args:?}: {out}");
+    }
+    let o = cobot(&["sim", "01-first-salad", "--clock", "sundial"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).lines().next().unwrap_or_default().contains("invalid value 'sundial'"), "{}", stderr(&o));
+}

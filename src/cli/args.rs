@@ -75,6 +75,70 @@ impl DeadlineArg {
     }
 }
 
+/// The clock that `sim` and `bench` hold decisions to their deadline by
+/// and time them with.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DecisionClock {
+    /// The wall clock, as the game (a frame is wall time).
+    #[default]
+    Wall,
+    /// The processor time of the deciding thread: what a decision takes on
+    /// an idle machine, whatever the load (a decision waiting for the
+    /// processor does not count), so that an overrun here is the model's
+    /// own work.
+    Cpu,
+}
+
+/// `--clock` of `sim` and `bench`.
+#[derive(clap::Args, Debug, Clone, Copy, Default)]
+pub struct ClockArg {
+    /// The clock the deadline, `mcts`'s budget and the decision times go
+    /// by: `wall` (as in the game) or `cpu` (the deciding thread's processor
+    /// time, so a loaded machine's waiting does not count)
+    #[arg(long = "clock", value_enum, default_value_t = DecisionClock::Wall)]
+    pub clock: DecisionClock,
+}
+
+impl ClockArg {
+    /// What the output says of the decision times: nothing for the wall
+    /// clock.
+    pub fn describe(self) -> &'static str {
+        match self.clock {
+            DecisionClock::Wall => "",
+            DecisionClock::Cpu => " (decisions on the processor clock)",
+        }
+    }
+
+    /// Puts the clock into `model` (after [`super::beyond::BeyondArgs::apply`],
+    /// which sets the wall clock) and returns the timer of a decision.
+    pub fn apply(self, model: &mut ModelParams) -> fn(&mut dyn FnMut()) -> u64 {
+        match self.clock {
+            DecisionClock::Wall => super::wall_clock,
+            DecisionClock::Cpu => {
+                model.clock = Some(cobot::ai::deadline::Clock::new(|| thread_cpu_ns() / 1000));
+                thread_cpu_clock
+            }
+        }
+    }
+}
+
+/// The processor time the calling thread has used, in nanoseconds.
+fn thread_cpu_ns() -> u64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: `ts` is a valid timespec to write to, and
+    // CLOCK_THREAD_CPUTIME_ID is supported by every Linux and macOS.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "the thread's processor clock is readable");
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+/// Times one decision by the deciding thread's processor time.
+fn thread_cpu_clock(f: &mut dyn FnMut()) -> u64 {
+    let started = thread_cpu_ns();
+    f();
+    thread_cpu_ns().saturating_sub(started)
+}
+
 /// Parses a deadline: a finite number of milliseconds above 0.
 pub fn parse_deadline(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {

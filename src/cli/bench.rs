@@ -22,7 +22,7 @@ use cobot::solver::Solver;
 use super::args::{BudgetArgs, parse_range, parse_size};
 use super::bench_reading::{comparison_csv, comparison_table, fluency_table};
 use super::text::render;
-use super::{CliError, CliResult, wall_clock};
+use super::{CliError, CliResult};
 
 /// Benchmark the AI models the way thesis chapter 6 does, on its problem
 /// set: random 5x5 levels with n = 2..8 items, `--per-n` levels per n.
@@ -96,6 +96,8 @@ pub struct Args {
     pub human_conflict: Option<HumanConflict>,
     #[command(flatten)]
     pub deadline: super::args::DeadlineArg,
+    #[command(flatten)]
+    pub clock: super::args::ClockArg,
     /// Compare two AI models paired by level, with every human (or
     /// `--humans`): the mean difference of C with its 95% interval
     /// (implies --matrix with these two models).
@@ -373,6 +375,7 @@ fn play_levels(
     pairings: &[Pairing],
     model_params: &ModelParams,
     human_params: &HumanParams,
+    timer: fn(&mut dyn FnMut()) -> u64,
 ) -> (Vec<LevelFigures>, f64) {
     let bar = if std::io::stderr().is_terminal() { ProgressBar::new(problems.len() as u64) } else { ProgressBar::hidden() };
     bar.set_style(ProgressStyle::with_template("{spinner} {bar:40} {pos}/{len} levels  {elapsed} (eta {eta})").expect("valid template"));
@@ -381,7 +384,7 @@ fn play_levels(
         problems
             .par_iter()
             .map(|(p, t_star)| {
-                let f = run_level(p, *t_star, pairings, model_params, human_params, &mut wall_clock);
+                let f = run_level(p, *t_star, pairings, model_params, human_params, &mut { timer });
                 bar.inc(1);
                 f
             })
@@ -451,6 +454,7 @@ pub fn run(args: Args) -> CliResult {
         h.apply(&mut human_params)?;
     }
     args.deadline.apply(&mut model_params);
+    let timer = args.clock.apply(&mut model_params);
     if !matrix {
         // The thesis's models as written: joint's exact plan, never a
         // fallback on the wall clock, so the tables do not depend on the
@@ -458,14 +462,15 @@ pub fn run(args: Args) -> CliResult {
         model_params.deadline_ms = f64::INFINITY;
     }
     let threads = pool.current_num_threads();
-    let play = |problems: &[Solved]| play_levels(&pool, problems, &pairings, &model_params, &human_params);
+    let play = |problems: &[Solved]| play_levels(&pool, problems, &pairings, &model_params, &human_params, timer);
     let (figures, wall_s) = play(&problems);
     let rows = aggregate(&figures, &pairings);
     if let [a, b] = args.compare[..] {
         let humans: Vec<_> = pairings.iter().filter(|p| p.0 == a).map(|p| p.1).collect();
         return print_comparison(&args, &compare(&figures, a, b, &humans), &rows, wall_s);
     }
-    let summary = format!("cobot bench: {what}; {} pairings; {} humans; {threads} threads; {wall_s:.1} s", pairings.len(), conflict.name());
+    let (n, clock) = (pairings.len(), args.clock.describe());
+    let summary = format!("cobot bench: {what}; {n} pairings; {} humans; {threads} threads; {wall_s:.1} s{clock}", conflict.name());
     match args.format {
         Format::Csv => {
             println!("{}", Row::CSV_HEADER);

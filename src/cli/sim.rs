@@ -15,7 +15,7 @@ use cobot::stats::percentile;
 use cobot::world::JointAction;
 
 use super::args::{finish_recording, record_error};
-use super::{CliError, CliResult, load_level, wall_clock};
+use super::{CliError, CliResult, load_level};
 
 /// Play one episode headless: an AI model (`--model`) with a simulated
 /// human (`--human`), and print the timestep table, T, T* and C = T*/T.
@@ -59,6 +59,8 @@ pub struct Args {
     pub record: super::args::RecordArgs,
     #[command(flatten)]
     pub deadline: super::args::DeadlineArg,
+    #[command(flatten)]
+    pub clock: super::args::ClockArg,
     #[command(flatten)]
     pub beyond: super::beyond::BeyondArgs,
     #[command(flatten)]
@@ -122,18 +124,21 @@ pub fn run(args: Args) -> CliResult {
     let mut human_params = HumanParams { beta: args.beta, conflict: args.human_conflict, ..HumanParams::default() };
     args.beyond.apply(&mut model_params, &mut human_params)?;
     args.deadline.apply(&mut model_params);
+    let timer = args.clock.apply(&mut model_params);
     args.human.apply(&mut human_params)?;
     let recording = args.record.start_sim(&args.level, &solver, args.model, &model_params, args.human.kind, &human_params, args.seed)?;
     let (ai, human, seed) = (args.model, args.human.kind, args.seed);
     match recording {
         None => {
             let session = Session::new(solver, human.present());
-            let (_, text) = play_out(&args, &level, Sim::build_on(session, ai, human, &model_params, &human_params, seed), joint_optimum)?;
+            let (_, text) =
+                play_out(&args, &level, Sim::build_on(session, ai, human, &model_params, &human_params, seed), joint_optimum, timer)?;
             print!("{text}");
             Ok(())
         }
         Some(rec) => {
-            let (sim, text) = play_out(&args, &level, Sim::build_on(rec, ai, human, &model_params, &human_params, seed), joint_optimum)?;
+            let (sim, text) =
+                play_out(&args, &level, Sim::build_on(rec, ai, human, &model_params, &human_params, seed), joint_optimum, timer)?;
             finish_recording(sim.into_inner(), joint_optimum)?;
             print!("{text}");
             Ok(())
@@ -144,11 +149,17 @@ pub fn run(args: Args) -> CliResult {
 /// Plays the episode to its end and writes what `sim` prints into a
 /// string: a recording is finished before anything is printed, so that an
 /// output that cannot be written leaves the episode whole.
-fn play_out<S: Stepper>(args: &Args, level: &Level, mut sim: Sim<S>, joint_optimum: u32) -> Result<(Sim<S>, String), CliError> {
+fn play_out<S: Stepper>(
+    args: &Args,
+    level: &Level,
+    mut sim: Sim<S>,
+    joint_optimum: u32,
+    mut timer: fn(&mut dyn FnMut()) -> u64,
+) -> Result<(Sim<S>, String), CliError> {
     use std::fmt::Write;
     let mut text = String::new();
     let mut rows = Vec::new();
-    while let Some(played) = sim.try_step(&mut wall_clock).map_err(record_error)? {
+    while let Some(played) = sim.try_step(&mut timer).map_err(record_error)? {
         rows.push(row(level, &played, args.human.kind.present()));
     }
     let summary = sim.summary(joint_optimum);
@@ -198,8 +209,11 @@ fn play_out<S: Stepper>(args: &Args, level: &Level, mut sim: Sim<S>, joint_optim
     let _ = writeln!(text, "T = {}   T* = {}   C = {:.3}   {result}", summary.steps, summary.joint_optimum, summary.score);
     let _ = writeln!(
         text,
-        "AI decisions: {:.3} ms in total, median {:.1} µs, p99 {:.1} µs",
-        decision_times.total_ms, decision_times.p50_us, decision_times.p99_us
+        "AI decisions{}: {:.3} ms in total, median {:.1} µs, p99 {:.1} µs",
+        args.clock.describe(),
+        decision_times.total_ms,
+        decision_times.p50_us,
+        decision_times.p99_us
     );
     Ok((sim, text))
 }
