@@ -175,3 +175,37 @@ fn decisions_can_be_timed_and_held_to_the_deadline_by_the_processor_clock() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).lines().next().unwrap_or_default().contains("invalid value 'sundial'"), "{}", stderr(&o));
 }
+
+#[test]
+fn bench_times_gives_each_models_decision_times_per_level_and_over_all() {
+    let o = cobot(&[
+        "bench",
+        "--per-n",
+        "1",
+        "--items",
+        "2..3",
+        "--models",
+        "joint,mcts",
+        "--humans",
+        "greedy",
+        "--budget-ms",
+        "1",
+        "--times",
+        "--format",
+        "csv",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = common::stdout(&o);
+    let mut lines = out.lines();
+    assert_eq!(lines.next(), Some("level,ai,decisions,p50_us,p99_us,max_us,past_deadline,past_budget_1ms"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.rsplitn(7, ',').collect::<Vec<_>>().into_iter().rev().collect()).collect();
+    // Two levels, then all, each with joint and mcts in turn.
+    assert_eq!(rows.len(), 6, "{out}");
+    let decisions = |r: &Vec<&str>| r[1].parse::<usize>().unwrap();
+    for (i, ai) in ["joint", "mcts"].into_iter().enumerate() {
+        let [a, b, all] = [&rows[i], &rows[2 + i], &rows[4 + i]];
+        assert!(a[0].ends_with(&format!(",{ai}")) && all[0] == format!("\"all\",{ai}"), "{out}");
+        assert_eq!(decisions(a) + decisions(b), decisions(all), "{out}");
+        assert_eq!(all[6] == "-", ai == "joint", "only mcts has a budget: {out}");
+    }
+}

@@ -98,6 +98,11 @@ pub struct Args {
     pub deadline: super::args::DeadlineArg,
     #[command(flatten)]
     pub clock: super::args::ClockArg,
+    /// Instead of the tables, each model's decision times per level and
+    /// over all: median, p99, maximum, and the decisions past the deadline
+    /// (and for `mcts`, past its budget + 1 ms)
+    #[arg(long)]
+    pub times: bool,
     /// Compare two AI models paired by level, with every human (or
     /// `--humans`): the mean difference of C with its 95% interval
     /// (implies --matrix with these two models).
@@ -471,6 +476,10 @@ pub fn run(args: Args) -> CliResult {
     }
     let (n, clock) = (pairings.len(), args.clock.describe());
     let summary = format!("cobot bench: {what}; {n} pairings; {} humans; {threads} threads; {wall_s:.1} s{clock}", conflict.name());
+    if args.times {
+        super::bench_times::print(&problems, &figures, &model_params, args.format, &summary);
+        return Ok(());
+    }
     match args.format {
         Format::Csv => {
             println!("{}", Row::CSV_HEADER);
