@@ -664,16 +664,54 @@ pub fn decide_by_expectation(
         };
         values.push(super::ActionValue { action: ar, visits: 0, value: expected });
     }
-    // The first of the best in `Action::ALL` order: deterministic.
-    let best = values.iter().fold(None::<&super::ActionValue>, |b, v| match b {
-        Some(b) if b.value <= v.value + 1e-12 => Some(b),
-        _ => Some(v),
-    });
+    // The first of the best in `Action::ALL` order: deterministic; never a
+    // move into a human who is likely to stay ([`into_a_staying_human`]).
+    let best = values.iter().filter(|v| into_a_staying_human(level, state, &goals, &weighed, v.action) <= 0.5).fold(
+        None::<&super::ActionValue>,
+        |b, v| match b {
+            Some(b) if b.value <= v.value + 1e-12 => Some(b),
+            _ => Some(v),
+        },
+    );
     let action = best.map_or(Action::Wait, |v| v.action);
     let mut explanation = explain(solver, splits, state, belief, persist, values);
     explanation.target = served_target(solver, splits, state, belief, action).or(explanation.target);
     explanation.fallback = cut.then_some(Fallback::Likeliest);
     Decision { action, explanation }
+}
+
+/// The probability, over the hypotheses weighed, that the robot's action
+/// `ar` moves into the human's cell while the human stays there (Interact,
+/// Wait, or a move that leads nowhere). Such a move succeeds only if the
+/// human leaves after all; when they stay it fails against them, which the
+/// relaxed value rates as free (the state is the one `Wait` gives) but is
+/// not: it is a collision, the conflict rules count it as pushing, and a
+/// yielding partner steps aside for it. `bayes` does not make a move that
+/// is more likely than not such a bump (`Wait` gives the same state then):
+/// in the open 5x5 set they were 41% of its collisions, nearly all into a
+/// human predicted to Interact on a goal or an item.
+fn into_a_staying_human(
+    level: &crate::level::Level,
+    state: &JointState,
+    goals: &[Weighted],
+    weighed: &[Option<Weighed>],
+    ar: Action,
+) -> f64 {
+    let (Some(r), Some(h)) = (state.robot, state.human) else { return 0.0 };
+    if move_target(level, r.pos, ar) != h.pos || h.pos == r.pos {
+        return 0.0;
+    }
+    let (mut stay, mut mass) = (0.0, 0.0);
+    for ((_, pg, pa), _) in goals.iter().zip(weighed).filter(|(_, w)| w.is_some()) {
+        for ah in Action::ALL {
+            let w = pg * pa[ah.index()];
+            if move_target(level, h.pos, ah) == h.pos {
+                stay += w;
+            }
+            mass += w;
+        }
+    }
+    if mass > 0.0 { stay / mass } else { 0.0 }
 }
 
 /// What weighing a hypothesis looks at.
@@ -889,6 +927,37 @@ mod tests {
         let mut again = Bayes::new(Arc::new(s.clone()), BeliefParams::default());
         assert_eq!(again.decide_with(&ctx), d);
         assert_eq!(m.decide_with(&ctx), d);
+    }
+
+    /// A robot carrying the carrot beside the goal the human stands on, the
+    /// human holding the lettuce (about to deliver it), or with nothing in
+    /// hand and the lettuce still on the floor (about to leave).
+    fn beside_the_human_on_the_goal(human_holds: bool) -> (Solver, JointState) {
+        let s = solver("c.RG.\n..H..\n....l\n");
+        let mut state = JointState::start(s.level());
+        state.robot = Some(AgentState { pos: Pos { x: 2, y: 0 }, holding: Some(0) });
+        state.human = Some(AgentState { pos: Pos { x: 3, y: 0 }, holding: human_holds.then_some(1) });
+        state.floor = if human_holds { 0 } else { 1 << 1 };
+        (s, state)
+    }
+
+    #[test]
+    fn the_robot_does_not_bump_into_a_human_who_is_likely_to_stay() {
+        // About to deliver, the human stays: Right would only bump into them
+        // (it gains only if they leave after all, which is unlikely).
+        let (s, state) = beside_the_human_on_the_goal(true);
+        let states = [state];
+        let ctx = Context { solver: &s, states: &states, actions: &[] };
+        let d = Bayes::new(Arc::new(s.clone()), BeliefParams::default()).decide_with(&ctx);
+        assert_eq!(d.explanation.predicted_action, Some(Action::Interact));
+        assert_eq!(d.action, Action::Wait, "{d:?}");
+        // About to leave for the lettuce, the human frees the goal: the robot
+        // steps onto it behind them.
+        let (s, state) = beside_the_human_on_the_goal(false);
+        let states = [state];
+        let ctx = Context { solver: &s, states: &states, actions: &[] };
+        let d = Bayes::new(Arc::new(s.clone()), BeliefParams::default()).decide_with(&ctx);
+        assert_eq!(d.action, Action::Right, "{d:?}");
     }
 
     /// The value over every split, as it was computed before the frontier.
