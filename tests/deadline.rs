@@ -209,3 +209,73 @@ fn bench_times_gives_each_models_decision_times_per_level_and_over_all() {
         assert_eq!(all[6] == "-", ai == "joint", "only mcts has a budget: {out}");
     }
 }
+
+/// The time each decision of `model` takes by `clock`, its own clock too,
+/// with the greedy human on `level`, in microseconds.
+fn durations_on(model: ModelKind, level: &str, params: ModelParams, clock: Clock) -> Vec<u64> {
+    let s = solver(level);
+    let params = ModelParams { clock: Some(clock.clone()), ..params };
+    let mut sim = Sim::build(s, model, HumanKind::Greedy, &params, &HumanParams::default(), 3);
+    sim.run(&mut |decide: &mut dyn FnMut()| {
+        let t0 = clock.micros();
+        decide();
+        (clock.micros() - t0) * 1000
+    });
+    sim.decide_ns().iter().map(|ns| ns / 1000).collect()
+}
+
+#[test]
+fn every_decision_ends_by_its_deadline_on_the_injected_clock() {
+    // A reading of 20 µs lets most searches end, one of 500 µs stops most.
+    // The fifth of the deadline that joint and bayes leave after their
+    // searches covers the readings that stop them; past the deadline a
+    // decision reads the clock no more than twice (the check that stops it
+    // and the timer's own). Before, an answer to a stall started its six
+    // searches whatever the time: 11 ms for a deadline of 4 on 06.
+    for (step, deadline_ms) in [(20, 16.0), (100, 16.0), (500, 16.0), (20, 4.0), (100, 4.0)] {
+        for level in ["06-narrow-corridor", "13-banquet", "16-two-doors"] {
+            for model in [ModelKind::Joint, ModelKind::Bayes] {
+                let params = ModelParams { deadline_ms, ..ModelParams::default() };
+                let times = durations_on(model, level, params, ticking(step));
+                let limit = (deadline_ms * 1000.0) as u64 + 2 * step;
+                let over: Vec<_> = times.iter().enumerate().filter(|&(_, &t)| t > limit).collect();
+                assert!(over.is_empty(), "{model:?} {level} step {step} deadline {deadline_ms}: {over:?} past {limit} µs");
+            }
+        }
+    }
+}
+
+#[test]
+fn every_mcts_decision_ends_by_its_budget_on_the_injected_clock() {
+    // The budget counts inside the deadline: the search stops at the
+    // smaller, before a simulation that would end past it at the mean pace
+    // (one reading each here) plus what the explanation took the decision
+    // before (none before the first); then it reads the clock at the end
+    // of the search and of the explanation, and the timer once: four
+    // readings at most.
+    for step in [20, 500] {
+        for level in ["06-narrow-corridor", "13-banquet"] {
+            for (budget_ms, deadline_ms) in [(10.0, 16.0), (10.0, 4.0)] {
+                let params = ModelParams { budget_ms, deadline_ms, ..ModelParams::default() };
+                let times = durations_on(ModelKind::Mcts, level, params, ticking(step));
+                let limit = (f64::min(budget_ms, deadline_ms) * 1000.0) as u64 + 4 * step;
+                let over: Vec<_> = times.iter().enumerate().filter(|&(_, &t)| t > limit).collect();
+                assert!(over.is_empty(), "{level} step {step} budget {budget_ms} deadline {deadline_ms}: {over:?} past {limit} µs");
+            }
+        }
+    }
+}
+
+#[test]
+fn past_the_deadline_joint_starts_no_more_searches() {
+    // Every reading is a second, so every search stops at its first look
+    // at the clock. A decision past its deadline then tries one exact
+    // search and one bounded one, whatever it answers: ten readings at
+    // most with the timer's. Before, an answer to a stall on 06 started a
+    // search for each of its six actions (20 readings).
+    for level in ["06-narrow-corridor", "13-banquet"] {
+        let times = durations_on(ModelKind::Joint, level, ModelParams::default(), ticking(1_000_000));
+        let readings: Vec<u64> = times.iter().map(|t| t / 1_000_000).collect();
+        assert!(readings.iter().all(|&r| r <= 10), "{level}: {readings:?}");
+    }
+}

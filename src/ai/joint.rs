@@ -21,7 +21,8 @@
 //! sub-goals), it walks on toward its own sub-goal for a step.
 //!
 //! **Within a deadline** (the robot, given a clock: [`super::deadline`]),
-//! every exact search it runs has until half the deadline. Work is kept
+//! every exact search it runs has until half the deadline, and once one
+//! has run out of it the decision starts no other. Work is kept
 //! between steps: each plan found by the start state it was searched from,
 //! and the optimal cost-to-go of every state along it (a suffix of an
 //! optimal plan is optimal), so a state met again costs no search; and an
@@ -96,6 +97,12 @@ struct Exact<'a> {
     solver: &'a Solver,
     solved: &'a mut Solved,
     deadline: Option<Deadline<'a>>,
+    /// A search of this decision ran out of its time: every later one
+    /// would stop at its first look at the clock with the state's bound,
+    /// so it is not started (an answer to a stall weighs six states; each
+    /// search started past the deadline read the clock twice and evaluated
+    /// the bound, and those added up to more than the deadline again).
+    out_of_time: bool,
 }
 
 impl Exact<'_> {
@@ -107,10 +114,25 @@ impl Exact<'_> {
         }
         let plan = match self.deadline {
             None => self.solver.plan_from(s).steps,
-            Some(d) => self.solver.plan_within(s, &d.budget(DEADLINE_STATES, EXACT_SHARE)).ok()?.0.steps,
+            Some(_) => self.within_time(s).ok()?.steps,
         };
         self.solved.insert(self.solver, s, &plan);
         Some(plan)
+    }
+
+    /// The exact search from `s` until [`EXACT_SHARE`] of the deadline, or
+    /// `Err` with a proved lower bound on the cost past it (the admissible
+    /// bound of `s` itself once the time is out).
+    fn within_time(&mut self, s: &JointState) -> Result<crate::solver::Plan, u32> {
+        let d = self.deadline.expect("a deadline");
+        if self.out_of_time {
+            return Err(self.solver.heuristic(s));
+        }
+        self.solver.plan_within(s, &d.budget(DEADLINE_STATES, EXACT_SHARE)).map(|(plan, _)| plan).map_err(|out| {
+            // Out of states (never within a frame) leaves the time to the next.
+            self.out_of_time = d.spent(EXACT_SHARE);
+            out.lower
+        })
     }
 
     /// The optimal cost from `s`, or `Err` with a proved lower bound on it
@@ -119,14 +141,12 @@ impl Exact<'_> {
         if let Some(&c) = self.solved.costs.get(s) {
             return Ok(c);
         }
-        let Some(d) = self.deadline else { return Ok(self.plan(s).expect("no deadline, no time out").len() as u32) };
-        match self.solver.plan_within(s, &d.budget(DEADLINE_STATES, EXACT_SHARE)) {
-            Ok((plan, _)) => {
-                self.solved.insert(self.solver, s, &plan.steps);
-                Ok(plan.cost())
-            }
-            Err(out) => Err(out.lower),
+        if self.deadline.is_none() {
+            return Ok(self.plan(s).expect("no deadline, no time out").len() as u32);
         }
+        let plan = self.within_time(s)?;
+        self.solved.insert(self.solver, s, &plan.steps);
+        Ok(plan.cost())
     }
 }
 
@@ -224,7 +244,7 @@ impl JointFollower {
 
     /// The exact searches of a decision that started at `deadline`.
     fn exact<'a>(solver: &'a Solver, solved: &'a mut Solved, deadline: Option<Deadline<'a>>) -> Exact<'a> {
-        Exact { solver, solved, deadline }
+        Exact { solver, solved, deadline, out_of_time: false }
     }
 
     /// A new plan from `state`: the canonical exact plan, or, past its time,
