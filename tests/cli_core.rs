@@ -214,3 +214,22 @@ fn help_of_every_core_command_shows_an_example() {
         assert!(out.contains(&format!("cobot {cmd}")), "{cmd} --help shows the command:\n{out}");
     }
 }
+
+#[test]
+fn a_negative_number_after_a_space_gets_the_flags_own_message() {
+    // clap took `-inf` for a flag `-i` ("unexpected argument '-i'"), while
+    // `--beta=-inf` got the proper message.
+    for (flag, value, says) in [
+        ("--beta", "-inf", "β must be a finite number"),
+        ("--deadline-ms", "-5", "is not a deadline"),
+        ("--budget-ms", "-3", "--budget-ms must be a positive number"),
+        ("--switch", "-1", "--switch must be a probability"),
+        ("--model-beta", "-2", "β must be a finite number"),
+        ("--solve-timeout", "-1", "is not a positive number of seconds"),
+    ] {
+        let o = cobot(&["sim", "01-first-salad", "--model", "mcts", flag, value]);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{flag} {value}: {}", stderr(&o));
+        assert_no_panic(&o);
+    }
+}

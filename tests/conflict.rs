@@ -312,3 +312,41 @@ fn a_robot_does_not_wait_with_a_person_who_waits_for_it() {
         assert!(delivered >= 2, "{ai:?} delivered {delivered} items in 40 steps");
     }
 }
+
+/// A person of a game played in tmux on 06: walks empty-handed into the
+/// corridor, next to the goal, stands there for a while, then walks out to
+/// the left room and leaves the rest to the robot.
+struct StandsInTheCorridor;
+
+impl SimHuman for StandsInTheCorridor {
+    fn kind(&self) -> HumanKind {
+        HumanKind::Static
+    }
+    fn act(&mut self, ctx: &Context) -> Action {
+        use Action::*;
+        match ctx.t() {
+            0..2 => Up,
+            2..6 => Right,
+            30..36 => Left,
+            _ => Wait,
+        }
+    }
+}
+
+#[test]
+fn a_robot_waits_calmly_for_a_person_who_stands_in_the_corridor() {
+    // Played: bayes, holding the carrot, walked into the corridor behind the
+    // person, backed out to the mouth, waited, and again, every 7 steps.
+    let level = shipped::load(shipped::find("06-narrow-corridor").unwrap()).unwrap();
+    let solver = Arc::new(Solver::new(&level));
+    for ai in ADAPTIVE {
+        let model = ai.build(solver.clone(), &params(), 1);
+        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(StandsInTheCorridor)));
+        sim.run(&mut untimed);
+        let s = sim.session();
+        let acts: Vec<Action> = s.actions().iter().map(|a| a.robot).collect();
+        let moves = acts[12..30].iter().filter(|a| Action::MOVES.contains(a)).count();
+        assert!(moves <= 4, "{ai:?} moved {moves} times in 18 steps while the person stood in the corridor: {acts:?}");
+        assert!(s.state().is_done(solver.level()), "{ai:?}: not finished after {} steps: {acts:?} {:?}", s.t(), s.state());
+    }
+}

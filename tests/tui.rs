@@ -955,3 +955,17 @@ fn the_picker_warns_once_of_a_level_that_cannot_be_won() {
     assert_eq!(s.matches("warning: max_steps = 5 is below").count(), 1, "{s}");
     assert!(s.contains("!10"), "the par column marks it:\n{s}");
 }
+
+#[test]
+fn the_replay_of_a_simulated_human_speaks_of_the_human_not_you() {
+    // Before, the status line said "You moved" of a simulated human.
+    let mut app = App::replay(test_replay(None).with_human("simulated human (greedy)"), Theme::default());
+    app.handle_key(&key(KeyCode::Right));
+    let s = screen(&app, 120, 40);
+    assert!(s.contains("The human moved") || s.contains("The human picked up"), "{s}");
+    assert!(!s.contains("You moved") && !s.contains("You picked"), "{s}");
+    let mut person = App::replay(test_replay(None), Theme::default());
+    person.handle_key(&key(KeyCode::Right));
+    let s = screen(&person, 120, 40);
+    assert!(s.contains("You moved") || s.contains("You picked up"), "{s}");
+}

@@ -47,7 +47,9 @@
 //!    left to the model. Standing still at the mouth of a passage that the
 //!    partner is in and will come out through, the robot gives way.
 //! 6. **Both waiting**: when both cooks have stood still for [`PATIENCE`]
-//!    steps and the model would wait again, the robot goes first.
+//!    steps and the model would wait again, the robot goes first. A robot
+//!    whose model leaves every item left to the partner takes one itself
+//!    after [`IDLE_PARTNER`] such steps.
 //! 7. **No dithering**: a move that does not bring the robot closer to its
 //!    target and would undo the move before last (Left, Right, Left) is a
 //!    `Wait`: idle moves are `Wait` or monotone.
@@ -55,7 +57,8 @@
 //! `joint` follows its exact joint plan, which already schedules both cooks
 //! around each other, as long as the partner plays along: the rules apply
 //! to it from a collision (the partner has left the plan) for
-//! [`MAX_GIVE_WAY`] steps, not otherwise.
+//! [`MAX_GIVE_WAY`] steps, and while the partner stands still in a one-cell
+//! passage on the robot's only way, not otherwise.
 //!
 //! The partner's *predicted path* is every cell on some shortest path from
 //! the partner to the cell of its predicted sub-goal (the model's
@@ -89,6 +92,10 @@ pub const PATIENCE: usize = 2;
 /// ([`crate::human::yielding::ROBOT_WAITS`]), so that the two do not both
 /// go at the same step (they met again and again at a goal).
 pub const OFFER: usize = 3;
+/// Steps both cooks stand still, the robot with nothing to do and items
+/// left, before the robot takes one itself (rule 6): twice [`OFFER`], long
+/// enough for a person to show that they are not about to take it.
+pub const IDLE_PARTNER: usize = 2 * OFFER;
 /// Failed moves of the partner into the robot in a row after which the
 /// robot, holding its ground in a passage, stops waiting for it to back out.
 pub const HOLD_AGAINST: usize = 4;
@@ -329,6 +336,20 @@ impl Scene<'_> {
             && refuge(self.solver, self.partner, self.me, self.my_to).is_none()
     }
 
+    /// Whether the partner stands still (by choice, for [`PATIENCE`] steps)
+    /// in a one-cell passage, between the robot and its target in that
+    /// passage: the partner can only come out toward the robot, and until it
+    /// does the robot cannot get there, so it is not waiting for the robot
+    /// (the robot that took it so went in, boxed it in, backed out, and
+    /// again). One that pushes to come out is not standing; one with a way
+    /// on out of the passage's other end is left to the other rules.
+    fn blocks_the_passage(&self) -> bool {
+        stood_still(self.ctx, Agent::Human, PATIENCE)
+            && on_path(self.solver, self.me, self.my_to, self.partner)
+            && passage_of(self.solver, self.partner).contains(&self.my_to)
+            && step_around(self.solver, self.me, self.my_to, self.partner).is_none()
+    }
+
     /// Whether the partner stood where it is for the last [`PATIENCE`] steps
     /// by choice (not pushing into the robot): it waits for the robot.
     fn partner_still(&self, other: Agent) -> bool {
@@ -383,7 +404,10 @@ impl Resolving {
         let t = s.ctx.t();
         let recent =
             (t.saturating_sub(MAX_GIVE_WAY)..t).any(|i| was_blocked(s.ctx, Agent::Robot, i) || was_blocked(s.ctx, Agent::Human, i));
-        let planned = self.model.kind() == ModelKind::Joint && !recent;
+        // A partner standing still where the robot's only way goes is not
+        // playing along either (the plan has it move).
+        let stands_in_the_way = s.blocks_the_passage();
+        let planned = self.model.kind() == ModelKind::Joint && !recent && !stands_in_the_way;
         if planned {
             self.give_way = None;
             return None;
@@ -411,11 +435,12 @@ impl Resolving {
         // waiting for the robot, which PATIENCE then finds out.
         let moved = s.ctx.states[g.started].agent(self.me.other()).is_some_and(|a| a.pos != s.partner);
         let passed = g.reason != Reason::Done && moved && !on_path(s.solver, s.me, s.my_to, s.partner);
-        let declined = waited && partner_still && g.reason != Reason::Done;
+        let blocks = s.blocks_the_passage();
+        let declined = waited && partner_still && g.reason != Reason::Done && !blocks;
         if declined {
             self.declined = Some(t);
         }
-        let over = t >= g.started + MAX_GIVE_WAY || passed || declined;
+        let over = (t >= g.started + MAX_GIVE_WAY && !blocks) || passed || declined;
         let in_the_way = g.reason == Reason::Done && on_path(s.solver, s.partner, s.partner_to, g.cell);
         if over || in_the_way || s.me == s.partner {
             self.give_way = None;
@@ -573,7 +598,7 @@ impl Resolving {
         // about to enter it, not to one still on its way.
         let depth = if cells.contains(&s.my_to) { 2 * s.solver.dist(target, s.my_to).unwrap_or(0) + 2 } else { cells.len() as u32 + 1 };
         let still = s.partner_still(other);
-        let waits_for_me = still && self.declined.is_some_and(|d| s.ctx.t() < d + MAX_GIVE_WAY);
+        let waits_for_me = still && self.declined.is_some_and(|d| s.ctx.t() < d + MAX_GIVE_WAY) && !s.blocks_the_passage();
         let coming = arrival.is_some_and(|a| a <= depth.min(IMMINENT)) && (inside || (!still && s.approaching())) && !waits_for_me;
         let leaving = inside && on_path(s.solver, s.partner, s.partner_to, s.me) && !waits_for_me;
         if !(coming || leaving) {
@@ -615,14 +640,40 @@ impl Resolving {
 /// robot, predicting it to come back, waited for it.)
 fn both_waiting(s: &Scene, proposed: Action) -> Option<(Action, String)> {
     let level = s.solver.level();
-    if proposed == Action::Interact || move_target(level, s.me, proposed) != s.me || s.my_to == s.me {
+    if proposed == Action::Interact || move_target(level, s.me, proposed) != s.me {
         return None;
+    }
+    if s.my_to == s.me {
+        return take_what_is_left(s);
     }
     if !stood_still(s.ctx, Agent::Robot, PATIENCE) || !stood_still(s.ctx, Agent::Human, PATIENCE) {
         return None;
     }
     let a = step_around(s.solver, s.me, s.my_to, s.partner).filter(|&a| move_target(level, s.me, a) != s.partner)?;
     Some((a, "both waiting for the other: going first".into()))
+}
+
+/// Rule 6, for a robot with no target of its own that leaves the items
+/// to the partner (`goal` does): after [`IDLE_PARTNER`] steps in which
+/// neither moved, it takes its own greedy sub-goal. (A person who stopped
+/// beside the last item was left it for good.)
+fn take_what_is_left(s: &Scene) -> Option<(Action, String)> {
+    let robot = s.state.robot?;
+    if s.state.floor == 0 || robot.holding.is_some() {
+        return None;
+    }
+    if !stood_still(s.ctx, Agent::Robot, IDLE_PARTNER) || !stood_still(s.ctx, Agent::Human, IDLE_PARTNER) {
+        return None;
+    }
+    let goal = SoloState::of(s.state, Agent::Robot)?.next_subgoal(s.solver)?;
+    let cell = subgoal_cell(s.solver, s.me, goal);
+    let level = s.solver.level();
+    let a = if cell == s.me {
+        Action::Interact
+    } else {
+        step_around(s.solver, s.me, cell, s.partner).filter(|&a| move_target(level, s.me, a) != s.partner)?
+    };
+    Some((a, format!("the partner has stood still for {IDLE_PARTNER} steps: taking what is left")))
 }
 
 /// Rule 7: an idle move that undoes the move before last is a `Wait`.

@@ -58,7 +58,7 @@ pub struct DeadlineArg {
     /// The time one decision of the AI partner may take, in milliseconds,
     /// for every model (`mcts`'s --budget-ms counts inside it; `joint`
     /// falls back to a bounded-suboptimal plan past it).
-    #[arg(long, value_name = "MS", default_value_t = DEFAULT_DEADLINE_MS, value_parser = parse_deadline)]
+    #[arg(long, allow_hyphen_values = true, value_name = "MS", default_value_t = DEFAULT_DEADLINE_MS, value_parser = parse_deadline)]
     pub deadline_ms: f64,
 }
 
@@ -250,7 +250,7 @@ pub fn episodes_dir(dir: Option<&Path>) -> Result<PathBuf, CliError> {
 pub struct BudgetArgs {
     /// Time limit of the exact solve of T*, in seconds (past it, par is
     /// given as bounds); a further half second at most finds the upper bound.
-    #[arg(long, value_name = "SECONDS", default_value_t = Budget::DEFAULT_TIMEOUT_S, value_parser = parse_seconds)]
+    #[arg(long, allow_hyphen_values = true, value_name = "SECONDS", default_value_t = Budget::DEFAULT_TIMEOUT_S, value_parser = parse_seconds)]
     pub solve_timeout: f64,
     /// Memory cap of the exact solve, in MB (about 64 bytes per state kept).
     #[arg(long, value_name = "MB", default_value_t = (Budget::DEFAULT_MEMORY >> 20) as u64, value_parser = clap::value_parser!(u64).range(1..))]

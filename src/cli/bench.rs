@@ -84,7 +84,7 @@ pub struct Args {
     pub threads: Option<usize>,
     /// Rationality β of the `boltzmann` human (and of the models that
     /// model one).
-    #[arg(long, default_value_t = 2.0, value_parser = super::args::parse_beta)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 2.0, value_parser = super::args::parse_beta)]
     pub beta: f64,
     /// After the tables, draw mean C per AI model for each human as text
     /// bars.

@@ -12,7 +12,7 @@ use cobot::human::{HumanKind, HumanParams};
 #[derive(clap::Args, Debug, Clone)]
 pub struct BeyondArgs {
     /// `mcts`: search time per decision in milliseconds.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 10.0)]
     pub budget_ms: f64,
     /// `mcts`: exactly N simulations per decision instead of a time budget
     /// (deterministic for a seed).
@@ -24,16 +24,16 @@ pub struct BeyondArgs {
     /// `fickle` human: probability per step of turning to another item;
     /// `bayes`/`mcts`: the switch probability of their human model
     /// (unless `--model-switch` is given).
-    #[arg(long, value_name = "P", default_value_t = 0.1)]
+    #[arg(long, allow_hyphen_values = true, value_name = "P", default_value_t = 0.1)]
     pub switch: f64,
     /// `bayes`/`mcts`: the switch probability of their human model.
-    #[arg(long, value_name = "P")]
+    #[arg(long, allow_hyphen_values = true, value_name = "P")]
     pub model_switch: Option<f64>,
     /// `bayes`/`mcts`: prior over the human's sub-goals.
     #[arg(long, value_enum, default_value_t = Prior::Uniform)]
     pub prior: Prior,
     /// `bayes`/`mcts`: rationality β of their human model (default: `--beta`).
-    #[arg(long, value_parser = super::args::parse_beta)]
+    #[arg(long, allow_hyphen_values = true, value_parser = super::args::parse_beta)]
     pub model_beta: Option<f64>,
     /// `replan`: predict the human's next action by least commitment (all
     /// its optimal plans, thesis 5.4.3.B) or from its first optimal plan.

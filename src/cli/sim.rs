@@ -45,7 +45,7 @@ pub struct Args {
     pub seed: u64,
     /// Rationality β of the `boltzmann` human (and of the models that
     /// model one).
-    #[arg(long, default_value_t = 2.0, value_parser = super::args::parse_beta)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 2.0, value_parser = super::args::parse_beta)]
     pub beta: f64,
     /// What a planning simulated human does when the robot is in its way:
     /// `yield` gives way after two blocked moves, `push` never does (the

@@ -120,7 +120,43 @@ pub fn noop_mark(o: CookOutcome, ascii: bool) -> Option<String> {
 
 /// The status line of a step, in plain words: what happened to the
 /// player first, then what the robot did that matters.
-pub fn sentence(grid: &Grid, after: &JointState, f: &StepFeedback) -> String {
+/// Who the status line speaks of as the human: the player ("you"), or a
+/// simulated human watched in a replay ("the human").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Voice {
+    Person,
+    Simulated,
+}
+
+impl Voice {
+    /// The voice for a scene's human: "you" is the person playing.
+    pub fn of(human: &str) -> Voice {
+        if human == "you" { Voice::Person } else { Voice::Simulated }
+    }
+    /// The subject at the start of a sentence, and its verb forms.
+    fn you(self) -> &'static str {
+        match self {
+            Voice::Person => "You",
+            Voice::Simulated => "The human",
+        }
+    }
+    /// `verb` for "you" and `verb_s` for "the human".
+    fn verb(self, verb: &'static str, verb_s: &'static str) -> &'static str {
+        match self {
+            Voice::Person => verb,
+            Voice::Simulated => verb_s,
+        }
+    }
+    /// The human as an object or after a colon: "you" / "the human".
+    fn object(self) -> &'static str {
+        match self {
+            Voice::Person => "you",
+            Voice::Simulated => "the human",
+        }
+    }
+}
+
+pub fn sentence(grid: &Grid, after: &JointState, f: &StepFeedback, voice: Voice) -> String {
     let count = format!("{}/{}", after.delivered.count_ones(), grid.n_items());
     let goal_taken = |target: Pos| grid.is_goal(target);
     let both_bumped = matches!(
@@ -134,20 +170,20 @@ pub fn sentence(grid: &Grid, after: &JointState, f: &StepFeedback) -> String {
     if both_bumped {
         let swap = matches!(f.human, CookOutcome::Blocked { by: Blocked::Swap, .. });
         parts.push(if swap {
-            "You and the robot tried to swap places: both stay".into()
+            format!("{} and the robot tried to swap places: both stay", voice.you())
         } else {
-            "You and the robot tried to enter the same cell: both stay".into()
+            format!("{} and the robot tried to enter the same cell: both stay", voice.you())
         });
     } else {
         for agent in [Agent::Human, Agent::Robot] {
             let o = f.of(agent);
             let who = match agent {
-                Agent::Human => "You",
+                Agent::Human => voice.you(),
                 Agent::Robot => "The robot",
             };
             let stays = match agent {
-                Agent::Human => "you stay",
-                Agent::Robot => "it stays",
+                Agent::Human => format!("{} {}", voice.object(), voice.verb("stay", "stays")),
+                Agent::Robot => "it stays".into(),
             };
             let s = match o {
                 CookOutcome::PickedUp(i) => format!("{who} picked up the {}", grid.item_name(i)),
@@ -156,18 +192,19 @@ pub fn sentence(grid: &Grid, after: &JointState, f: &StepFeedback) -> String {
                 CookOutcome::Blocked { by: Blocked::Edge, .. } => format!("The edge of the kitchen: {stays}"),
                 CookOutcome::Blocked { target, .. } if goal_taken(target) => match agent {
                     Agent::Human => "The goal is taken: the robot stands on it".into(),
-                    Agent::Robot => "The robot waits: you stand on the goal".into(),
+                    Agent::Robot => format!("The robot waits: {} {} on the goal", voice.object(), voice.verb("stand", "stands")),
                 },
                 CookOutcome::Blocked { .. } => match agent {
-                    Agent::Human => "The robot is in the way: you stay".into(),
-                    Agent::Robot => "The robot bumped into you: it stays".into(),
+                    Agent::Human => format!("The robot is in the way: {stays}"),
+                    Agent::Robot => format!("The robot bumped into {}: it stays", voice.object()),
                 },
                 CookOutcome::NothingToPickUp if agent == Agent::Human => "Nothing to pick up here".into(),
                 CookOutcome::HandsFull(i) if agent == Agent::Human => {
-                    format!("You already hold the {}: one item per hand, deliver it on a goal", grid.item_name(i))
+                    let hold = voice.verb("hold", "holds");
+                    format!("{} already {hold} the {}: one item per hand, deliver it on a goal", voice.you(), grid.item_name(i))
                 }
-                CookOutcome::Moved if agent == Agent::Human => "You moved".into(),
-                CookOutcome::Waited if agent == Agent::Human => "You waited".into(),
+                CookOutcome::Moved if agent == Agent::Human => format!("{who} moved"),
+                CookOutcome::Waited if agent == Agent::Human => format!("{who} waited"),
                 CookOutcome::Moved => "The robot moved".into(),
                 CookOutcome::Waited => "The robot waited".into(),
                 _ => continue,
@@ -201,7 +238,7 @@ pub const STILL_STEPS: usize = 3;
 
 /// The status after the steps played so far (`states` has one more entry
 /// than `actions` and `events`); `None` before the first step.
-pub fn status(grid: &Grid, states: &[JointState], actions: &[JointAction], events: &[Events]) -> Option<Status> {
+pub fn status(grid: &Grid, states: &[JointState], actions: &[JointAction], events: &[Events], voice: Voice) -> Option<Status> {
     let t = actions.len();
     if t == 0 || states.len() <= t || events.len() < t {
         return None;
@@ -231,8 +268,8 @@ pub fn status(grid: &Grid, states: &[JointState], actions: &[JointAction], event
             _ => {}
         }
     }
-    let mut text = sentence(grid, after, &f);
-    if let Some(w) = waiting(states, actions).filter(|_| !after.is_done(grid)) {
+    let mut text = sentence(grid, after, &f, voice);
+    if let Some(w) = waiting(states, actions, voice).filter(|_| !after.is_done(grid)) {
         text = if text.is_empty() { w } else { format!("{text}. {w}") };
     }
     Some(Status { text, tone, cells })
@@ -240,7 +277,7 @@ pub fn status(grid: &Grid, states: &[JointState], actions: &[JointAction], event
 
 /// Who waits for whom, once neither cook has moved or interacted for
 /// [`STILL_STEPS`] steps or more.
-fn waiting(states: &[JointState], actions: &[JointAction]) -> Option<String> {
+fn waiting(states: &[JointState], actions: &[JointAction], voice: Voice) -> Option<String> {
     let still = (0..actions.len()).rev().take_while(|&i| states[i] == states[i + 1]).count();
     if still < STILL_STEPS {
         return None;
@@ -249,9 +286,13 @@ fn waiting(states: &[JointState], actions: &[JointAction]) -> Option<String> {
     let all = |agent: Agent| recent.iter().all(|ja| ja.of(agent) == Action::Wait);
     Some(match (all(Agent::Robot), all(Agent::Human)) {
         (true, true) => format!("Nobody has moved for {still} steps"),
-        (true, false) => format!("The robot has waited {still} steps for you: make way or go ahead"),
-        (false, true) => format!("You have waited {still} steps: the robot is stuck too, move to let it pass"),
-        (false, false) => format!("You and the robot have blocked each other for {still} steps: step aside"),
+        // Advice is for the person playing; a replay of a simulated human only says what happened.
+        (true, false) if voice == Voice::Person => format!("The robot has waited {still} steps for you: make way or go ahead"),
+        (false, true) if voice == Voice::Person => format!("You have waited {still} steps: the robot is stuck too, move to let it pass"),
+        (false, false) if voice == Voice::Person => format!("You and the robot have blocked each other for {still} steps: step aside"),
+        (true, false) => format!("The robot has waited {still} steps for the human"),
+        (false, true) => format!("The human has waited {still} steps, and the robot is stuck"),
+        (false, false) => format!("The human and the robot have blocked each other for {still} steps"),
     })
 }
 
@@ -306,11 +347,12 @@ mod tests {
         }
         let f = explain(&level, &states[0], actions[0], &states[1], &events[0]);
         assert!(matches!(f.human, CookOutcome::Blocked { by: Blocked::SameCell, .. }), "{f:?}");
-        assert_eq!(sentence(&level, &states[1], &f), "You and the robot tried to enter the same cell: both stay");
+        assert_eq!(sentence(&level, &states[1], &f, Voice::Person), "You and the robot tried to enter the same cell: both stay");
+        assert_eq!(sentence(&level, &states[1], &f, Voice::Simulated), "The human and the robot tried to enter the same cell: both stay");
         assert_eq!(noop_mark(f.human, true).as_deref(), Some("x bump"));
         let f = explain(&level, &states[1], actions[1], &states[2], &events[1]);
         assert_eq!(f.human, CookOutcome::Blocked { by: Blocked::Edge, target: Pos::new(2, 0) });
-        let s = status(&level, &states[..2], &actions[..1], &events[..1]).unwrap();
+        let s = status(&level, &states[..2], &actions[..1], &events[..1], Voice::Person).unwrap();
         assert_eq!(s.tone, Tone::Bad);
         assert_eq!(s.cells, vec![(Pos::new(1, 0), Tone::Bad), (Pos::new(1, 0), Tone::Bad)]);
         let pm = post_mortem(&level, &states, &actions, &events);

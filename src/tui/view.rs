@@ -84,7 +84,7 @@ impl Scene<'_> {
         }
     }
     pub fn status(&self) -> Option<Status> {
-        feedback::status(self.level, self.states, self.actions, self.events)
+        feedback::status(self.level, self.states, self.actions, self.events, feedback::Voice::of(self.human))
     }
 }
 
