@@ -314,9 +314,11 @@ fn a_robot_does_not_wait_with_a_person_who_waits_for_it() {
 }
 
 /// A person of a game played in tmux on 06: walks empty-handed into the
-/// corridor, next to the goal, stands there for a while, then walks out to
-/// the left room and leaves the rest to the robot.
-struct StandsInTheCorridor;
+/// corridor, next to the goal (or onto it), stands there for a while, then
+/// walks out to the left room and leaves the rest to the robot.
+struct StandsInTheCorridor {
+    onto_the_goal: bool,
+}
 
 impl SimHuman for StandsInTheCorridor {
     fn kind(&self) -> HumanKind {
@@ -324,10 +326,11 @@ impl SimHuman for StandsInTheCorridor {
     }
     fn act(&mut self, ctx: &Context) -> Action {
         use Action::*;
+        let depth = if self.onto_the_goal { 7 } else { 6 };
         match ctx.t() {
             0..2 => Up,
-            2..6 => Right,
-            30..36 => Left,
+            t if t < depth => Right,
+            t if (30..30 + depth).contains(&t) => Left,
             _ => Wait,
         }
     }
@@ -339,14 +342,17 @@ fn a_robot_waits_calmly_for_a_person_who_stands_in_the_corridor() {
     // person, backed out to the mouth, waited, and again, every 7 steps.
     let level = shipped::load(shipped::find("06-narrow-corridor").unwrap()).unwrap();
     let solver = Arc::new(Solver::new(&level));
-    for ai in ADAPTIVE {
+    for (ai, onto_the_goal) in ADAPTIVE.into_iter().flat_map(|ai| [(ai, false), (ai, true)]) {
         let model = ai.build(solver.clone(), &params(), 1);
-        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(StandsInTheCorridor)));
+        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(StandsInTheCorridor { onto_the_goal })));
         sim.run(&mut untimed);
         let s = sim.session();
         let acts: Vec<Action> = s.actions().iter().map(|a| a.robot).collect();
         let moves = acts[12..30].iter().filter(|a| Action::MOVES.contains(a)).count();
-        assert!(moves <= 4, "{ai:?} moved {moves} times in 18 steps while the person stood in the corridor: {acts:?}");
+        assert!(
+            moves <= 4,
+            "{ai:?} moved {moves} times in 18 steps while the person stood in the corridor (on the goal: {onto_the_goal}): {acts:?}"
+        );
         assert!(s.state().is_done(solver.level()), "{ai:?}: not finished after {} steps: {acts:?} {:?}", s.t(), s.state());
     }
 }

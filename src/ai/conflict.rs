@@ -347,7 +347,7 @@ impl Scene<'_> {
         stood_still(self.ctx, Agent::Human, PATIENCE)
             && on_path(self.solver, self.me, self.my_to, self.partner)
             && passage_of(self.solver, self.partner).contains(&self.my_to)
-            && step_around(self.solver, self.me, self.my_to, self.partner).is_none()
+            && (self.partner == self.my_to || step_around(self.solver, self.me, self.my_to, self.partner).is_none())
     }
 
     /// Whether the partner stood where it is for the last [`PATIENCE`] steps
