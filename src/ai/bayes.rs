@@ -29,7 +29,13 @@
 //! move, the human is predicted to repeat it ([`PERSISTENCE`]) and a step
 //! that changes nothing costs [`STANDOFF`] more, so that the robot gives way
 //! instead of pushing forever; and a human with nothing left to do is an
-//! obstacle the robot's last delivery walks around.
+//! obstacle the robot's last delivery walks around. Two more for collisions
+//! (issue 9): once the human has collided with the robot in the episode,
+//! they are taken not to plan around it, and a predicted step in which
+//! either cook's move fails because of the other costs [`STANDOFF`] too
+//! under every sub-goal hypothesis ([`predicted_clash`]); and the robot
+//! makes no move into a human who is likely to stay
+//! ([`into_a_staying_human`]).
 //!
 //! **Within a deadline** ([`super::deadline`]) it weighs the hypotheses
 //! likeliest first and leaves out those that would end past three quarters
@@ -52,6 +58,7 @@ use super::human_model::{action_probs, goal_cost, is_open, sub_goals};
 use super::{Decision, Explanation};
 use crate::agent::{Context, SubGoal};
 use crate::grid::UNREACHABLE;
+use crate::metrics::is_collision_step;
 use crate::solver::{Solver, split_cost};
 use crate::world::{Action, Agent, AgentState, ItemSet, JointAction, JointState, Pos, move_target, solo_step, step};
 
@@ -546,7 +553,8 @@ impl Bayes {
     pub fn decide_with(&mut self, ctx: &Context) -> Decision {
         let deadline = self.deadline.as_ref().map(|(clock, ms)| Deadline::start(clock, *ms));
         let belief = self.tracker.update(ctx).clone();
-        decide_by_expectation(&self.solver, &mut self.splits, ctx.state(), &belief, blocked_human_move(ctx), deadline)
+        let collided = (0..ctx.t()).any(|i| is_collision_step(ctx.solver.level(), ctx.states, ctx.actions, i));
+        decide_by_expectation(&self.solver, &mut self.splits, ctx.state(), &belief, blocked_human_move(ctx), collided, deadline)
     }
 }
 
@@ -623,7 +631,8 @@ type Weighted = (Hypothesis, f64, [f64; 6]);
 type Weighed = Vec<Vec<(f64, f64)>>;
 
 /// One-step expected team time under `belief` (see the module docs).
-/// `persist` is a blocked human move ([`blocked_human_move`]). Within a
+/// `persist` is a blocked human move ([`blocked_human_move`]); `collided`
+/// whether the two have collided in this episode ([`predicted_clash`]). Within a
 /// `deadline`, the hypotheses are weighed likeliest first, and those that
 /// would end past [`WEIGH_SHARE`] of it are left out (at least one is
 /// weighed); the explanation then says so ([`Fallback::Likeliest`]). With
@@ -634,6 +643,7 @@ pub fn decide_by_expectation(
     state: &JointState,
     belief: &Belief,
     persist: Option<Action>,
+    collided: bool,
     deadline: Option<Deadline>,
 ) -> Decision {
     let level = solver.level();
@@ -645,7 +655,7 @@ pub fn decide_by_expectation(
         .filter(|(_, p)| *p > NEGLIGIBLE)
         .map(|(g, p)| (g, p, hypothesis_actions_with(solver, state, g, beta, persist, tuning.persistence)))
         .collect();
-    let scale = Scale { solver, state, robot_actions: &robot_actions, persist, tuning };
+    let scale = Scale { solver, state, robot_actions: &robot_actions, persist, collided, tuning };
     let (weighed, cut) = scale.weigh_likeliest(splits, &goals, deadline);
     let mut values = Vec::with_capacity(robot_actions.len());
     for (j, &ar) in robot_actions.iter().enumerate() {
@@ -720,6 +730,7 @@ struct Scale<'a> {
     state: &'a JointState,
     robot_actions: &'a [Action],
     persist: Option<Action>,
+    collided: bool,
     tuning: Tuning,
 }
 
@@ -760,14 +771,45 @@ impl Scale<'_> {
                 if w <= NEGLIGIBLE * NEGLIGIBLE {
                     continue;
                 }
-                let next = step(self.solver.level(), state, JointAction::new(ar, ah));
+                let ja = JointAction::new(ar, ah);
+                let next = step(self.solver.level(), state, ja);
                 let value = hypothesis_value(self.solver, splits, &next, Some(g)).cost_with(tuning.work_weight);
-                terms.push((w, w * (1.0 + value + standoff_with(state, &next, self.persist, tuning.standoff))));
+                let standoff = standoff_with(state, &next, self.persist, tuning.standoff);
+                let clash = predicted_clash(self.solver, g, self.collided, state, ja, &next, tuning.standoff);
+                terms.push((w, w * (1.0 + value + standoff.max(clash))));
             }
             terms
         };
         self.robot_actions.iter().map(|&ar| weigh_action(splits, ar)).collect()
     }
+}
+
+/// `charge` ([`Tuning::standoff`], by default [`STANDOFF`]) for a predicted
+/// step from `state` by `action` to `next` in which either cook's move fails
+/// because of the other (a collision step, [`is_collision_step`]), once the
+/// two have `collided` in this episode and under a sub-goal hypothesis;
+/// else 0. The human model ignores the robot, and the relaxed value after
+/// the step ignores collisions, so a head-on meeting looked as cheap as one
+/// lost step. But a human who has collided with the robot does not plan
+/// around it: they push on, as after a block, and the meeting is a standoff
+/// that costs what giving way does. A human acting at random (the idle
+/// hypothesis) does not insist, and one who has never collided with the
+/// robot (e.g. the `joint` human, which plans around it) is not charged:
+/// charged from the first step, `bayes` lost 0.014 in mean C with the
+/// `joint` human on the open 5x5 set. On the mixed congested set it made
+/// its collision rate 3.2-3.3% instead of 3.6-4.1% (README, Results).
+pub fn predicted_clash(
+    solver: &Solver,
+    hypothesis: Hypothesis,
+    collided: bool,
+    state: &JointState,
+    action: JointAction,
+    next: &JointState,
+    charge: f64,
+) -> f64 {
+    let purposeful = matches!(hypothesis, Hypothesis::Goal(_));
+    let clash = collided && purposeful && is_collision_step(solver.level(), &[*state, *next], &[action], 0);
+    if clash { charge } else { 0.0 }
 }
 
 /// The target the chosen action serves: the action is an expectation over
@@ -960,6 +1002,28 @@ mod tests {
         assert_eq!(d.action, Action::Right, "{d:?}");
     }
 
+    #[test]
+    fn after_a_collision_the_robot_steps_off_a_head_on_meeting() {
+        // The human carries the carrot to the goal on the left, through the
+        // robot's cell; the robot heads for the lettuce on the right,
+        // through the human's. Going around costs the robot two steps.
+        let s = solver("...c..\nG.RH.l\n......\n");
+        let mut state = JointState::start(s.level());
+        state.human = Some(AgentState { pos: Pos { x: 3, y: 1 }, holding: Some(0) });
+        state.floor = 1 << 1;
+        let belief = Belief::new(&s, &state, BeliefParams::default());
+        let decide = |collided| decide_by_expectation(&s, &mut Splits::default(), &state, &belief, None, collided, None);
+        // Never collided: the human may plan around the robot, and the
+        // relaxed value rates the meeting as one lost step: it presses on.
+        let first = decide(false);
+        assert_eq!(first.explanation.predicted_action, Some(Action::Left));
+        assert!(!matches!(first.action, Action::Up | Action::Down), "{first:?}");
+        // Once they have collided, a head-on meeting costs what giving way
+        // does: the robot steps off the human's way.
+        let after = decide(true);
+        assert!(matches!(after.action, Action::Up | Action::Down), "{after:?}");
+    }
+
     /// The value over every split, as it was computed before the frontier.
     fn over_every_split(s: &Solver, state: &JointState, goal: Option<SubGoal>) -> RelaxedValue {
         let (r, h) = (state.robot.unwrap(), state.human.unwrap());
@@ -1032,7 +1096,7 @@ mod tests {
         let ctx = Context { solver: &s, states: &states, actions: &[ja] };
         let belief = BeliefTracker::new(BeliefParams::default()).update(&ctx).clone();
         let decide = |belief: &Belief, deadline: Option<Deadline>| {
-            decide_by_expectation(&s, &mut Splits::default(), ctx.state(), belief, None, deadline)
+            decide_by_expectation(&s, &mut Splits::default(), ctx.state(), belief, None, false, deadline)
         };
         let clock = ticking(1_000_000);
         let cut = decide(&belief, Some(Deadline::start(&clock, 16.0)));
