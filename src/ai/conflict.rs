@@ -15,7 +15,8 @@
 //!    the same cell), the robot waits instead.
 //! 2. **Goal taken**: holding an item, with the partner standing on the
 //!    nearest goal cell for a second step, the robot delivers to the nearest
-//!    free goal instead, walking around the partner.
+//!    free goal instead, walking around the partner; with no other goal, it
+//!    does not step into the partner (it waits).
 //! 3. **Done**: with nothing left on the floor and nothing in hand, the
 //!    robot leaves the goal cells, the one-cell passages and the partner's
 //!    predicted path, to the nearest cell that is none of these, and waits.
@@ -58,7 +59,8 @@
 //! around each other, as long as the partner plays along: the rules apply
 //! to it from a collision (the partner has left the plan) for
 //! [`MAX_GIVE_WAY`] steps, and while the partner stands still in a one-cell
-//! passage on the robot's only way, not otherwise.
+//! passage on the robot's only way or on the goal the robot carries an item
+//! to, not otherwise.
 //!
 //! The partner's *predicted path* is every cell on some shortest path from
 //! the partner to the cell of its predicted sub-goal (the model's
@@ -406,14 +408,16 @@ impl Resolving {
             (t.saturating_sub(MAX_GIVE_WAY)..t).any(|i| was_blocked(s.ctx, Agent::Robot, i) || was_blocked(s.ctx, Agent::Human, i));
         // A partner standing still where the robot's only way goes is not
         // playing along either (the plan has it move).
-        let stands_in_the_way = s.blocks_the_passage();
+        let holding = s.state.agent(self.me).is_some_and(|a| a.holding.is_some());
+        let on_my_goal = holding && s.partner == s.my_to && s.solver.level().is_goal(s.partner) && s.partner_still(self.me.other());
+        let stands_in_the_way = s.blocks_the_passage() || on_my_goal;
         let planned = self.model.kind() == ModelKind::Joint && !recent && !stands_in_the_way;
         if planned {
             self.give_way = None;
             return None;
         }
         self.keep_giving_way(s)
-            .or_else(|| self.goal_taken(s))
+            .or_else(|| self.goal_taken(s, proposed))
             .or_else(|| self.done(s))
             .or_else(|| self.standoff(s, proposed))
             .or_else(|| self.passage(s, proposed))
@@ -489,7 +493,7 @@ impl Resolving {
     }
 
     /// Rule 2: deliver to a free goal when the partner stands on the nearest.
-    fn goal_taken(&mut self, s: &Scene) -> Option<(Action, String)> {
+    fn goal_taken(&mut self, s: &Scene, proposed: Action) -> Option<(Action, String)> {
         let level = s.solver.level();
         let me = s.state.agent(self.me)?;
         let t = s.ctx.t();
@@ -497,7 +501,12 @@ impl Resolving {
         if me.holding.is_none() || !level.is_goal(s.partner) || s.my_to != s.partner || !stays {
             return None;
         }
-        let free = level.goals.iter().copied().filter(|&g| g != s.partner).min_by_key(|&g| (s.solver.dist(s.me, g), g))?;
+        let Some(free) = level.goals.iter().copied().filter(|&g| g != s.partner).min_by_key(|&g| (s.solver.dist(s.me, g), g)) else {
+            // The only goal: no bumping into the partner on it (joint's plan
+            // had the person step off and pushed twice into one who stood).
+            let into = move_target(level, s.me, proposed) == s.partner;
+            return into.then(|| (Action::Wait, format!("the partner stands on the only goal ({},{}): waiting", s.partner.x, s.partner.y)));
+        };
         let action = if s.me == free { Action::Interact } else { step_around(s.solver, s.me, free, s.partner)? };
         Some((action, self.describe(s, GiveWay { cell: free, reason: Reason::GoalTaken, started: t })))
     }
