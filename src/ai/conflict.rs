@@ -346,7 +346,11 @@ impl Scene<'_> {
     /// again). One that pushes to come out is not standing; one with a way
     /// on out of the passage's other end is left to the other rules.
     fn blocks_the_passage(&self) -> bool {
-        stood_still(self.ctx, Agent::Human, PATIENCE)
+        // A partner with nothing left to do stands there for no reason of
+        // its own: it waits for the robot, which goes up to it.
+        let idle = self.state.floor == 0 && self.state.human.is_some_and(|h| h.holding.is_none());
+        !idle
+            && stood_still(self.ctx, Agent::Human, PATIENCE)
             && on_path(self.solver, self.me, self.my_to, self.partner)
             && passage_of(self.solver, self.partner).contains(&self.my_to)
             && (self.partner == self.my_to || step_around(self.solver, self.me, self.my_to, self.partner).is_none())
