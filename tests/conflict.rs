@@ -96,7 +96,7 @@ impl SimHuman for PushesTwiceThenWaits {
 }
 
 #[test]
-#[ignore = "fails today: replan waits on the person's row (it predicts them to head for the item behind it), so the person never gets past; issue 9, not done"]
+#[ignore = "passes for replan, goal and joint with the rule that the partner needs the cell the robot waits on (all five passed before 98eaf7f and f8eba48); bayes now waits for good at the corridor mouth on the person row (mcts not reached); issue 9, not done"]
 fn against_a_person_who_pushes_twice_and_waits_the_robot_gives_way_and_both_get_past() {
     // The robot's item is behind the person, at the far end of the
     // corridor; the person is on their way to the left room.
@@ -152,7 +152,7 @@ fn longest_block_of_the_person(sim: &Sim) -> usize {
 }
 
 #[test]
-#[ignore = "fails today: replan holds its ground in the corridor against a person who insists on the plan, and neither gets past; issue 9, not done"]
+#[ignore = "passes for joint only: the others take the tomato first (their own plan), so this person's plan leaves three items to the robot, whose corridor windows (the person is in it at steps 5-16 and 28-40, then parks on the only goal) fit two deliveries; no conflict rule can finish it (issue 9 report)"]
 fn a_person_playing_the_optimal_plan_into_the_dead_end_of_06_is_not_boxed_in() {
     // Played in tmux: bayes followed a person who played the optimal plan
     // into the corridor's dead end and boxed them in.
@@ -389,5 +389,75 @@ fn no_robot_bumps_into_a_person_standing_on_the_only_goal() {
         let acts: Vec<Action> = s.actions().iter().map(|a| a.robot).collect();
         assert_eq!(bumps, 0, "{ai:?} bumped into the person on the goal: {acts:?}");
         assert!(s.state().is_done(solver.level()), "{ai:?}: not finished after {} steps: {acts:?}", s.t());
+    }
+}
+
+/// Plays `ai` with the yielding `human` on `map` with the episode seed of
+/// the benchmark, and says whether every item was delivered.
+fn finishes_with_a_yielding_human(solver: Arc<Solver>, ai: ModelKind, human: HumanKind, seed: u64) -> bool {
+    let humans = HumanParams { conflict: HumanConflict::Yield, ..HumanParams::default() };
+    let mut sim = Sim::build(solver.clone(), ai, human, &params(), &humans, seed);
+    sim.run(&mut untimed);
+    sim.session().state().is_done(solver.level())
+}
+
+#[test]
+fn a_partner_who_pushes_into_the_cell_the_robot_waits_on_is_let_through() {
+    // Episodes of the shipped levels and the mixed set that ran out of
+    // steps: the robot waited at the mouth of a pantry (or below a door)
+    // for a partner predicted to head elsewhere, who wanted in through the
+    // robot's cell, backed off, came back, and the two met there again and
+    // again. The bench's seeds (`cobot bench --levels levels` and
+    // `--style mixed --per-n 20`).
+    let two_doors = shipped::load(shipped::find("16-two-doors").unwrap()).unwrap();
+    let cases = [
+        (Arc::new(Solver::new(&two_doors)), ModelKind::Joint, HumanKind::Goal, 16945277840910748488),
+        (solver("l.....cG\n...R.##.\n.....#m.\n.p..H#..\ng...o#.b\n"), ModelKind::Goal, HumanKind::Static, 17400589577805585878),
+        (solver("g......G\n.b..#R..\nl...#.c.\n....#H.m\n"), ModelKind::Joint, HumanKind::Goal, 15743936217868693839),
+    ];
+    for (solver, ai, human, seed) in cases {
+        assert!(finishes_with_a_yielding_human(solver.clone(), ai, human, seed), "{ai:?} with {human:?} on\n{}", solver.level().to_toml());
+    }
+}
+
+#[test]
+fn after_a_clash_the_robot_goes_first_before_a_yielding_human_does() {
+    // A goal robot holding the broccoli above the corridor's mouth, the
+    // joint human below it: after each clash both waited 2 steps and went
+    // at the same step into the same cell, for the whole episode.
+    let solver = solver("###.....\n###.....\n###lc...\nG..R.Hg.\n###..b..\n");
+    assert!(finishes_with_a_yielding_human(solver, ModelKind::Goal, HumanKind::Joint, 11953866071113496971));
+}
+
+/// A person who stands where they are for good.
+struct StandsStill;
+
+impl SimHuman for StandsStill {
+    fn kind(&self) -> HumanKind {
+        HumanKind::Static
+    }
+    fn act(&mut self, _: &Context) -> Action {
+        Action::Wait
+    }
+}
+
+#[test]
+fn a_robot_on_the_goal_beside_a_person_in_a_dead_end_delivers_before_it_steps_aside() {
+    // The person stands in the dead end above the goal, whose way out is
+    // the goal cell: the robot stood there with an item and stepped off it
+    // instead of delivering (mcts with the goal human on the mixed set).
+    let solver = solver("####H\nbRa.G\n#####\n");
+    let goal = solver.level().goals[0];
+    for ai in ADAPTIVE {
+        let model = ai.build(solver.clone(), &params(), 1);
+        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(StandsStill)));
+        for _ in 0..30 {
+            sim.step(&mut untimed);
+        }
+        let s = sim.session();
+        let trace = || s.actions().iter().map(|a| a.robot).collect::<Vec<_>>();
+        assert!(s.state().delivered != 0, "{ai:?}: {:?}", trace());
+        let on_the_goal = |i: usize| s.states()[i].robot.is_some_and(|r| r.pos == goal && r.holding.is_some());
+        assert!((0..s.t()).all(|i| !on_the_goal(i) || s.actions()[i].robot == Action::Interact), "{ai:?}: {:?}", trace());
     }
 }

@@ -12,7 +12,11 @@
 //!    steps and the partner stood still for [`PATIENCE`] steps (the partner
 //!    waits for the robot: go), or after [`MAX_GIVE_WAY`] steps. When the
 //!    walk there fails [`MAX_PUSHES`] times in a row (the partner heads for
-//!    the same cell), the robot waits instead.
+//!    the same cell), the robot waits instead. When the partner's move into
+//!    the cell the robot waits on has just failed, the partner needs that
+//!    cell, whatever it was predicted to head for: the robot waits
+//!    elsewhere, off the way from the partner through its cell to the cell
+//!    beyond.
 //! 2. **Goal taken**: holding an item, with the partner standing on the
 //!    nearest goal cell for a second step, the robot delivers to the nearest
 //!    free goal instead, walking around the partner; with no other goal, it
@@ -46,9 +50,12 @@
 //!    ground (waits) when the partner is in the way: only the partner can
 //!    back out. A partner who has pushed [`HOLD_AGAINST`] times in a row is
 //!    left to the model. Standing still at the mouth of a passage that the
-//!    partner is in and will come out through, the robot gives way.
+//!    partner is in and will come out through, the robot gives way (unless
+//!    it is about to pick up or deliver there: that takes one step).
 //! 6. **Both waiting**: when both cooks have stood still for [`PATIENCE`]
-//!    steps and the model would wait again, the robot goes first. A robot
+//!    steps (one step, [`PATIENCE_AFTER_CLASH`], when the robot's move
+//!    failed because of the partner within [`CONTEST_WINDOW`] steps) and
+//!    the model would wait again, the robot goes first. A robot
 //!    whose model leaves every item left to the partner takes one itself
 //!    after [`IDLE_PARTNER`] such steps.
 //! 7. **No dithering**: a move that does not bring the robot closer to its
@@ -73,7 +80,7 @@
 
 use std::collections::VecDeque;
 
-use crate::agent::solo::{SoloState, step_around, subgoal_cell, was_blocked};
+use crate::agent::solo::{SoloState, last_action, step_around, subgoal_cell, was_blocked};
 use crate::agent::{Context, SubGoal};
 use crate::ai::{AiModel, Decision, ModelKind};
 use crate::grid::Collisions;
@@ -88,6 +95,12 @@ pub const MAX_GIVE_WAY: usize = 10;
 /// Steps the robot waits at its give-way cell for a partner who stands
 /// still before it goes on (the partner is waiting for it).
 pub const PATIENCE: usize = 2;
+/// Steps both cooks have stood still after which the robot goes first
+/// when its move has just failed because of the partner: one step less
+/// than a yielding human waits for a waiting robot
+/// ([`crate::human::yielding::ROBOT_WAITS`]). Both going after
+/// [`PATIENCE`] steps, they met in the same cell every third step.
+pub const PATIENCE_AFTER_CLASH: usize = 1;
 /// Steps the robot stands at its give-way cell, offering the way, before a
 /// partner who stood still meanwhile is taken to wait for the robot: one
 /// more than a yielding human waits for a robot that waits for it
@@ -454,6 +467,9 @@ impl Resolving {
             self.give_way = None;
             return None;
         }
+        if let Some(r) = self.pushed_where_it_waits(s, g) {
+            return Some(r);
+        }
         if blocked_run(s.ctx, self.me) >= MAX_PUSHES {
             // The partner heads for the same cell (its own way out of the
             // robot's way): no more pushing, the robot lets it go first.
@@ -462,6 +478,27 @@ impl Resolving {
         }
         let action = if s.me == g.cell { Action::Wait } else { step_around(s.solver, s.me, g.cell, s.partner).unwrap_or(Action::Wait) };
         Some((action, self.describe(s, g)))
+    }
+
+    /// Rule 1, at the give-way cell: a partner whose move into it has just
+    /// failed needs that cell (its way leads on through it, whatever it was
+    /// predicted to head for), so the robot waits elsewhere, off the way
+    /// from the partner through its cell to the cell beyond. (It waited at
+    /// the mouth of a pantry for a partner predicted to fetch an item
+    /// outside, who wanted in, and the two swapped places at the mouth
+    /// for the whole episode.)
+    fn pushed_where_it_waits(&mut self, s: &Scene, g: GiveWay) -> Option<(Action, String)> {
+        let t = s.ctx.t();
+        let level = s.solver.level();
+        let push = last_action(s.ctx, self.me.other()).filter(|&a| move_target(level, s.partner, a) == s.me)?;
+        if s.me != g.cell || !was_blocked(s.ctx, self.me.other(), t - 1) {
+            return None;
+        }
+        let beyond = move_target(level, s.me, push);
+        let (cell, action) = refuge(s.solver, s.me, s.partner, beyond).filter(|&(c, _)| c != s.me)?;
+        self.give_way = Some(GiveWay { cell, started: t, ..g });
+        let p = s.partner;
+        Some((action, format!("the partner at ({},{}) needs the cell the robot waits on: waiting at ({},{})", p.x, p.y, cell.x, cell.y)))
     }
 
     /// The way around a partner who stays where it stood, until the robot
@@ -579,6 +616,11 @@ impl Resolving {
         let target = move_target(s.solver.level(), s.me, proposed);
         let here = is_passage(s.solver, s.me);
         if target == s.me && !here {
+            // An Interact on its target (picking up, delivering) takes one
+            // step and is in nobody's way.
+            if proposed == Action::Interact && s.me == s.my_to {
+                return None;
+            }
             return self.clear_the_mouth(s);
         }
         let cells = passage_of(s.solver, if here { s.me } else { target });
@@ -659,7 +701,10 @@ fn both_waiting(s: &Scene, proposed: Action) -> Option<(Action, String)> {
     if s.my_to == s.me {
         return take_what_is_left(s);
     }
-    if !stood_still(s.ctx, Agent::Robot, PATIENCE) || !stood_still(s.ctx, Agent::Human, PATIENCE) {
+    // After a clash the robot goes sooner than the partner would: the two
+    // waited as long and went at the same step, again and again.
+    let patience = if blocked_within(s.ctx, Agent::Robot, CONTEST_WINDOW) > 0 { PATIENCE_AFTER_CLASH } else { PATIENCE };
+    if !stood_still(s.ctx, Agent::Robot, patience) || !stood_still(s.ctx, Agent::Human, patience) {
         return None;
     }
     let a = step_around(s.solver, s.me, s.my_to, s.partner).filter(|&a| move_target(level, s.me, a) != s.partner)?;
