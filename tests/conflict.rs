@@ -357,41 +357,6 @@ fn a_robot_waits_calmly_for_a_person_who_stands_in_the_corridor() {
     }
 }
 
-/// A person who steps onto the only goal, stands there for 30 steps, then
-/// steps off and waits out of the way.
-struct StandsOnTheOnlyGoal;
-
-impl SimHuman for StandsOnTheOnlyGoal {
-    fn kind(&self) -> HumanKind {
-        HumanKind::Static
-    }
-    fn act(&mut self, ctx: &Context) -> Action {
-        match ctx.t() {
-            0 => Action::Up,
-            30 => Action::Down,
-            31 => Action::Right,
-            _ => Action::Wait,
-        }
-    }
-}
-
-#[test]
-fn no_robot_bumps_into_a_person_standing_on_the_only_goal() {
-    // Played on 16: joint, holding the pepper, pushed twice into a person
-    // who stood on the only goal (its plan had them step off).
-    let solver = solver("....b\nR.G..\n..H..\n");
-    for ai in ADAPTIVE {
-        let model = ai.build(solver.clone(), &params(), 1);
-        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(StandsOnTheOnlyGoal)));
-        sim.run(&mut untimed);
-        let s = sim.session();
-        let bumps = (2..30).filter(|&i| move_failed(s.level(), &s.states()[i], s.actions()[i], &s.states()[i + 1], Agent::Robot)).count();
-        let acts: Vec<Action> = s.actions().iter().map(|a| a.robot).collect();
-        assert_eq!(bumps, 0, "{ai:?} bumped into the person on the goal: {acts:?}");
-        assert!(s.state().is_done(solver.level()), "{ai:?}: not finished after {} steps: {acts:?}", s.t());
-    }
-}
-
 /// Plays `ai` with the yielding `human` on `map` with the episode seed of
 /// the benchmark, and says whether every item was delivered.
 fn finishes_with_a_yielding_human(solver: Arc<Solver>, ai: ModelKind, human: HumanKind, seed: u64) -> bool {

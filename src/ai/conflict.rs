@@ -19,8 +19,7 @@
 //!    beyond.
 //! 2. **Goal taken**: holding an item, with the partner standing on the
 //!    nearest goal cell for a second step, the robot delivers to the nearest
-//!    free goal instead, walking around the partner; with no other goal, it
-//!    does not step into the partner (it waits).
+//!    free goal instead, walking around the partner.
 //! 3. **Done**: with nothing left on the floor and nothing in hand, the
 //!    robot leaves the goal cells, the one-cell passages and the partner's
 //!    predicted path, to the nearest cell that is none of these, and waits.
@@ -434,7 +433,7 @@ impl Resolving {
             return None;
         }
         self.keep_giving_way(s)
-            .or_else(|| self.goal_taken(s, proposed))
+            .or_else(|| self.goal_taken(s))
             .or_else(|| self.done(s))
             .or_else(|| self.standoff(s, proposed))
             .or_else(|| self.passage(s, proposed))
@@ -534,7 +533,7 @@ impl Resolving {
     }
 
     /// Rule 2: deliver to a free goal when the partner stands on the nearest.
-    fn goal_taken(&mut self, s: &Scene, proposed: Action) -> Option<(Action, String)> {
+    fn goal_taken(&mut self, s: &Scene) -> Option<(Action, String)> {
         let level = s.solver.level();
         let me = s.state.agent(self.me)?;
         let t = s.ctx.t();
@@ -542,12 +541,10 @@ impl Resolving {
         if me.holding.is_none() || !level.is_goal(s.partner) || s.my_to != s.partner || !stays {
             return None;
         }
-        let Some(free) = level.goals.iter().copied().filter(|&g| g != s.partner).min_by_key(|&g| (s.solver.dist(s.me, g), g)) else {
-            // The only goal: no bumping into the partner on it (joint's plan
-            // had the person step off and pushed twice into one who stood).
-            let into = move_target(level, s.me, proposed) == s.partner;
-            return into.then(|| (Action::Wait, format!("the partner stands on the only goal ({},{}): waiting", s.partner.x, s.partner.y)));
-        };
+        // With no other goal the model decides: a Wait instead of the bump
+        // into a partner on the only goal cost 0.014-0.046 C on the open 5x5
+        // set, where a yielding human steps off a goal when bumped.
+        let free = level.goals.iter().copied().filter(|&g| g != s.partner).min_by_key(|&g| (s.solver.dist(s.me, g), g))?;
         let action = if s.me == free { Action::Interact } else { step_around(s.solver, s.me, free, s.partner)? };
         Some((action, self.describe(s, GiveWay { cell: free, reason: Reason::GoalTaken, started: t })))
     }
