@@ -52,6 +52,9 @@ pub fn parse_range(s: &str) -> Result<(usize, usize), String> {
     Ok((a, b))
 }
 
+/// Times one decision (the closure), in nanoseconds, on the chosen clock.
+pub type DecisionTimer = fn(&mut dyn FnMut()) -> u64;
+
 /// `--deadline-ms`, shared by `play`, `sim` and `bench`.
 #[derive(clap::Args, Debug, Clone, Copy)]
 pub struct DeadlineArg {
@@ -111,7 +114,7 @@ impl ClockArg {
 
     /// Puts the clock into `model` (after [`super::beyond::BeyondArgs::apply`],
     /// which sets the wall clock) and returns the timer of a decision.
-    pub fn apply(self, model: &mut ModelParams) -> fn(&mut dyn FnMut()) -> u64 {
+    pub fn apply(self, model: &mut ModelParams) -> DecisionTimer {
         match self.clock {
             DecisionClock::Wall => super::wall_clock,
             DecisionClock::Cpu => {

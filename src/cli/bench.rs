@@ -380,7 +380,7 @@ fn play_levels(
     pairings: &[Pairing],
     model_params: &ModelParams,
     human_params: &HumanParams,
-    timer: fn(&mut dyn FnMut()) -> u64,
+    timer: super::args::DecisionTimer,
 ) -> (Vec<LevelFigures>, f64) {
     let bar = if std::io::stderr().is_terminal() { ProgressBar::new(problems.len() as u64) } else { ProgressBar::hidden() };
     bar.set_style(ProgressStyle::with_template("{spinner} {bar:40} {pos}/{len} levels  {elapsed} (eta {eta})").expect("valid template"));
@@ -438,18 +438,9 @@ fn wanted_pairings(args: &Args, models: &[cobot::ai::ModelKind]) -> Vec<Pairing>
     matrix_pairings().into_iter().filter(|(a, h)| model(a) && (args.humans.is_empty() || args.humans.contains(h))).collect()
 }
 
-pub fn run(args: Args) -> CliResult {
-    let pool = thread_pool(args.threads)?;
-    let (problems, what) = problems(&args, &pool)?;
-    if problems.is_empty() {
-        return Err(CliError::Input(format!("no levels to benchmark: {what}")));
-    }
-    if !args.compare.is_empty() && (args.compare.len() != 2 || args.compare[0] == args.compare[1]) {
-        return Err(CliError::Input("--compare takes two different models, as A,B (e.g. goal,replan)".into()));
-    }
-    let matrix = args.matrix || !args.models.is_empty() || !args.humans.is_empty() || !args.compare.is_empty() || args.human.is_some();
-    let models = if args.models.is_empty() { args.compare.clone() } else { args.models.clone() };
-    let pairings = if matrix { wanted_pairings(&args, &models) } else { thesis_pairings() };
+/// The models' and humans' parameters of a run, and the clock that times
+/// the decisions (`matrix`: the matrix, else the thesis tables).
+fn params(args: &Args, matrix: bool) -> Result<(ModelParams, HumanParams, super::args::DecisionTimer), CliError> {
     // The thesis tables play the thesis's models as it specifies them.
     let mut model_params = ModelParams { beta: args.beta, resolve_conflicts: matrix, ..ModelParams::default() };
     let conflict = args.human_conflict.unwrap_or(if matrix { HumanConflict::Yield } else { HumanConflict::Push });
@@ -466,6 +457,23 @@ pub fn run(args: Args) -> CliResult {
         // machine's load (mcts's own --budget-ms still holds).
         model_params.deadline_ms = f64::INFINITY;
     }
+    Ok((model_params, human_params, timer))
+}
+
+pub fn run(args: Args) -> CliResult {
+    let pool = thread_pool(args.threads)?;
+    let (problems, what) = problems(&args, &pool)?;
+    if problems.is_empty() {
+        return Err(CliError::Input(format!("no levels to benchmark: {what}")));
+    }
+    if !args.compare.is_empty() && (args.compare.len() != 2 || args.compare[0] == args.compare[1]) {
+        return Err(CliError::Input("--compare takes two different models, as A,B (e.g. goal,replan)".into()));
+    }
+    let matrix = args.matrix || !args.models.is_empty() || !args.humans.is_empty() || !args.compare.is_empty() || args.human.is_some();
+    let models = if args.models.is_empty() { args.compare.clone() } else { args.models.clone() };
+    let pairings = if matrix { wanted_pairings(&args, &models) } else { thesis_pairings() };
+    let (model_params, human_params, timer) = params(&args, matrix)?;
+    let conflict = human_params.conflict;
     let threads = pool.current_num_threads();
     let play = |problems: &[Solved]| play_levels(&pool, problems, &pairings, &model_params, &human_params, timer);
     let (figures, wall_s) = play(&problems);

@@ -154,7 +154,7 @@ fn play_out<S: Stepper>(
     level: &Level,
     mut sim: Sim<S>,
     joint_optimum: u32,
-    mut timer: fn(&mut dyn FnMut()) -> u64,
+    mut timer: super::args::DecisionTimer,
 ) -> Result<(Sim<S>, String), CliError> {
     use std::fmt::Write;
     let mut text = String::new();
