@@ -18,8 +18,9 @@
 //! is for). Otherwise the search runs for `budget_ms`, and never past
 //! `deadline_ms` ([`super::deadline`]), less what the explanation after it
 //! took the decision before, as measured by an injected [`Clock`] (the core
-//! has no clock: the binary passes one built on `Instant`); without a clock
-//! it runs
+//! has no clock: the binary passes one built on `Instant`), and stops
+//! sooner once the most visited action can no longer be overtaken
+//! ([`SETTLED`]); without a clock it runs
 //! [`SIMULATIONS_WITHOUT_CLOCK`] simulations. Every random draw comes from a
 //! `ChaCha8Rng` seeded by the model's seed, the timestep and the state, so a
 //! decision depends only on its inputs (and, with a clock, on how many
@@ -52,6 +53,13 @@ use crate::world::{Action, JointAction, JointState, move_target, step};
 pub const SIMULATIONS_WITHOUT_CLOCK: u32 = 1000;
 /// A bound on the tree's size whatever the budget (about 400 bytes a node).
 const MAX_SIMULATIONS: u32 = 200_000;
+/// How far ahead the most visited action must be, in simulations left at
+/// the mean pace, for a timed search to stop before its budget: a search's
+/// later simulations ran up to 25% faster than the pace so far on the
+/// shipped levels, and at 1.0 the action then changed in 5 of 3623
+/// decisions (`bench --times --clock cpu`); at 1.5 in none of 3593, which
+/// stopped at 7.6 ms at the median instead of 10 ms.
+const SETTLED: f64 = 1.5;
 /// Steps of a rollout before the relaxed value takes over.
 const ROLLOUT_STEPS: u32 = 8;
 
@@ -175,21 +183,7 @@ impl Mcts {
             (Some(n), _, _) => (0..n.min(MAX_SIMULATIONS)).for_each(|_| search.simulate()),
             (None, Some(clock), Some(t0)) => {
                 let budget_us = (self.params.budget_ms.min(self.params.deadline_ms) * 1000.0) as u64;
-                let searching = clock.micros();
-                let mut n: u64 = 0;
-                // At least one simulation, so that every decision has values;
-                // no new one that would, at the mean pace, end past the budget
-                // less what the explanation took last time.
-                loop {
-                    let now = clock.micros();
-                    let pace = now.saturating_sub(searching) / n.max(1);
-                    let elapsed = now.saturating_sub(t0);
-                    if n >= MAX_SIMULATIONS as u64 || (n > 0 && elapsed + pace + self.tail_us >= budget_us) {
-                        break;
-                    }
-                    search.simulate();
-                    n += 1;
-                }
+                search.run_until(clock, t0, budget_us.saturating_sub(self.tail_us));
             }
             _ => (0..SIMULATIONS_WITHOUT_CLOCK).for_each(|_| search.simulate()),
         }
@@ -263,6 +257,44 @@ impl<'a> Search<'a> {
     fn edges(&self, node: u32) -> &[Edge] {
         let n = &self.tree.nodes[node as usize];
         &self.tree.edges[n.first_edge as usize..n.first_edge as usize + n.n_edges as usize]
+    }
+
+    /// Simulations until the clock reads `end_us`, or until the answer is
+    /// settled. At least one, so that every decision has values; no new one
+    /// that would, at the mean pace, end past `end_us`; none once the most
+    /// visited action leads every other by more than [`SETTLED`] times the
+    /// simulations left at that pace, so that no other can become the most
+    /// visited: the player waits no longer than the answer needs.
+    fn run_until(&mut self, clock: &Clock, t0: u64, end_us: u64) {
+        let searching = clock.micros();
+        let mut n: u64 = 0;
+        loop {
+            let now = clock.micros();
+            let spent = now.saturating_sub(searching);
+            let pace = spent / n.max(1);
+            let left = end_us.saturating_sub(now.saturating_sub(t0));
+            // lead > SETTLED × left / (spent / n), without dividing by zero
+            let settled = || self.root_lead() as f64 * spent as f64 > SETTLED * left as f64 * n as f64;
+            if n >= MAX_SIMULATIONS as u64 || (n > 0 && (left <= pace || settled())) {
+                break;
+            }
+            self.simulate();
+            n += 1;
+        }
+    }
+
+    /// How many more visits the root's most visited action has than the
+    /// next (all of them with a single action).
+    fn root_lead(&self) -> u32 {
+        let (mut first, mut second) = (0, 0);
+        for e in self.edges(0) {
+            if e.visits > first {
+                (first, second) = (e.visits, first);
+            } else if e.visits > second {
+                second = e.visits;
+            }
+        }
+        first - second
     }
 
     fn root_values(&self) -> Vec<ActionValue> {
@@ -502,6 +534,25 @@ mod tests {
         // A 1 ms budget stops after about ten simulations.
         let visits = simulations_on_a_fake_clock(MctsParams { budget_ms: 1.0, ..Default::default() });
         assert!((5..=12).contains(&visits), "{visits}");
+    }
+
+    #[test]
+    fn a_settled_search_stops_before_its_budget() {
+        // A lone robot beside its carrot: Left leads from the start. On a
+        // clock of 1 µs a reading, a 10 ms budget is room for about 10000
+        // simulations; the search stops once Left cannot be overtaken.
+        use std::sync::atomic::{AtomicU64, Ordering};
+        let ticks = Arc::new(AtomicU64::new(0));
+        let clock = Clock::new(move || ticks.fetch_add(1, Ordering::Relaxed));
+        let s = solver(".cR..\n.....\n..H..\n.....\n....G\n");
+        let mut st = JointState::start(s.level());
+        st.human = None;
+        let states = [st];
+        let ctx = Context { solver: &s, states: &states, actions: &[] };
+        let d = Mcts::new(s.clone(), MctsParams::default(), Some(clock), 1).decide_with(&ctx);
+        let all: u32 = d.explanation.action_values.iter().map(|v| v.visits).sum();
+        assert_eq!(d.action, Action::Left, "{:?}", d.explanation.action_values);
+        assert!((100..9000).contains(&all), "{all}");
     }
 
     #[test]
