@@ -197,8 +197,13 @@ fn bench_times_gives_each_models_decision_times_per_level_and_over_all() {
     assert!(o.status.success(), "{}", stderr(&o));
     let out = common::stdout(&o);
     let mut lines = out.lines();
-    assert_eq!(lines.next(), Some("level,ai,decisions,p50_us,p99_us,max_us,past_deadline,past_budget_1ms"));
-    let rows: Vec<Vec<&str>> = lines.map(|l| l.rsplitn(7, ',').collect::<Vec<_>>().into_iter().rev().collect()).collect();
+    assert_eq!(
+        lines.next(),
+        Some(
+            "level,ai,decisions,p50_us,p99_us,max_us,past_deadline,past_budget_1ms,cpu_p50_us,cpu_p99_us,cpu_max_us,cpu_past_deadline,cpu_past_budget_1ms"
+        )
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.rsplitn(12, ',').collect::<Vec<_>>().into_iter().rev().collect()).collect();
     // Two levels, then all, each with joint and mcts in turn.
     assert_eq!(rows.len(), 6, "{out}");
     let decisions = |r: &Vec<&str>| r[1].parse::<usize>().unwrap();
@@ -207,6 +212,9 @@ fn bench_times_gives_each_models_decision_times_per_level_and_over_all() {
         assert!(a[0].ends_with(&format!(",{ai}")) && all[0] == format!("\"all\",{ai}"), "{out}");
         assert_eq!(decisions(a) + decisions(b), decisions(all), "{out}");
         assert_eq!(all[6] == "-", ai == "joint", "only mcts has a budget: {out}");
+        assert_eq!(all[11] == "-", ai == "joint", "only mcts has a budget, on the processor too: {out}");
+        // The processor times are figures too.
+        assert!(all[10].parse::<f64>().is_ok(), "{out}");
     }
 }
 

@@ -126,7 +126,7 @@ impl ClockArg {
 }
 
 /// The processor time the calling thread has used, in nanoseconds.
-fn thread_cpu_ns() -> u64 {
+pub fn thread_cpu_ns() -> u64 {
     let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
     // SAFETY: `ts` is a valid timespec to write to, and
     // CLOCK_THREAD_CPUTIME_ID is supported by every Linux and macOS.

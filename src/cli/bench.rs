@@ -381,22 +381,23 @@ fn play_levels(
     model_params: &ModelParams,
     human_params: &HumanParams,
     timer: super::args::DecisionTimer,
-) -> (Vec<LevelFigures>, f64) {
+) -> (Vec<LevelFigures>, Vec<Vec<u64>>, f64) {
     let bar = if std::io::stderr().is_terminal() { ProgressBar::new(problems.len() as u64) } else { ProgressBar::hidden() };
     bar.set_style(ProgressStyle::with_template("{spinner} {bar:40} {pos}/{len} levels  {elapsed} (eta {eta})").expect("valid template"));
     let started = Instant::now();
-    let figures = pool.install(|| {
+    let (figures, work) = pool.install(|| {
         problems
             .par_iter()
             .map(|(p, t_star)| {
-                let f = run_level(p, *t_star, pairings, model_params, human_params, &mut { timer });
+                let mut work = Vec::new();
+                let f = run_level(p, *t_star, pairings, model_params, human_params, &mut super::bench_times::with_work(timer, &mut work));
                 bar.inc(1);
-                f
+                (f, work)
             })
-            .collect()
+            .unzip()
     });
     bar.finish_and_clear();
-    (figures, started.elapsed().as_secs_f64())
+    (figures, work, started.elapsed().as_secs_f64())
 }
 
 /// The problems again under `collisions = "none"`, for the second set of
@@ -476,7 +477,7 @@ pub fn run(args: Args) -> CliResult {
     let conflict = human_params.conflict;
     let threads = pool.current_num_threads();
     let play = |problems: &[Solved]| play_levels(&pool, problems, &pairings, &model_params, &human_params, timer);
-    let (figures, wall_s) = play(&problems);
+    let (figures, work, wall_s) = play(&problems);
     let rows = aggregate(&figures, &pairings);
     if let [a, b] = args.compare[..] {
         let humans: Vec<_> = pairings.iter().filter(|p| p.0 == a).map(|p| p.1).collect();
@@ -485,7 +486,7 @@ pub fn run(args: Args) -> CliResult {
     let (n, clock) = (pairings.len(), args.clock.describe());
     let summary = format!("cobot bench: {what}; {n} pairings; {} humans; {threads} threads; {wall_s:.1} s{clock}", conflict.name());
     if args.times {
-        super::bench_times::print(&problems, &figures, &model_params, args.format, &summary);
+        super::bench_times::print(&problems, (&figures, &work), &model_params, args.format, &summary);
         return Ok(());
     }
     match args.format {
@@ -513,7 +514,7 @@ pub fn run(args: Args) -> CliResult {
             print!("{}", fluency_table(&rows, md));
             if !matrix && args.collisions.collisions.is_none() {
                 let none = under_no_collisions(&pool, &problems, &args.budget)?;
-                let (figures, _) = play(&none);
+                let (figures, _, _) = play(&none);
                 let rows = aggregate(&figures, &pairings);
                 println!(
                     "\nThe same levels and models in the thesis's world (collisions = \"none\": the cooks may share a cell and pass through each other)\n"
