@@ -54,12 +54,14 @@ pub const SIMULATIONS_WITHOUT_CLOCK: u32 = 1000;
 /// A bound on the tree's size whatever the budget (about 400 bytes a node).
 const MAX_SIMULATIONS: u32 = 200_000;
 /// How far ahead the most visited action must be, in simulations left at
-/// the mean pace, for a timed search to stop before its budget: a search's
-/// later simulations ran up to 25% faster than the pace so far on the
-/// shipped levels, and at 1.0 the action then changed in 5 of 3623
-/// decisions (`bench --times --clock cpu`); at 1.5 in none of 3593, which
-/// stopped at 7.6 ms at the median instead of 10 ms.
-const SETTLED: f64 = 1.5;
+/// the mean pace, for a timed search to stop before its budget. A search's
+/// last simulations ran up to 1.75 times faster than its mean pace so far,
+/// so the action would have changed by the end of the budget in 5 of 3623
+/// decisions on the shipped levels at 1, and at 1.5 in 0 of 3593 there and
+/// 12 of 38405 on the mixed set (`--budget-ms 2`); at 2 in none of 3593 and
+/// 38294, which stopped at 8.0 and 1.70 ms at the median (`bench --times
+/// --clock cpu`, each decision searched on to its budget to compare).
+const SETTLED: f64 = 2.0;
 /// Steps of a rollout before the relaxed value takes over.
 const ROLLOUT_STEPS: u32 = 8;
 
