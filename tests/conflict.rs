@@ -96,7 +96,6 @@ impl SimHuman for PushesTwiceThenWaits {
 }
 
 #[test]
-#[ignore = "passes for replan, goal and joint with the rule that the partner needs the cell the robot waits on (all five passed before 98eaf7f and f8eba48); bayes now waits for good at the corridor mouth on the person row (mcts not reached); issue 9, not done"]
 fn against_a_person_who_pushes_twice_and_waits_the_robot_gives_way_and_both_get_past() {
     // The robot's item is behind the person, at the far end of the
     // corridor; the person is on their way to the left room.

@@ -31,7 +31,10 @@
 //!    replaced: by the way around the partner when one exists (kept while
 //!    the partner stays where it stood), else
 //!    by giving way (rule 1) to the nearest cell off the partner's predicted
-//!    path (backing out of the passage), else by `Wait`.
+//!    path (backing out of the passage), else by `Wait`. A partner whose
+//!    move into the cell the robot stands on has just failed, with no way
+//!    around it, needs that cell whatever it was predicted to head for: the
+//!    robot gives way at once, off the partner's line through its cell.
 //! 5. **Passage**: the robot does not step into a one-cell passage (or dead
 //!    end) where the partner needs a cell of the robot's own way through it:
 //!    the partner stands on it, or will reach it within [`IMMINENT`] steps
@@ -435,6 +438,7 @@ impl Resolving {
         self.keep_giving_way(s)
             .or_else(|| self.goal_taken(s))
             .or_else(|| self.done(s))
+            .or_else(|| self.make_room(s, proposed))
             .or_else(|| self.standoff(s, proposed))
             .or_else(|| self.passage(s, proposed))
             .or_else(|| both_waiting(s, proposed))
@@ -682,6 +686,47 @@ impl Resolving {
             return None;
         }
         self.start(s, Reason::Passage)
+    }
+}
+
+impl Resolving {
+    /// Rule 4, for a robot that stood still: a partner whose move into the
+    /// robot's cell has just failed, with no way around that cell, needs
+    /// it, whatever it was predicted to head for. The robot makes room: it
+    /// gives way (rule 1) to the nearest cell off the partner's line
+    /// through its cell (from the partner on in the direction of that move,
+    /// to the wall), unless it is about to pick up or deliver there. With
+    /// no such cell (deeper in a dead end) the other rules decide.
+    /// (`bayes` waited for good at a corridor's mouth for a person who had
+    /// pushed into it twice and then waited for it: it predicted them to
+    /// turn back for the only item, behind them, so rule 5 held its ground
+    /// against its own step back, and it never pushed, so no standoff
+    /// began, nor a give-way for the person to need the cell of.)
+    fn make_room(&mut self, s: &Scene, proposed: Action) -> Option<(Action, String)> {
+        let t = s.ctx.t();
+        let level = s.solver.level();
+        let other = self.me.other();
+        let push = last_action(s.ctx, other).filter(|&a| move_target(level, s.partner, a) == s.me && s.partner != s.me)?;
+        let stood = s.ctx.states[t - 1].agent(self.me).is_some_and(|a| a.pos == s.me) && !was_blocked(s.ctx, self.me, t - 1);
+        let interact = proposed == Action::Interact && s.me == s.my_to;
+        if interact || !stood || !was_blocked(s.ctx, other, t - 1) {
+            return None;
+        }
+        let beyond = move_target(level, s.me, push);
+        if beyond == s.me || step_around(s.solver, s.partner, beyond, s.me).is_some() {
+            return None;
+        }
+        let mut end = beyond;
+        while move_target(level, end, push) != end {
+            end = move_target(level, end, push);
+        }
+        let (cell, action) = refuge(s.solver, s.me, s.partner, end).filter(|&(c, _)| c != s.me)?;
+        self.give_way = Some(GiveWay { cell, reason: Reason::Standoff, started: t });
+        let p = s.partner;
+        Some((
+            action,
+            format!("the partner at ({},{}) needs the cell the robot stands on: making room at ({},{})", p.x, p.y, cell.x, cell.y),
+        ))
     }
 }
 
