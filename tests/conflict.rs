@@ -5,14 +5,14 @@ use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use cobot::agent::Context;
-use cobot::ai::{ModelKind, ModelParams};
+use cobot::ai::{ModelKind, ModelParams, conflict};
 use cobot::human::{HumanConflict, HumanKind, HumanParams, SimHuman};
 use cobot::level::Level;
 use cobot::metrics::move_failed;
 use cobot::shipped;
 use cobot::sim::{Sim, untimed};
 use cobot::solver::Solver;
-use cobot::world::{Action, Agent};
+use cobot::world::{Action, Agent, AgentState, JointState, Pos, move_target, step};
 
 const ADAPTIVE: [ModelKind; 5] = [ModelKind::Replan, ModelKind::Goal, ModelKind::Joint, ModelKind::Bayes, ModelKind::Mcts];
 
@@ -123,12 +123,123 @@ fn against_a_person_who_pushes_twice_and_waits_the_robot_gives_way_and_both_get_
     }
 }
 
-/// A person who plays their part of the joint-optimal plan from the start,
-/// move by move, and tries a move again when the robot stopped it (a
-/// person who knows the plan and insists on it).
+/// A person who plays their part of 06's joint-optimal plan, as one did in
+/// tmux, and adapts to the robot as a person does:
+///
+/// - while they stand where the plan has them and the item of its current
+///   leg is still on the floor, they play the plan's action, waits included;
+///   a move the robot stopped they try again (they know the plan and insist
+///   on it);
+/// - when an item of their plan is gone (the robot took it), or a conflict
+///   put them off the plan, they go the shortest way for what is left of it:
+///   they deliver what they hold, else fetch the next item of their plan
+///   still on the floor, else the nearest item left; they join the plan
+///   again once they stand where it has them;
+/// - they do not walk into the corridor, or onto the cell at its mouth,
+///   while the robot is in it: they wait for it to come out, as the plan
+///   itself has them wait beside the mouth while the robot delivers;
+/// - with nothing left to do they leave the goal, the corridor and the
+///   robot's way, and wait (they do not stand on the only goal for ever).
+///
+/// The person as first written played the plan move by move whatever
+/// happened and then stood on the goal: no robot but one that plays the
+/// joint plan could pass with them. A robot that took one of their items
+/// left the person walking their plan empty-handed and parking on the only
+/// goal while the robot still held one; and a robot one step late out of
+/// the corridor met them at its mouth, the person pushing in for good and
+/// the robot unable to get out (`bayes`: 149 steps in a row). This person
+/// can still be boxed in: the `static` robot, which has no conflict rules,
+/// follows them into the corridor and stops them 131 steps in a row.
 struct PlaysTheOptimalPlan {
-    plan: Vec<Action>,
+    /// Their part of the plan: how they stand before each action, and the
+    /// action (the last entry, how they end, with a Wait).
+    plan: Vec<(AgentState, Action)>,
+    /// The first entry of the plan not yet played.
     next: usize,
+    /// The entry played in the last step, if they played the plan.
+    played: Option<usize>,
+}
+
+impl PlaysTheOptimalPlan {
+    fn new(solver: &Solver) -> PlaysTheOptimalPlan {
+        let level = solver.level();
+        let mut state = JointState::start(level);
+        let mut plan = Vec::new();
+        for &ja in &solver.joint_optimum().steps {
+            plan.push((state.human.unwrap(), ja.human));
+            state = step(level, &state, ja);
+        }
+        plan.push((state.human.unwrap(), Action::Wait));
+        PlaysTheOptimalPlan { plan, next: 0, played: None }
+    }
+
+    /// The items the plan has them pick up from entry `i` on, in order.
+    fn items_from(&self, i: usize) -> impl Iterator<Item = u8> + '_ {
+        (i..self.plan.len() - 1).filter_map(|j| self.plan[j + 1].0.holding.filter(|_| self.plan[j].0.holding.is_none()))
+    }
+
+    /// Their action by the plan, if they are on it.
+    fn by_the_plan(&mut self, ctx: &Context) -> Option<Action> {
+        let (me, floor) = (ctx.state().human?, ctx.state().floor);
+        if let Some(i) = self.played.take()
+            && self.plan[i + 1].0 == me
+        {
+            self.next = i + 1;
+        }
+        let leg_there = |i: usize| me.holding.is_some() || self.items_from(i).next().is_some_and(|k| floor & (1 << k) != 0);
+        let i = (self.next..self.plan.len() - 1).find(|&i| self.plan[i].0 == me && leg_there(i))?;
+        (self.next, self.played) = (i, Some(i));
+        Some(self.plan[i].1)
+    }
+
+    /// The shortest way for what is left of their plan; `None` with nothing left.
+    fn by_the_legs(&self, ctx: &Context) -> Option<Action> {
+        let (solver, state) = (ctx.solver, ctx.state());
+        let (level, me) = (solver.level(), state.human?);
+        let on_floor = |k: u8| state.floor & (1 << k) != 0;
+        let to = match me.holding {
+            Some(_) => *level.goals.iter().min_by_key(|g| solver.dist(me.pos, **g))?,
+            None => {
+                let nearest =
+                    (0..level.items.len() as u8).filter(|&k| on_floor(k)).min_by_key(|&k| solver.dist(me.pos, level.items[k as usize].pos));
+                level.items[self.items_from(self.next).find(|&k| on_floor(k)).or(nearest)? as usize].pos
+            }
+        };
+        let d = solver.dist(me.pos, to)?;
+        if d == 0 {
+            return Some(Action::Interact);
+        }
+        Action::MOVES.into_iter().find(|&a| solver.dist(move_target(level, me.pos, a), to) == Some(d - 1))
+    }
+
+    /// With nothing left to do: off the goal, out of the corridor, off the robot's way.
+    fn out_of_the_way(ctx: &Context) -> Option<Action> {
+        let (solver, state) = (ctx.solver, ctx.state());
+        let (me, robot) = (state.human?.pos, state.robot?.pos);
+        let robot_to = conflict::guessed_cell(solver, state, Agent::Robot)?;
+        let in_the_way = solver.level().is_goal(me) || conflict::is_passage(solver, me) || conflict::on_path(solver, robot, robot_to, me);
+        in_the_way.then(|| conflict::refuge(solver, me, robot, robot_to).map(|(_, a)| a)).flatten()
+    }
+}
+
+/// The one-cell passage `p` is in, with the cells at its mouths (empty if
+/// `p` is in none).
+fn corridor_and_mouth(solver: &Solver, p: Pos) -> Vec<Pos> {
+    let level = solver.level();
+    let mut cells: Vec<Pos> = if conflict::is_passage(solver, p) { vec![p] } else { Vec::new() };
+    let mut i = 0;
+    while i < cells.len() {
+        let c = cells[i];
+        if conflict::is_passage(solver, c) {
+            for q in Action::MOVES.map(|a| move_target(level, c, a)) {
+                if !cells.contains(&q) {
+                    cells.push(q);
+                }
+            }
+        }
+        i += 1;
+    }
+    cells
 }
 
 impl SimHuman for PlaysTheOptimalPlan {
@@ -136,11 +247,12 @@ impl SimHuman for PlaysTheOptimalPlan {
         HumanKind::Static
     }
     fn act(&mut self, ctx: &Context) -> Action {
-        let t = ctx.t();
-        if t > 0 && !move_failed(ctx.solver.level(), &ctx.states[t - 1], ctx.actions[t - 1], &ctx.states[t], Agent::Human) {
-            self.next += 1;
-        }
-        self.plan.get(self.next).copied().unwrap_or(Action::Wait)
+        let action = self.by_the_plan(ctx).or_else(|| self.by_the_legs(ctx)).or_else(|| Self::out_of_the_way(ctx)).unwrap_or(Action::Wait);
+        let (solver, state) = (ctx.solver, ctx.state());
+        let (me, robot) = (state.human.unwrap().pos, state.robot.unwrap().pos);
+        let robots = corridor_and_mouth(solver, robot);
+        let into = move_target(solver.level(), me, action);
+        if into != me && robots.contains(&into) && !robots.contains(&me) { Action::Wait } else { action }
     }
 }
 
@@ -150,27 +262,37 @@ fn longest_block_of_the_person(sim: &Sim) -> usize {
     longest_failed_run(sim, Agent::Human)
 }
 
-#[test]
-#[ignore = "passes for joint only: the others take the tomato first (their own plan), so this person's plan leaves three items to the robot, whose corridor windows (the person is in it at steps 5-16 and 28-40, then parks on the only goal) fit two deliveries; no conflict rule can finish it (issue 9 report)"]
-fn a_person_playing_the_optimal_plan_into_the_dead_end_of_06_is_not_boxed_in() {
+/// Plays `ai` on 06 with [`PlaysTheOptimalPlan`]: the episode finishes
+/// within a few steps of T*, and the person is never stopped by the robot
+/// more than 2 steps in a row (boxed in).
+fn is_not_boxed_in_by(ai: ModelKind) {
     // Played in tmux: bayes followed a person who played the optimal plan
     // into the corridor's dead end and boxed them in.
     let level = shipped::load(shipped::find("06-narrow-corridor").unwrap()).unwrap();
     let solver = Arc::new(Solver::new(&level));
-    let optimum = solver.joint_optimum();
-    let plan: Vec<Action> = optimum.actions(Agent::Human).collect();
-    let t_star = optimum.cost() as usize;
-    for ai in ADAPTIVE {
-        let model = ai.build(solver.clone(), &params(), 1);
-        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(PlaysTheOptimalPlan { plan: plan.clone(), next: 0 })));
-        sim.run(&mut untimed);
-        let s = sim.session();
-        let trace = || s.actions().iter().map(|a| (a.robot, a.human)).collect::<Vec<_>>();
-        assert!(s.state().is_done(solver.level()), "{ai:?}: not finished after {} steps: {:?}", s.t(), trace());
-        assert!(s.t() <= t_star + 12, "{ai:?}: {} steps for T* = {t_star}: {:?}", s.t(), trace());
-        let stuck = longest_block_of_the_person(&sim);
-        assert!(stuck <= 2, "{ai:?}: the person was stopped {stuck} steps in a row: {:?}", trace());
+    let t_star = solver.joint_optimum().cost() as usize;
+    let model = ai.build(solver.clone(), &params(), 1);
+    let mut sim = Sim::new(solver.clone(), model, Some(Box::new(PlaysTheOptimalPlan::new(&solver))));
+    sim.run(&mut untimed);
+    let s = sim.session();
+    let trace = || s.actions().iter().map(|a| (a.robot, a.human)).collect::<Vec<_>>();
+    assert!(s.state().is_done(solver.level()), "{ai:?}: not finished after {} steps: {:?}", s.t(), trace());
+    assert!(s.t() <= t_star + 12, "{ai:?}: {} steps for T* = {t_star}: {:?}", s.t(), trace());
+    let stuck = longest_block_of_the_person(&sim);
+    assert!(stuck <= 2, "{ai:?}: the person was stopped {stuck} steps in a row: {:?}", trace());
+}
+
+#[test]
+fn a_person_playing_the_optimal_plan_into_the_dead_end_of_06_is_not_boxed_in() {
+    for ai in [ModelKind::Replan, ModelKind::Goal, ModelKind::Joint, ModelKind::Bayes] {
+        is_not_boxed_in_by(ai);
     }
+}
+
+#[test]
+#[ignore = "mcts at 40 simulations a decision takes 80 steps (T* 59; 66-81 at 100-1000 simulations): holding an item it steps to and fro in the corridor and waits there while the person waits beside the mouth, and later wanders in the left room; the person is never boxed in (issue 9, corridor report)"]
+fn a_person_playing_the_optimal_plan_into_the_dead_end_of_06_is_not_boxed_in_by_mcts() {
+    is_not_boxed_in_by(ModelKind::Mcts);
 }
 
 /// A person who steps onto the goal next to them and stays there.
