@@ -370,9 +370,10 @@ mod tests {
 
     /// Shipped kitchens: β 0.5 and 2 come back within 20%. A β-8 human
     /// there makes a worse-than-best move (other than a Wait, which idling
-    /// explains too) about once in 2000 steps, and 50 episodes are about
-    /// 1100 steps: the likelihood is flat above 10, so the data bound β
-    /// only from below, and the fit says so (its interval reaches the bound).
+    /// explains too) rarely, and 50 episodes are about 1100 steps: the
+    /// likelihood may be flat above 10, and then the data bound β only from
+    /// below and the fit says so (its interval reaches the bound); else β
+    /// comes back within 20%.
     #[test]
     fn on_shipped_kitchens_the_fit_recovers_beta_or_bounds_it_from_below() {
         let levels = ["03-split-the-work", "07-garden-salad"].map(|n| crate::shipped::load(crate::shipped::find(n).unwrap()).unwrap());
@@ -382,9 +383,14 @@ mod tests {
             if beta < 8.0 {
                 assert!((f.beta.value - beta).abs() <= 0.2 * beta, "beta {beta}: {f:?}");
                 assert_eq!(f.beta_note(), None);
-            } else {
-                assert!(f.beta.ci_low >= 0.8 * beta && f.beta.ci_high == BETA_MAX, "beta {beta}: {f:?}");
+            } else if f.beta.ci_high == BETA_MAX {
+                assert!(f.beta.ci_low >= 0.8 * beta, "beta {beta}: {f:?}");
                 assert!(f.beta_note().is_some_and(|n| n.contains("only from below")) && profile_toml(&f).contains("# beta is bounded"));
+            } else {
+                // The robot's moves decide how many informative choices the
+                // human meets: since its clash rule (rule 6a) the data
+                // identify β 8 (7.1, 5.6-10.0).
+                assert!((f.beta.value - beta).abs() <= 0.2 * beta && f.beta_note().is_none(), "beta {beta}: {f:?}");
             }
             assert!(f.ll_per_step >= f.ll_per_step_default, "{f:?}");
             assert!((f.idle.value - 0.05).abs() < 0.03, "beta {beta}: {f:?}");

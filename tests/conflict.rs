@@ -547,3 +547,93 @@ fn a_robot_on_the_goal_beside_a_person_in_a_dead_end_delivers_before_it_steps_as
         assert!((0..s.t()).all(|i| !on_the_goal(i) || s.actions()[i].robot == Action::Interact), "{ai:?}: {:?}", trace());
     }
 }
+
+/// A robot model that walks along the bottom row to the carrot's column,
+/// then up to it: it takes no notice of the person (the conflict rules
+/// do).
+struct AlongTheBottomRow;
+
+impl cobot::ai::AiModel for AlongTheBottomRow {
+    fn kind(&self) -> ModelKind {
+        ModelKind::Replan
+    }
+    fn decide(&mut self, ctx: &Context) -> cobot::ai::Decision {
+        let r = ctx.state().robot.expect("a robot");
+        let action = if r.pos.x < 5 {
+            Action::Right
+        } else if r.pos.y > 0 {
+            Action::Up
+        } else {
+            Action::Interact
+        };
+        let explanation = cobot::ai::Explanation { target: Some(cobot::agent::SubGoal::Item(1)), ..Default::default() };
+        cobot::ai::Decision { action, explanation }
+    }
+}
+
+/// A person who walks left along the bottom row, whoever is there, then
+/// waits.
+struct WalksLeft;
+
+impl SimHuman for WalksLeft {
+    fn kind(&self) -> HumanKind {
+        HumanKind::Static
+    }
+    fn act(&mut self, ctx: &Context) -> Action {
+        if ctx.state().human.is_some_and(|h| h.pos.x > 0) { Action::Left } else { Action::Wait }
+    }
+}
+
+#[test]
+fn the_robot_does_not_step_into_the_cell_a_walking_person_is_about_to_enter() {
+    // Head-on along the bottom row: the robot's next cell is the person's
+    // next one at step 1. The rules take it up and out of the way instead.
+    let solver = solver("b....c\nR...HG\n");
+    let model = Box::new(cobot::ai::conflict::Resolving::new(Box::new(AlongTheBottomRow)));
+    let mut sim = Sim::new(solver.clone(), model, Some(Box::new(WalksLeft)));
+    for _ in 0..8 {
+        sim.step(&mut untimed);
+    }
+    let s = sim.session();
+    let trace = s.actions().iter().map(|a| (a.robot, a.human)).collect::<Vec<_>>();
+    for i in 0..s.actions().len() {
+        for agent in Agent::BOTH {
+            assert!(
+                !move_failed(s.level(), &s.states()[i], s.actions()[i], &s.states()[i + 1], agent),
+                "step {i}: {agent:?} was stopped: {trace:?}"
+            );
+        }
+    }
+    let why = sim.decisions().iter().find_map(|d| d.explanation.giving_way.clone()).expect("the robot gave way");
+    assert!(why.contains("is about to step where the robot would"), "{why}");
+    assert!(s.state().robot.is_some_and(|r| r.holding.is_some()), "the robot has its carrot: {trace:?}");
+}
+
+#[test]
+fn a_robot_does_not_step_aside_and_back_for_ever_before_a_person_going_to_and_fro() {
+    // From the mixed set (pantry, n = 7): the robot with the last item and
+    // a person with nothing left to do, the robot stepping aside for a
+    // person foreseen to come, and back, while the person went to and fro.
+    let solver = solver("....og.lm\n.p....#.#\n.H.c..#..\nRG....#b.\n");
+    let humans = HumanParams { conflict: HumanConflict::Yield, ..HumanParams::default() };
+    for (ai, human) in
+        [(ModelKind::Replan, HumanKind::Greedy), (ModelKind::Replan, HumanKind::Static), (ModelKind::Goal, HumanKind::Fickle)]
+    {
+        let mut sim = Sim::build(solver.clone(), ai, human, &params(), &humans, 6886310410722558535);
+        sim.run(&mut untimed);
+        assert!(sim.session().state().is_done(solver.level()), "{ai:?} with {human:?}: not done after {} steps", sim.session().t());
+    }
+}
+
+#[test]
+fn a_robot_asks_for_the_item_a_person_stands_on_and_leaves_to_it() {
+    // From the open 5x5 set (n = 8): the `goal` person, leaving the onion
+    // to the robot, stood on it; both waited for good.
+    let solver = solver("GR...\no....\n..Hc.\nb...g\nmtl.p\n");
+    let humans = HumanParams { conflict: HumanConflict::Yield, ..HumanParams::default() };
+    let mut sim = Sim::build(solver.clone(), ModelKind::Goal, HumanKind::Goal, &params(), &humans, 10817175554407547181);
+    sim.run(&mut untimed);
+    let s = sim.session();
+    assert!(s.state().is_done(solver.level()), "not done after {} steps", s.t());
+    assert!(longest_push(&sim) <= 2, "pushed {} steps in a row", longest_push(&sim));
+}

@@ -23,6 +23,11 @@
 //! 3. **Done**: with nothing left on the floor and nothing in hand, the
 //!    robot leaves the goal cells, the one-cell passages and the partner's
 //!    predicted path, to the nearest cell that is none of these, and waits.
+//!
+//!    After rule 3 (and rule 4's making room, below), rule 4a, **asking
+//!    for the item**: a partner who stands on the item the robot heads for, for [`PATIENCE`] steps, without
+//!    picking it up, is asked for it: a step up to it, at most
+//!    [`MAX_PUSHES`] in a row.
 //! 4. **Standoff**: the robot never pushes into its partner more than
 //!    [`MAX_PUSHES`] steps in a row. After that many failed moves (or after
 //!    one in the last [`HEAD_ON_WINDOW`] steps, head-on in a one-cell
@@ -54,6 +59,15 @@
 //!    left to the model. Standing still at the mouth of a passage that the
 //!    partner is in and will come out through, the robot gives way (unless
 //!    it is about to pick up or deliver there: that takes one step).
+//!
+//!    Before rule 6, rule 6a, **a clash ahead**: the robot does not step into the cell a walking
+//!    partner is about to enter (the first cells of its shortest ways to
+//!    where it heads, as the model predicts or as its greedy solo plan has
+//!    it, else straight on), nor into its cell while it comes into the
+//!    robot's, nor stands in its way: it takes the step nearest to its
+//!    target that clashes with none (also on its way out of the way with
+//!    nothing to do, rule 3). A partner who did not step where it was
+//!    foreseen to is left alone by this rule for [`MAX_GIVE_WAY`] steps.
 //! 6. **Both waiting**: when both cooks have stood still for [`PATIENCE`]
 //!    steps (one step, [`PATIENCE_AFTER_CLASH`], when the robot's move
 //!    failed because of the partner within [`CONTEST_WINDOW`] steps) and
@@ -66,10 +80,12 @@
 //!
 //! `joint` follows its exact joint plan, which already schedules both cooks
 //! around each other, as long as the partner plays along: the rules apply
-//! to it from a collision (the partner has left the plan) for
-//! [`MAX_GIVE_WAY`] steps, and while the partner stands still in a one-cell
-//! passage on the robot's only way or on the goal the robot carries an item
-//! to, not otherwise.
+//! to it for [`MAX_GIVE_WAY`] steps from a collision or from a step in
+//! which the partner did otherwise than the plan predicted, and while the
+//! partner stands still in a one-cell passage on the robot's only way or on
+//! the goal the robot carries an item to. On the plan, rule 6a still
+//! applies once the partner has left the plan at all in the episode (a
+//! partner who never has, such as the `joint` human, keeps C = 1).
 //!
 //! The partner's *predicted path* is every cell on some shortest path from
 //! the partner to the cell of its predicted sub-goal (the model's
@@ -82,12 +98,12 @@
 
 use std::collections::VecDeque;
 
-use crate::agent::solo::{SoloState, last_action, step_around, subgoal_cell, was_blocked};
+use crate::agent::solo::{SoloState, joint, last_action, step_around, subgoal_cell, was_blocked};
 use crate::agent::{Context, SubGoal};
 use crate::ai::{AiModel, Decision, ModelKind};
 use crate::grid::Collisions;
 use crate::solver::Solver;
-use crate::world::{Action, Agent, JointState, Pos, move_target};
+use crate::world::{Action, Agent, JointState, Pos, move_target, step};
 
 /// The most consecutive failed moves into the partner before the robot
 /// stops pushing.
@@ -274,11 +290,48 @@ pub struct Resolving {
     /// waits for the robot, and is not waited for again for
     /// [`MAX_GIVE_WAY`] steps while it keeps standing still.
     declined: Option<usize>,
+    /// The partner's action the model predicted at the last decision, and
+    /// when: whether the partner plays along.
+    expected: Option<(usize, Action)>,
+    /// When the partner last did otherwise than the model predicted.
+    left_the_plan: Option<usize>,
+    /// The cells rule 6a last foresaw the partner stepping into, and when.
+    foreseen: Option<(usize, Vec<Pos>)>,
+    /// When the partner last did not step where rule 6a foresaw.
+    misjudged: Option<usize>,
+    /// Rule 6 took what is left at the last step.
+    taking: bool,
 }
 
 impl Resolving {
     pub fn new(model: Box<dyn AiModel>) -> Resolving {
-        Resolving { model, me: Agent::Robot, give_way: None, declined: None }
+        Resolving {
+            model,
+            me: Agent::Robot,
+            give_way: None,
+            declined: None,
+            expected: None,
+            left_the_plan: None,
+            foreseen: None,
+            misjudged: None,
+            taking: false,
+        }
+    }
+
+    /// Notes whether the partner's last action had the effect of the one
+    /// predicted for it (a wall bump for a Wait matches), and keeps this
+    /// decision's prediction.
+    fn track_prediction(&mut self, ctx: &Context, predicted: Option<Action>) {
+        let t = ctx.t();
+        if let Some((t0, a)) = self.expected
+            && t0 + 1 == t
+        {
+            let expected = joint(self.me, ctx.actions[t0].of(self.me), a);
+            if step(ctx.solver.level(), &ctx.states[t0], expected).agent(self.me.other()) != ctx.state().agent(self.me.other()) {
+                self.left_the_plan = Some(t0);
+            }
+        }
+        self.expected = predicted.map(|a| (t, a));
     }
 }
 
@@ -305,6 +358,8 @@ struct Scene<'a> {
     my_to: Pos,
     /// The item the partner heads for, after which it delivers.
     partner_item: Option<Pos>,
+    /// The model heads for nothing (`goal` leaving the items to the partner).
+    idle: bool,
 }
 
 impl Scene<'_> {
@@ -388,6 +443,7 @@ impl Resolving {
         if ctx.solver.level().collisions == Collisions::None {
             return decision;
         }
+        self.track_prediction(ctx, decision.explanation.predicted_action);
         let solver = ctx.solver;
         let partner_goal =
             decision.explanation.predicted_goal.or_else(|| SoloState::of(state, self.me.other()).and_then(|s| s.next_subgoal(solver)));
@@ -405,6 +461,7 @@ impl Resolving {
                 None => guessed_cell(solver, state, self.me.other()).unwrap_or(partner.pos),
             },
             my_to: cell_of(solver, me.pos, my_goal),
+            idle: decision.explanation.target.is_none(),
             partner_item: match partner_goal {
                 Some(SubGoal::Item(k)) => Some(solver.level().items[k as usize].pos),
                 _ => None,
@@ -421,10 +478,13 @@ impl Resolving {
 
     fn rules(&mut self, s: &Scene, proposed: Action) -> Option<(Action, String)> {
         // An exact joint plan already schedules both cooks around each other:
-        // while the partner plays along (no collision), it is followed.
+        // while the partner plays along (no collision), it is followed...
         let t = s.ctx.t();
-        let recent =
-            (t.saturating_sub(MAX_GIVE_WAY)..t).any(|i| was_blocked(s.ctx, Agent::Robot, i) || was_blocked(s.ctx, Agent::Human, i));
+        // ... and while it plays along: a partner who has lately done
+        // otherwise than planned walks into clashes the plan does not foresee.
+        let recent = (t.saturating_sub(MAX_GIVE_WAY)..t)
+            .any(|i| was_blocked(s.ctx, Agent::Robot, i) || was_blocked(s.ctx, Agent::Human, i))
+            || self.left_the_plan.is_some_and(|d| t < d + 1 + MAX_GIVE_WAY);
         // A partner standing still where the robot's only way goes is not
         // playing along either (the plan has it move).
         let holding = s.state.agent(self.me).is_some_and(|a| a.holding.is_some());
@@ -433,16 +493,28 @@ impl Resolving {
         let planned = self.model.kind() == ModelKind::Joint && !recent && !stands_in_the_way;
         if planned {
             self.give_way = None;
-            return None;
+            // A partner who has left the plan before may leave it again,
+            // into the robot.
+            return if self.left_the_plan.is_some() { self.clash_ahead(s, proposed, s.my_to) } else { None };
         }
-        self.keep_giving_way(s)
-            .or_else(|| self.goal_taken(s))
-            .or_else(|| self.done(s))
-            .or_else(|| self.make_room(s, proposed))
-            .or_else(|| self.standoff(s, proposed))
-            .or_else(|| self.passage(s, proposed))
-            .or_else(|| both_waiting(s, proposed))
-            .or_else(|| dither(s, proposed))
+        // Once it takes what is left (rule 6), it keeps at it while the
+        // partner stands still: its model, idle, walked it back each time.
+        let taking = self.taking && stood_still(s.ctx, Agent::Human, 1);
+        let r = if taking { take_what_is_left(s, true) } else { None };
+        let r = r.or_else(|| {
+            self.keep_giving_way(s)
+                .or_else(|| self.goal_taken(s))
+                .or_else(|| self.done(s))
+                .or_else(|| self.make_room(s, proposed))
+                .or_else(|| ask_for_the_item(s))
+                .or_else(|| self.standoff(s, proposed))
+                .or_else(|| self.passage(s, proposed))
+                .or_else(|| self.clash_ahead(s, proposed, s.my_to))
+                .or_else(|| both_waiting(s, proposed))
+                .or_else(|| dither(s, proposed))
+        });
+        self.taking = r.as_ref().is_some_and(|(_, why)| why.ends_with(TAKING));
+        r
     }
 
     /// Rule 1: the give-way in progress, or `None` once it is over.
@@ -480,6 +552,13 @@ impl Resolving {
             return Some((Action::Wait, format!("the partner at ({},{}) heads for the same cell: waiting", s.partner.x, s.partner.y)));
         }
         let action = if s.me == g.cell { Action::Wait } else { step_around(s.solver, s.me, g.cell, s.partner).unwrap_or(Action::Wait) };
+        // Out of the way with nothing to do, it keeps out of the partner's
+        // next step too.
+        if g.reason == Reason::Done
+            && let Some(r) = self.clash_ahead(s, action, g.cell)
+        {
+            return Some(r);
+        }
         Some((action, self.describe(s, g)))
     }
 
@@ -647,7 +726,13 @@ impl Resolving {
             if !needs || pushing || closer || cells.contains(&s.my_to) {
                 return None;
             }
-            let out = step_around(s.solver, s.me, s.my_to, s.partner).filter(|&a| move_target(s.solver.level(), s.me, a) != s.partner);
+            // Not into the cell the partner is about to step into either.
+            let next = next_cells(s);
+            let free = |a: &Action| {
+                let q = move_target(s.solver.level(), s.me, *a);
+                q != s.partner && !next.contains(&q)
+            };
+            let out = step_around(s.solver, s.me, s.my_to, s.partner).filter(free);
             return Some((out.unwrap_or(Action::Wait), "in the passage the partner needs: getting out first".into()));
         }
         // In first, served first: the robot leaves the passage to a partner
@@ -670,6 +755,60 @@ impl Resolving {
 }
 
 impl Resolving {
+    /// Rule 6a: no step into a clash the robot can see coming ([`next_cells`]).
+    /// With the partner walking, a move into the cell it is about to enter,
+    /// or into its cell while it comes into the robot's, fails for both; so
+    /// does standing still in the cell it is about to enter. The robot takes
+    /// instead the step (or Wait) nearest to `toward` that meets none of
+    /// these and does not back into a passage along the partner's way, when
+    /// one exists.
+    fn clash_ahead(&mut self, s: &Scene, proposed: Action, toward: Pos) -> Option<(Action, String)> {
+        let level = s.solver.level();
+        let t = s.ctx.t();
+        // A partner who did not step where it was foreseen to is not read
+        // well enough for this rule: it is left alone for a while (a robot
+        // stepping aside and back, and a partner to and fro, kept it going).
+        if let Some((at, cells)) = self.foreseen.take()
+            && at + 1 == t
+            && !cells.contains(&s.partner)
+        {
+            self.misjudged = Some(t);
+        }
+        if self.misjudged.is_some_and(|m| t < m + MAX_GIVE_WAY) {
+            return None;
+        }
+        let next = next_cells(s);
+        if next.is_empty() {
+            return None;
+        }
+        let coming = next.contains(&s.me);
+        let clashes = |a: Action| {
+            let q = move_target(level, s.me, a);
+            if q == s.me { coming && a != Action::Interact } else { next.contains(&q) || (q == s.partner && coming) }
+        };
+        if !clashes(proposed) || (proposed == Action::Interact && s.me == toward) {
+            return None;
+        }
+        let far = |a: Action| s.solver.dist(move_target(level, s.me, a), toward).unwrap_or(u32::MAX);
+        // Backing off along the partner's way into a passage boxes the robot in
+        // (it walked ahead of the partner to the dead end's goal).
+        let guessed = guessed_cell(s.solver, s.state, Agent::Human);
+        let aside = |q: Pos| ![Some(s.partner_to), guessed].into_iter().flatten().any(|to| on_path(s.solver, s.partner, to, q));
+        let ok = |a: Action| {
+            let q = move_target(level, s.me, a);
+            !clashes(a) && q != s.partner && (q == s.me || aside(q) || !is_passage(s.solver, q))
+        };
+        let a = [Action::Wait].into_iter().chain(Action::MOVES).filter(|&a| ok(a)).min_by_key(|&a| far(a))?;
+        self.foreseen = Some((t, next.clone()));
+        let p = s.partner;
+        let why = if next.contains(&move_target(level, s.me, proposed)) {
+            "is about to step where the robot would"
+        } else {
+            "is coming this way"
+        };
+        Some((a, format!("the partner at ({},{}) {why}: out of its way", p.x, p.y)))
+    }
+
     /// Rule 5, standing still next to a passage the partner is in: a robot
     /// that waits at its mouth, where the partner has to come out, waits
     /// off the partner's way instead (it stood in the way of a partner
@@ -730,6 +869,75 @@ impl Resolving {
     }
 }
 
+/// The cells a partner who walks is about to step into: the first cells of
+/// its shortest ways to the cell it heads for (as the model predicts it, or
+/// as its greedy solo plan has it) when its last move was on one of them (it
+/// keeps going), else the cell straight on (it keeps its heading); none
+/// when it has arrived where it can pick up or deliver (it does). A partner
+/// who stood still is taken to stay; one whose move failed, to try it
+/// again.
+fn next_cells(s: &Scene) -> Vec<Pos> {
+    let level = s.solver.level();
+    let t = s.ctx.t();
+    let Some(last) = last_action(s.ctx, Agent::Human) else { return Vec::new() };
+    let before = s.ctx.states[t - 1].human.map(|a| a.pos);
+    if was_blocked(s.ctx, Agent::Human, t - 1) {
+        return vec![move_target(level, s.partner, last)];
+    }
+    let Some(before) = before.filter(|&b| b != s.partner) else { return Vec::new() };
+    // Arrived where it can pick up or deliver, it does.
+    let at_work = s.state.human.is_some_and(|h| {
+        if h.holding.is_some() { level.is_goal(s.partner) } else { level.item_at(s.partner).is_some_and(|k| s.state.floor & (1 << k) != 0) }
+    });
+    if s.partner_to == s.partner || at_work {
+        return Vec::new();
+    }
+    let guessed = guessed_cell(s.solver, s.state, Agent::Human);
+    let mut cells = Vec::new();
+    for to in [Some(s.partner_to), guessed].into_iter().flatten().filter(|&to| to != s.partner) {
+        let d = |p: Pos| s.solver.dist(p, to);
+        if d(before).zip(d(s.partner)).is_none_or(|(x, y)| y + 1 != x) {
+            continue;
+        }
+        let here = d(s.partner);
+        for q in Action::MOVES.into_iter().map(|a| move_target(level, s.partner, a)) {
+            if q != s.partner && d(q).zip(here).is_some_and(|(a, b)| a + 1 == b) && !cells.contains(&q) {
+                cells.push(q);
+            }
+        }
+    }
+    let straight = move_target(level, s.partner, last);
+    if cells.is_empty() && straight != s.partner {
+        return vec![straight];
+    }
+    cells
+}
+
+/// Rule 4a: a partner who stands on the item the robot heads for and does
+/// not pick it up (for [`PATIENCE`] steps) leaves it to the robot, which
+/// cannot take it from there: the robot asks for it, with a step up to the
+/// partner, [`MAX_PUSHES`] times in a row at most (a partner who had left
+/// the last item to the robot stood on it, and both waited for good).
+fn ask_for_the_item(s: &Scene) -> Option<(Action, String)> {
+    let level = s.solver.level();
+    let robot = s.state.robot?;
+    let on_item = level.item_at(s.partner).is_some_and(|k| s.state.floor & (1 << k) != 0);
+    if robot.holding.is_some() || s.my_to != s.partner || !on_item {
+        return None;
+    }
+    let run = blocked_run(s.ctx, Agent::Robot);
+    let asked = (1..MAX_PUSHES).contains(&run) && s.ctx.t() >= run + PATIENCE && {
+        let t = s.ctx.t();
+        (t - run - PATIENCE..t).all(|i| s.ctx.states[i].human.map(|h| h.pos) == Some(s.partner))
+    };
+    if !(asked || (run == 0 && stood_still(s.ctx, Agent::Human, PATIENCE))) {
+        return None;
+    }
+    let d = |p: Pos| s.solver.dist(p, s.my_to);
+    let a = Action::MOVES.into_iter().find(|&a| d(move_target(level, s.me, a)).zip(d(s.me)).is_some_and(|(x, y)| x + 1 == y))?;
+    Some((a, "the partner stands on the robot's item: asking for it".into()))
+}
+
 /// Rule 6: when both cooks have stood still for [`PATIENCE`] steps and the
 /// model would wait again, each waits for the other: the robot goes first,
 /// a step toward its target around the partner. (A partner who had backed
@@ -740,12 +948,23 @@ fn both_waiting(s: &Scene, proposed: Action) -> Option<(Action, String)> {
     if proposed == Action::Interact || move_target(level, s.me, proposed) != s.me {
         return None;
     }
-    if s.my_to == s.me {
-        return take_what_is_left(s);
+    // A model that heads for nothing does not go first: it takes what is
+    // left after a while (it went first and its model walked it back, for
+    // good).
+    if s.my_to == s.me || s.idle {
+        return take_what_is_left(s, false);
     }
     // After a clash the robot goes sooner than the partner would: the two
     // waited as long and went at the same step, again and again.
-    let patience = if blocked_within(s.ctx, Agent::Robot, CONTEST_WINDOW) > 0 { PATIENCE_AFTER_CLASH } else { PATIENCE };
+    // After clash upon clash (a partner who goes again after as long a
+    // wait: both went at the same step for good), it lets the partner go.
+    let patience = if blocked_within(s.ctx, Agent::Robot, 4 * CONTEST_WINDOW) >= 3 {
+        PATIENCE + 1
+    } else if blocked_within(s.ctx, Agent::Robot, CONTEST_WINDOW) > 0 {
+        PATIENCE_AFTER_CLASH
+    } else {
+        PATIENCE
+    };
     if !stood_still(s.ctx, Agent::Robot, patience) || !stood_still(s.ctx, Agent::Human, patience) {
         return None;
     }
@@ -753,16 +972,20 @@ fn both_waiting(s: &Scene, proposed: Action) -> Option<(Action, String)> {
     Some((a, "both waiting for the other: going first".into()))
 }
 
+/// How rule 6 says that the robot takes what is left.
+const TAKING: &str = "taking what is left";
+
 /// Rule 6, for a robot with no target of its own that leaves the items
 /// to the partner (`goal` does): after [`IDLE_PARTNER`] steps in which
 /// neither moved, it takes its own greedy sub-goal. (A person who stopped
 /// beside the last item was left it for good.)
-fn take_what_is_left(s: &Scene) -> Option<(Action, String)> {
+fn take_what_is_left(s: &Scene, taking: bool) -> Option<(Action, String)> {
     let robot = s.state.robot?;
     if s.state.floor == 0 || robot.holding.is_some() {
         return None;
     }
-    if !stood_still(s.ctx, Agent::Robot, IDLE_PARTNER) || !stood_still(s.ctx, Agent::Human, IDLE_PARTNER) {
+    let waited = stood_still(s.ctx, Agent::Robot, IDLE_PARTNER) && stood_still(s.ctx, Agent::Human, IDLE_PARTNER);
+    if !(taking || waited) {
         return None;
     }
     let goal = SoloState::of(s.state, Agent::Robot)?.next_subgoal(s.solver)?;
@@ -773,7 +996,7 @@ fn take_what_is_left(s: &Scene) -> Option<(Action, String)> {
     } else {
         step_around(s.solver, s.me, cell, s.partner).filter(|&a| move_target(level, s.me, a) != s.partner)?
     };
-    Some((a, format!("the partner has stood still for {IDLE_PARTNER} steps: taking what is left")))
+    Some((a, format!("the partner has stood still for {IDLE_PARTNER} steps: {TAKING}")))
 }
 
 /// Rule 7: an idle move that undoes the move before last is a `Wait`.
