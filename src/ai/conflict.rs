@@ -135,6 +135,11 @@ pub const HOLD_AGAINST: usize = 4;
 /// Steps back over which [`MAX_PUSHES`] failed moves, not in a row, also
 /// make a standoff.
 pub const CONTEST_WINDOW: usize = 6;
+/// Failed moves of the robot within [`BACK_OFF_WINDOW`] steps after which,
+/// both waiting, it lets the partner go first (rule 6).
+pub const BACK_OFF_CLASHES: usize = 3;
+/// The steps over which [`BACK_OFF_CLASHES`] are counted.
+pub const BACK_OFF_WINDOW: usize = 4 * CONTEST_WINDOW;
 /// Steps back in which one failed move head-on in a passage counts.
 pub const HEAD_ON_WINDOW: usize = 2;
 /// A partner this many steps or fewer from a passage is about to enter it:
@@ -424,6 +429,17 @@ impl Scene<'_> {
             && on_path(self.solver, self.me, self.my_to, self.partner)
             && passage_of(self.solver, self.partner).contains(&self.my_to)
             && (self.partner == self.my_to || step_around(self.solver, self.me, self.my_to, self.partner).is_none())
+    }
+
+    /// Whether the partner stands on an item still on the floor.
+    fn partner_on_item(&self) -> bool {
+        self.solver.level().item_at(self.partner).is_some_and(|k| self.state.floor & (1 << k) != 0)
+    }
+
+    /// The cells the partner may head for: where the model predicts it
+    /// goes, and its greedy solo sub-goal's cell.
+    fn partner_targets(&self) -> [Option<Pos>; 2] {
+        [Some(self.partner_to), guessed_cell(self.solver, self.state, Agent::Human)]
     }
 
     /// Whether the partner stood where it is for the last [`PATIENCE`] steps
@@ -792,8 +808,8 @@ impl Resolving {
         let far = |a: Action| s.solver.dist(move_target(level, s.me, a), toward).unwrap_or(u32::MAX);
         // Backing off along the partner's way into a passage boxes the robot in
         // (it walked ahead of the partner to the dead end's goal).
-        let guessed = guessed_cell(s.solver, s.state, Agent::Human);
-        let aside = |q: Pos| ![Some(s.partner_to), guessed].into_iter().flatten().any(|to| on_path(s.solver, s.partner, to, q));
+        let targets = s.partner_targets();
+        let aside = |q: Pos| !targets.into_iter().flatten().any(|to| on_path(s.solver, s.partner, to, q));
         let ok = |a: Action| {
             let q = move_target(level, s.me, a);
             !clashes(a) && q != s.partner && (q == s.me || aside(q) || !is_passage(s.solver, q))
@@ -886,15 +902,12 @@ fn next_cells(s: &Scene) -> Vec<Pos> {
     }
     let Some(before) = before.filter(|&b| b != s.partner) else { return Vec::new() };
     // Arrived where it can pick up or deliver, it does.
-    let at_work = s.state.human.is_some_and(|h| {
-        if h.holding.is_some() { level.is_goal(s.partner) } else { level.item_at(s.partner).is_some_and(|k| s.state.floor & (1 << k) != 0) }
-    });
+    let at_work = s.state.human.is_some_and(|h| if h.holding.is_some() { level.is_goal(s.partner) } else { s.partner_on_item() });
     if s.partner_to == s.partner || at_work {
         return Vec::new();
     }
-    let guessed = guessed_cell(s.solver, s.state, Agent::Human);
     let mut cells = Vec::new();
-    for to in [Some(s.partner_to), guessed].into_iter().flatten().filter(|&to| to != s.partner) {
+    for to in s.partner_targets().into_iter().flatten().filter(|&to| to != s.partner) {
         let d = |p: Pos| s.solver.dist(p, to);
         if d(before).zip(d(s.partner)).is_none_or(|(x, y)| y + 1 != x) {
             continue;
@@ -921,8 +934,7 @@ fn next_cells(s: &Scene) -> Vec<Pos> {
 fn ask_for_the_item(s: &Scene) -> Option<(Action, String)> {
     let level = s.solver.level();
     let robot = s.state.robot?;
-    let on_item = level.item_at(s.partner).is_some_and(|k| s.state.floor & (1 << k) != 0);
-    if robot.holding.is_some() || s.my_to != s.partner || !on_item {
+    if robot.holding.is_some() || s.my_to != s.partner || !s.partner_on_item() {
         return None;
     }
     let run = blocked_run(s.ctx, Agent::Robot);
@@ -958,7 +970,7 @@ fn both_waiting(s: &Scene, proposed: Action) -> Option<(Action, String)> {
     // waited as long and went at the same step, again and again.
     // After clash upon clash (a partner who goes again after as long a
     // wait: both went at the same step for good), it lets the partner go.
-    let patience = if blocked_within(s.ctx, Agent::Robot, 4 * CONTEST_WINDOW) >= 3 {
+    let patience = if blocked_within(s.ctx, Agent::Robot, BACK_OFF_WINDOW) >= BACK_OFF_CLASHES {
         PATIENCE + 1
     } else if blocked_within(s.ctx, Agent::Robot, CONTEST_WINDOW) > 0 {
         PATIENCE_AFTER_CLASH
