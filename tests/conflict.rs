@@ -637,3 +637,40 @@ fn a_robot_asks_for_the_item_a_person_stands_on_and_leaves_to_it() {
     assert!(s.state().is_done(solver.level()), "not done after {} steps", s.t());
     assert!(longest_push(&sim) <= 2, "pushed {} steps in a row", longest_push(&sim));
 }
+
+/// A person who steps onto the goal above them, waits there two steps and
+/// then tries to leave it upwards, whoever is in the way, for good.
+struct LeavesTheGoalUpwards;
+
+impl SimHuman for LeavesTheGoalUpwards {
+    fn kind(&self) -> HumanKind {
+        HumanKind::Static
+    }
+    fn act(&mut self, ctx: &Context) -> Action {
+        if (1..3).contains(&ctx.t()) { Action::Wait } else { Action::Up }
+    }
+}
+
+#[test]
+fn a_robot_holding_an_item_does_not_contest_the_cell_a_person_leaves_the_goal_by() {
+    // Holding the item, the robot goes round the person on the nearer goal
+    // to the free one, by the cell the person leaves the goal by: rule 2
+    // sent it into that cell at every step while the person's move failed,
+    // and the two met there for good (mcts with the static human on
+    // 13-banquet's centre goal). A failed move off the goal is leaving it,
+    // and after two failed moves rule 4 decides.
+    let solver = solver("R.a..\n.....\n..G.G\n..H..\n");
+    for ai in ADAPTIVE {
+        let model = ai.build(solver.clone(), &params(), 1);
+        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(LeavesTheGoalUpwards)));
+        for _ in 0..30 {
+            sim.step(&mut untimed);
+        }
+        let s = sim.session();
+        let trace = s.actions().iter().map(|a| (a.robot, a.human)).collect::<Vec<_>>();
+        // mcts (40 simulations) leaves the carrot to the person at first
+        // and does not deliver within 30 steps; it never contests either.
+        assert!(ai == ModelKind::Mcts || s.state().is_done(solver.level()), "{ai:?}: not delivered in 30 steps: {trace:?}");
+        assert!(longest_failed_run(&sim, Agent::Robot) <= conflict::MAX_PUSHES, "{ai:?}: {trace:?}");
+    }
+}

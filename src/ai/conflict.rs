@@ -18,8 +18,10 @@
 //!    elsewhere, off the way from the partner through its cell to the cell
 //!    beyond.
 //! 2. **Goal taken**: holding an item, with the partner standing on the
-//!    nearest goal cell for a second step, the robot delivers to the nearest
-//!    free goal instead, walking around the partner.
+//!    nearest goal cell for a second step (by choice: one whose move off it
+//!    has just failed is leaving it), the robot delivers to the nearest
+//!    free goal instead, walking around the partner; after [`MAX_PUSHES`]
+//!    failed moves in a row rule 4 decides instead.
 //! 3. **Done**: with nothing left on the floor and nothing in hand, the
 //!    robot leaves the goal cells, the one-cell passages and the partner's
 //!    predicted path, to the nearest cell that is none of these, and waits.
@@ -636,8 +638,14 @@ impl Resolving {
         let level = s.solver.level();
         let me = s.state.agent(self.me)?;
         let t = s.ctx.t();
-        let stays = t > 0 && s.ctx.states[t - 1].agent(self.me.other()).map(|a| a.pos) == Some(s.partner);
-        if me.holding.is_none() || !level.is_goal(s.partner) || s.my_to != s.partner || !stays {
+        // A partner whose move off the goal failed is leaving it, and one
+        // contested cell after another is a standoff (rule 4): the two met
+        // in the cell below the goal for good (mcts on 13-banquet).
+        let stays = t > 0
+            && s.ctx.states[t - 1].agent(self.me.other()).map(|a| a.pos) == Some(s.partner)
+            && !was_blocked(s.ctx, self.me.other(), t - 1);
+        if me.holding.is_none() || !level.is_goal(s.partner) || s.my_to != s.partner || !stays || blocked_run(s.ctx, self.me) >= MAX_PUSHES
+        {
             return None;
         }
         // With no other goal the model decides: a Wait instead of the bump
