@@ -674,3 +674,27 @@ fn a_robot_holding_an_item_does_not_contest_the_cell_a_person_leaves_the_goal_by
         assert!(longest_failed_run(&sim, Agent::Robot) <= conflict::MAX_PUSHES, "{ai:?}: {trace:?}");
     }
 }
+
+/// A robot model that always moves up, into the wall of the top row.
+struct IntoTheWall;
+
+impl cobot::ai::AiModel for IntoTheWall {
+    fn kind(&self) -> ModelKind {
+        ModelKind::Goal
+    }
+    fn decide(&mut self, _: &Context) -> cobot::ai::Decision {
+        cobot::ai::Decision { action: Action::Up, explanation: cobot::ai::Explanation::default() }
+    }
+}
+
+#[test]
+fn a_move_into_a_wall_is_played_and_shown_as_a_wait() {
+    // It changes nothing, as a Wait does; shown as a move, the robot seemed
+    // to try to walk through the wall. No rule gave way, so none is named.
+    let solver = solver("R...a\n....G\nH....\n");
+    let model = Box::new(conflict::Resolving::new(Box::new(IntoTheWall)));
+    let mut sim = Sim::new(solver.clone(), model, Some(Box::new(StandsStill)));
+    sim.step(&mut untimed);
+    assert_eq!(sim.session().actions()[0].robot, Action::Wait);
+    assert_eq!(sim.decisions()[0].explanation.giving_way, None);
+}

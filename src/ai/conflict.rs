@@ -3,7 +3,8 @@
 //! against the partner, and gives way when the two are in each other's way.
 //!
 //! [`Resolving`] wraps a model and looks at its decision through these
-//! rules, in this order (the first that applies decides):
+//! rules, in this order (the first that applies decides). Before them, a
+//! move into a wall or off the grid becomes the `Wait` it amounts to.
 //!
 //! 1. **Giving way** (kept until it is over): walk to the chosen cell off the
 //!    partner's predicted path and wait there. It ends once the partner has
@@ -455,6 +456,15 @@ impl Resolving {
     /// The decision to play: the model's, or what a rule puts in its place.
     pub fn resolve(&mut self, ctx: &Context, mut decision: Decision) -> Decision {
         let state = ctx.state();
+        // A move into a wall or off the grid changes nothing, as a Wait does,
+        // but the screen would show the robot moving (`replan` and `goal`
+        // chose one in about 2% of their steps where moves tie with Wait).
+        if let Some(me) = state.agent(self.me)
+            && Action::MOVES.contains(&decision.action)
+            && move_target(ctx.solver.level(), me.pos, decision.action) == me.pos
+        {
+            decision.action = Action::Wait;
+        }
         let (Some(me), Some(partner)) = (state.agent(self.me).copied(), state.agent(self.me.other()).copied()) else {
             return decision;
         };
