@@ -21,6 +21,19 @@ const ADAPTIVE: [ModelKind; 5] = [ModelKind::Replan, ModelKind::Goal, ModelKind:
 /// through while the robot may want to go the other way.
 const CORRIDOR: &str = "...###..c\nR.......H\nG..###..d\n";
 
+/// A scripted person whose every action is `.0` of what they see (the
+/// functions below say who they are).
+struct Scripted(fn(&Context) -> Action);
+
+impl SimHuman for Scripted {
+    fn kind(&self) -> HumanKind {
+        HumanKind::Static
+    }
+    fn act(&mut self, ctx: &Context) -> Action {
+        (self.0)(ctx)
+    }
+}
+
 fn solver(map: &str) -> Arc<Solver> {
     Arc::new(Solver::new(&Level::from_map("t", "", 200, map, BTreeMap::new()).unwrap()))
 }
@@ -296,15 +309,8 @@ fn a_person_playing_the_optimal_plan_into_the_dead_end_of_06_is_not_boxed_in_by_
 }
 
 /// A person who steps onto the goal next to them and stays there.
-struct StandsOnTheGoal;
-
-impl SimHuman for StandsOnTheGoal {
-    fn kind(&self) -> HumanKind {
-        HumanKind::Static
-    }
-    fn act(&mut self, ctx: &Context) -> Action {
-        if ctx.t() == 0 { Action::Up } else { Action::Wait }
-    }
+fn stands_on_the_goal(ctx: &Context) -> Action {
+    if ctx.t() == 0 { Action::Up } else { Action::Wait }
 }
 
 #[test]
@@ -313,7 +319,7 @@ fn with_the_person_standing_on_one_goal_the_robot_delivers_at_the_other() {
     let solver = solver(".b..G....\nR...H...G\n.........\n");
     for ai in ADAPTIVE {
         let model = ai.build(solver.clone(), &params(), 1);
-        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(StandsOnTheGoal)));
+        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(Scripted(stands_on_the_goal))));
         sim.run(&mut untimed);
         let steps = sim.session().t();
         assert!(sim.session().state().is_done(solver.level()), "{ai:?}: did not deliver in {steps} steps");
@@ -357,20 +363,12 @@ fn no_adaptive_model_alternates_its_moves_more_than_twice_with_nothing_to_do() {
 /// The person of a game played in tmux on 06: fetches the pepper, walks to
 /// the goal at the corridor's dead end, stands on it without delivering,
 /// then carries the pepper back out and away, and waits.
-struct CarriesItAway;
-
-impl SimHuman for CarriesItAway {
-    fn kind(&self) -> HumanKind {
-        HumanKind::Static
-    }
-    fn act(&mut self, ctx: &Context) -> Action {
-        use Action::*;
-        const KEYS: [Action; 21] = [
-            Up, Left, Interact, Up, Right, Right, Right, Right, Right, Right, Wait, Wait, Wait, Left, Left, Left, Left, Left, Left, Left,
-            Left,
-        ];
-        KEYS.get(ctx.t()).copied().unwrap_or(Wait)
-    }
+fn carries_it_away(ctx: &Context) -> Action {
+    use Action::*;
+    const KEYS: [Action; 21] = [
+        Up, Left, Interact, Up, Right, Right, Right, Right, Right, Right, Wait, Wait, Wait, Left, Left, Left, Left, Left, Left, Left, Left,
+    ];
+    KEYS.get(ctx.t()).copied().unwrap_or(Wait)
 }
 
 /// Whether the robot's moves alternate more than twice in a row anywhere
@@ -388,7 +386,7 @@ fn a_person_carrying_an_item_away_from_the_corridor_is_not_given_way_again_and_a
     let solver = Arc::new(Solver::new(&level));
     for ai in ADAPTIVE {
         let model = ai.build(solver.clone(), &params(), 1);
-        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(CarriesItAway)));
+        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(Scripted(carries_it_away))));
         for _ in 0..45 {
             sim.step(&mut untimed);
         }
@@ -400,16 +398,9 @@ fn a_person_carrying_an_item_away_from_the_corridor_is_not_given_way_again_and_a
 /// and waits there for good, thinking (played: `bayes`, holding the kale on
 /// the goal's other side, waited with them for 11 steps, each expecting the
 /// other to go first).
-struct WaitsBesideTheGoal;
-
-impl SimHuman for WaitsBesideTheGoal {
-    fn kind(&self) -> HumanKind {
-        HumanKind::Static
-    }
-    fn act(&mut self, ctx: &Context) -> Action {
-        const WAY: [Action; 6] = [Action::Down, Action::Down, Action::Interact, Action::Up, Action::Up, Action::Left];
-        WAY.get(ctx.t()).copied().unwrap_or(Action::Wait)
-    }
+fn waits_beside_the_goal(ctx: &Context) -> Action {
+    const WAY: [Action; 6] = [Action::Down, Action::Down, Action::Interact, Action::Up, Action::Up, Action::Left];
+    WAY.get(ctx.t()).copied().unwrap_or(Action::Wait)
 }
 
 #[test]
@@ -418,7 +409,7 @@ fn a_robot_does_not_wait_with_a_person_who_waits_for_it() {
     let solver = Arc::new(Solver::new(&level));
     for ai in ADAPTIVE {
         let model = ai.build(solver.clone(), &params(), 1);
-        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(WaitsBesideTheGoal)));
+        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(Scripted(waits_beside_the_goal))));
         let (mut run, mut longest) = (0, 0);
         for _ in 0..40 {
             sim.step(&mut untimed);
@@ -516,15 +507,8 @@ fn after_a_clash_the_robot_goes_first_before_a_yielding_human_does() {
 }
 
 /// A person who stands where they are for good.
-struct StandsStill;
-
-impl SimHuman for StandsStill {
-    fn kind(&self) -> HumanKind {
-        HumanKind::Static
-    }
-    fn act(&mut self, _: &Context) -> Action {
-        Action::Wait
-    }
+fn stands_still(_: &Context) -> Action {
+    Action::Wait
 }
 
 #[test]
@@ -536,7 +520,7 @@ fn a_robot_on_the_goal_beside_a_person_in_a_dead_end_delivers_before_it_steps_as
     let goal = solver.level().goals[0];
     for ai in ADAPTIVE {
         let model = ai.build(solver.clone(), &params(), 1);
-        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(StandsStill)));
+        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(Scripted(stands_still))));
         for _ in 0..30 {
             sim.step(&mut untimed);
         }
@@ -573,15 +557,8 @@ impl cobot::ai::AiModel for AlongTheBottomRow {
 
 /// A person who walks left along the bottom row, whoever is there, then
 /// waits.
-struct WalksLeft;
-
-impl SimHuman for WalksLeft {
-    fn kind(&self) -> HumanKind {
-        HumanKind::Static
-    }
-    fn act(&mut self, ctx: &Context) -> Action {
-        if ctx.state().human.is_some_and(|h| h.pos.x > 0) { Action::Left } else { Action::Wait }
-    }
+fn walks_left(ctx: &Context) -> Action {
+    if ctx.state().human.is_some_and(|h| h.pos.x > 0) { Action::Left } else { Action::Wait }
 }
 
 #[test]
@@ -590,7 +567,7 @@ fn the_robot_does_not_step_into_the_cell_a_walking_person_is_about_to_enter() {
     // next one at step 1. The rules take it up and out of the way instead.
     let solver = solver("b....c\nR...HG\n");
     let model = Box::new(cobot::ai::conflict::Resolving::new(Box::new(AlongTheBottomRow)));
-    let mut sim = Sim::new(solver.clone(), model, Some(Box::new(WalksLeft)));
+    let mut sim = Sim::new(solver.clone(), model, Some(Box::new(Scripted(walks_left))));
     for _ in 0..8 {
         sim.step(&mut untimed);
     }
@@ -640,15 +617,8 @@ fn a_robot_asks_for_the_item_a_person_stands_on_and_leaves_to_it() {
 
 /// A person who steps onto the goal above them, waits there two steps and
 /// then tries to leave it upwards, whoever is in the way, for good.
-struct LeavesTheGoalUpwards;
-
-impl SimHuman for LeavesTheGoalUpwards {
-    fn kind(&self) -> HumanKind {
-        HumanKind::Static
-    }
-    fn act(&mut self, ctx: &Context) -> Action {
-        if (1..3).contains(&ctx.t()) { Action::Wait } else { Action::Up }
-    }
+fn leaves_the_goal_upwards(ctx: &Context) -> Action {
+    if (1..3).contains(&ctx.t()) { Action::Wait } else { Action::Up }
 }
 
 #[test]
@@ -662,7 +632,7 @@ fn a_robot_holding_an_item_does_not_contest_the_cell_a_person_leaves_the_goal_by
     let solver = solver("R.a..\n.....\n..G.G\n..H..\n");
     for ai in ADAPTIVE {
         let model = ai.build(solver.clone(), &params(), 1);
-        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(LeavesTheGoalUpwards)));
+        let mut sim = Sim::new(solver.clone(), model, Some(Box::new(Scripted(leaves_the_goal_upwards))));
         for _ in 0..30 {
             sim.step(&mut untimed);
         }
@@ -693,7 +663,7 @@ fn a_move_into_a_wall_is_played_and_shown_as_a_wait() {
     // to try to walk through the wall. No rule gave way, so none is named.
     let solver = solver("R...a\n....G\nH....\n");
     let model = Box::new(conflict::Resolving::new(Box::new(IntoTheWall)));
-    let mut sim = Sim::new(solver.clone(), model, Some(Box::new(StandsStill)));
+    let mut sim = Sim::new(solver.clone(), model, Some(Box::new(Scripted(stands_still))));
     sim.step(&mut untimed);
     assert_eq!(sim.session().actions()[0].robot, Action::Wait);
     assert_eq!(sim.decisions()[0].explanation.giving_way, None);
