@@ -97,6 +97,18 @@ mod tests {
     }
 
     #[test]
+    fn every_item_of_a_shipped_level_has_a_name() {
+        // Letters with no built-in name and no legend entry are shown as
+        // themselves: the side panel of 15-two-ends read "a a  d d  e e".
+        for l in LEVELS {
+            let level = load(l).expect("a shipped level loads");
+            for item in &level.items {
+                assert_ne!(item.name, item.letter.to_string(), "{}: '{}' has no name (give it one in [legend])", l.file, item.letter);
+            }
+        }
+    }
+
+    #[test]
     fn the_embedded_list_is_the_levels_directory() {
         let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/levels");
         let mut files: Vec<String> = std::fs::read_dir(dir)
