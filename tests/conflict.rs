@@ -668,3 +668,49 @@ fn a_move_into_a_wall_is_played_and_shown_as_a_wait() {
     assert_eq!(sim.session().actions()[0].robot, Action::Wait);
     assert_eq!(sim.decisions()[0].explanation.giving_way, None);
 }
+
+#[test]
+fn a_yielding_person_backs_off_from_a_robot_in_a_dead_end_when_every_cell_beyond_is_on_its_way() {
+    // The robot stood at the end of a one-cell passage (on the goal, or in
+    // a doorway) and the person, carrying an item, stood at its mouth: the
+    // robot's ways to its next item crossed the open room beyond
+    // diagonally, so every cell there lay on one of them and the yielding
+    // person found no cell off the robot's way to back off to. It pushed
+    // for good (`--style mixed --per-n 20 --seed 7`, the bench's seeds).
+    let cases = [
+        (solver("##..H.l\n##m.Rb.\n##.....\nG.c..g.\n"), ModelKind::Joint, HumanKind::Fickle, 8671157884350388102),
+        (solver("lg..#..c\n....#R.G\n....#H..\n..b.....\n"), ModelKind::Bayes, HumanKind::Joint, 7699785464225684349),
+    ];
+    for (solver, ai, human, seed) in cases {
+        assert!(finishes_with_a_yielding_human(solver.clone(), ai, human, seed), "{ai:?} with {human:?} on\n{}", solver.level().to_toml());
+    }
+}
+
+/// The steps of an episode in which either cook's move failed because of
+/// the other.
+fn collision_steps(sim: &Sim) -> usize {
+    let s = sim.session();
+    (0..s.actions().len())
+        .filter(|&i| {
+            [Agent::Robot, Agent::Human].into_iter().any(|a| move_failed(s.level(), &s.states()[i], s.actions()[i], &s.states()[i + 1], a))
+        })
+        .count()
+}
+
+#[test]
+fn a_robot_does_not_go_into_a_dead_end_that_the_partner_reaches_before_it_is_out_again() {
+    // The only goal is at the end of a one-cell corridor. The robot, 4
+    // steps from it with the cabbage, went in ahead of the person 4 steps
+    // behind with the other item; in, delivering and out takes it 8 steps,
+    // so the two met in the corridor (2 collisions).
+    let solver = solver("###...H\nG......\n###.R..\n###.b.c\n");
+    for ai in [ModelKind::Joint, ModelKind::Bayes] {
+        for human in [HumanKind::Static, HumanKind::Greedy] {
+            let humans = HumanParams { conflict: HumanConflict::Yield, ..HumanParams::default() };
+            let mut sim = Sim::build(solver.clone(), ai, human, &params(), &humans, 17046138563034959859);
+            sim.run(&mut untimed);
+            assert!(sim.session().state().is_done(solver.level()), "{ai:?} with {human:?}");
+            assert_eq!(collision_steps(&sim), 0, "{ai:?} with {human:?}: {:?}", sim.session().actions());
+        }
+    }
+}

@@ -48,7 +48,10 @@
 //!    the partner stands on it, or will reach it within [`IMMINENT`] steps
 //!    and before the robot can be out again (on the way to its sub-goal,
 //!    from its item to the nearest goal, or with nothing left to do, out of
-//!    the passage). It waits, or gives way when it stands on the partner's
+//!    the passage). When the sub-goals of both lie in the passage (one dead
+//!    end to a goal, both carrying), the partner's whole way counts, not
+//!    only its next [`IMMINENT`] steps: the robot waits for a partner who
+//!    reaches its way before the robot is in, done and out again. It waits, or gives way when it stands on the partner's
 //!    way. A partner whose last move took it away from the cell it heads
 //!    for is not coming (it does not need the passage yet). A partner who
 //!    stood still while the robot waited for it waits
@@ -230,6 +233,18 @@ pub fn refuge(solver: &Solver, from: Pos, partner: Pos, partner_to: Pos) -> Opti
     let level = solver.level();
     let clear = |c: Pos| c != partner && !on_path(solver, partner, partner_to, c);
     nearest(solver, from, partner, |c| clear(c) && !level.is_goal(c)).or_else(|| nearest(solver, from, partner, clear))
+}
+
+/// Where to wait beside the partner's way when every cell near is on some
+/// shortest path of the partner (an open room it crosses diagonally, so
+/// [`refuge`] finds nothing): the nearest cell, reached around the partner,
+/// that is no goal and no one-cell passage and that the partner can pass
+/// by, keeping a shortest way around it; and the first move there.
+pub fn refuge_beside(solver: &Solver, from: Pos, partner: Pos, partner_to: Pos) -> Option<(Pos, Action)> {
+    let level = solver.level();
+    let direct = solver.dist(partner, partner_to)?;
+    let passable = |c: Pos| level.distances(partner_to, Some(c))[level.index(partner)] == direct;
+    nearest(solver, from, partner, |c| c != partner && !level.is_goal(c) && !is_passage(solver, c) && passable(c))
 }
 
 /// Where `agent` is going as its partner can guess it: the cell of its
@@ -774,7 +789,8 @@ impl Resolving {
         let depth = if cells.contains(&s.my_to) { 2 * s.solver.dist(target, s.my_to).unwrap_or(0) + 2 } else { cells.len() as u32 + 1 };
         let still = s.partner_still(other);
         let waits_for_me = still && self.declined.is_some_and(|d| s.ctx.t() < d + MAX_GIVE_WAY) && !s.blocks_the_passage();
-        let coming = arrival.is_some_and(|a| a <= depth.min(IMMINENT)) && (inside || (!still && s.approaching())) && !waits_for_me;
+        let horizon = if cells.contains(&s.my_to) && cells.contains(&s.partner_to) { depth } else { depth.min(IMMINENT) };
+        let coming = arrival.is_some_and(|a| a <= horizon) && (inside || (!still && s.approaching())) && !waits_for_me;
         let leaving = inside && on_path(s.solver, s.partner, s.partner_to, s.me) && !waits_for_me;
         if !(coming || leaving) {
             return None;

@@ -22,7 +22,11 @@
 //!   cell on a shortest path from the robot to the robot's next sub-goal as
 //!   the human guesses it: the robot's greedy solo plan, or with nothing
 //!   left to do the way out of its passage): out of a passage that the
-//!   robot has to leave first. It waits there; the yield lasts until it has
+//!   robot has to leave first. When every cell near lies on one of the
+//!   robot's shortest paths (a room it crosses diagonally), it backs off
+//!   to the nearest cell the robot can pass by on a shortest way
+//!   ([`refuge_beside`]); without that it pushed at a robot in a dead end
+//!   for good. It waits there; the yield lasts until it has
 //!   arrived and waited [`WAIT_AT_REFUGE`] steps. Already off the robot's
 //!   path, with the robot moving along its own way, it waits until the
 //!   robot has passed, up to [`MAX_YIELD`] steps from the start of the
@@ -39,7 +43,7 @@
 
 use crate::agent::Context;
 use crate::agent::solo::{SoloState, step_around, subgoal_cell};
-use crate::ai::conflict::{blocked_within, guessed_cell, is_passage, on_path, refuge, stood_still};
+use crate::ai::conflict::{blocked_within, guessed_cell, is_passage, on_path, refuge, refuge_beside, stood_still};
 use crate::grid::Collisions;
 use crate::human::{HumanKind, SimHuman};
 use crate::world::{Action, Agent, Pos, move_target};
@@ -110,7 +114,7 @@ impl Yielding {
             return Some(a);
         }
         let robot_to = guessed_cell(solver, state, Agent::Robot)?;
-        let (cell, a) = refuge(solver, h.pos, r.pos, robot_to)?;
+        let (cell, a) = refuge(solver, h.pos, r.pos, robot_to).or_else(|| refuge_beside(solver, h.pos, r.pos, robot_to))?;
         let t = ctx.t();
         if cell != h.pos {
             // Backing off: the yield lasts until it has arrived and waited.
