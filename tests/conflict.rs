@@ -714,3 +714,23 @@ fn a_robot_does_not_go_into_a_dead_end_that_the_partner_reaches_before_it_is_out
         }
     }
 }
+
+#[test]
+fn a_robot_boxed_in_a_dead_end_by_a_person_waiting_at_its_mouth_gives_way() {
+    // The robot stood on a goal at the end of a one-cell passage, its next
+    // item outside; the person, carrying an item to that goal, had backed
+    // off to the mouth and waited there for the robot to come out, and the
+    // robot held its ground for the person to back out further: both
+    // waited until `max_steps` (`--style mixed --per-n 20 --seed 7`, the
+    // bench's seeds). Now, once both have waited, the robot gives way:
+    // out beside the mouth, or deeper in when that is off the person's way.
+    let cases = [
+        (solver(".R.l#.o\n....#bg\n.p.t#.#\nm.Hc..G\n"), ModelKind::Goal, HumanKind::Static, 11984766516369437759),
+        (solver(".R.l#.o\n....#bg\n.p.t#.#\nm.Hc..G\n"), ModelKind::Bayes, HumanKind::Goal, 11984766516369437759),
+        (solver(".g.Gtc.\n####p.R\n.m.#.l.\n..o#...\nb.....H\n"), ModelKind::Bayes, HumanKind::Fickle, 17525521810879691394),
+        (solver(".g.Gtc.\n####p.R\n.m.#.l.\n..o#...\nb.....H\n"), ModelKind::Goal, HumanKind::Fickle, 17525521810879691394),
+    ];
+    for (solver, ai, human, seed) in cases {
+        assert!(finishes_with_a_yielding_human(solver.clone(), ai, human, seed), "{ai:?} with {human:?} on\n{}", solver.level().to_toml());
+    }
+}

@@ -61,7 +61,9 @@
 //!    dead end), the robot backs out; with its target outside a passage
 //!    that the partner is in or about to enter, it heads out, and holds its
 //!    ground (waits) when the partner is in the way: only the partner can
-//!    back out. A partner who has pushed [`HOLD_AGAINST`] times in a row is
+//!    back out. Once both have stood still [`PATIENCE`] steps that way (the
+//!    partner waits at the mouth for the robot), it gives way (rule 1):
+//!    beside the mouth, or deeper in when that is off the partner's way. A partner who has pushed [`HOLD_AGAINST`] times in a row is
 //!    left to the model. Standing still at the mouth of a passage that the
 //!    partner is in and will come out through, the robot gives way (unless
 //!    it is about to pick up or deliver there: that takes one step).
@@ -781,8 +783,20 @@ impl Resolving {
                 let q = move_target(s.solver.level(), s.me, *a);
                 q != s.partner && !next.contains(&q)
             };
-            let out = step_around(s.solver, s.me, s.my_to, s.partner).filter(free);
-            return Some((out.unwrap_or(Action::Wait), "in the passage the partner needs: getting out first".into()));
+            if let Some(out) = step_around(s.solver, s.me, s.my_to, s.partner).filter(free) {
+                return Some((out, "in the passage the partner needs: getting out first".into()));
+            }
+            // No way out past the partner, and both have waited: the
+            // partner waits at the mouth for the robot, which waited for it
+            // to back out. The robot gives way (deeper in, when that is off
+            // the partner's way).
+            let deadlock = stood_still(s.ctx, self.me, PATIENCE) && s.partner_still(other);
+            if deadlock
+                && let Some(r) = self.start(s, Reason::Passage).filter(|(a, _)| move_target(s.solver.level(), s.me, *a) != s.partner)
+            {
+                return Some(r);
+            }
+            return Some((Action::Wait, "in the passage the partner needs: getting out first".into()));
         }
         // In first, served first: the robot leaves the passage to a partner
         // about to enter it, not to one still on its way.
