@@ -734,3 +734,14 @@ fn a_robot_boxed_in_a_dead_end_by_a_person_waiting_at_its_mouth_gives_way() {
         assert!(finishes_with_a_yielding_human(solver.clone(), ai, human, seed), "{ai:?} with {human:?} on\n{}", solver.level().to_toml());
     }
 }
+
+#[test]
+fn a_robot_does_not_ask_for_an_item_a_person_with_full_hands_stands_on() {
+    // The person, carrying an item to the goal, stood on the robot's next
+    // item with the robot in its way; the robot asked for the item (rule
+    // 4a) with a bump every other step, which a person with full hands
+    // cannot answer, and each bump kept the yielding person where it
+    // stood: both until `max_steps` (`--style mixed --per-n 20 --seed 7`).
+    let solver = solver("....g##\n.....##\no..c..G\n...mb##\nl.R.H##\n");
+    assert!(finishes_with_a_yielding_human(solver, ModelKind::Goal, HumanKind::Boltzmann, 11627148973225630445));
+}

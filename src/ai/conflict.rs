@@ -28,8 +28,9 @@
 //!    predicted path, to the nearest cell that is none of these, and waits.
 //!
 //!    After rule 3 (and rule 4's making room, below), rule 4a, **asking
-//!    for the item**: a partner who stands on the item the robot heads for, for [`PATIENCE`] steps, without
-//!    picking it up, is asked for it: a step up to it, at most
+//!    for the item**: a partner with free hands who stands on the item the
+//!    robot heads for, for [`PATIENCE`] steps, without picking it up, is
+//!    asked for it: a step up to it, at most
 //!    [`MAX_PUSHES`] in a row.
 //! 4. **Standoff**: the robot never pushes into its partner more than
 //!    [`MAX_PUSHES`] steps in a row. After that many failed moves (or after
@@ -974,15 +975,18 @@ fn next_cells(s: &Scene) -> Vec<Pos> {
     cells
 }
 
-/// Rule 4a: a partner who stands on the item the robot heads for and does
-/// not pick it up (for [`PATIENCE`] steps) leaves it to the robot, which
+/// Rule 4a: a partner with free hands who stands on the item the robot
+/// heads for and does not pick it up (for [`PATIENCE`] steps) leaves it to the robot, which
 /// cannot take it from there: the robot asks for it, with a step up to the
 /// partner, [`MAX_PUSHES`] times in a row at most (a partner who had left
 /// the last item to the robot stood on it, and both waited for good).
 fn ask_for_the_item(s: &Scene) -> Option<(Action, String)> {
     let level = s.solver.level();
     let robot = s.state.robot?;
-    if robot.holding.is_some() || s.my_to != s.partner || !s.partner_on_item() {
+    // A partner holding an item cannot take this one: it is on its way
+    // elsewhere, and asking keeps it yielding where it stands.
+    let free_hands = s.state.human.is_some_and(|a| a.holding.is_none());
+    if robot.holding.is_some() || s.my_to != s.partner || !s.partner_on_item() || !free_hands {
         return None;
     }
     let run = blocked_run(s.ctx, Agent::Robot);
