@@ -52,8 +52,8 @@
 //!    the passage). When the sub-goals of both lie in the passage (one dead
 //!    end to a goal, both carrying), the partner's whole way counts, not
 //!    only its next [`IMMINENT`] steps: the robot waits for a partner who
-//!    reaches its way before the robot is in, done and out again. It waits, or gives way when it stands on the partner's
-//!    way. A partner whose last move took it away from the cell it heads
+//!    reaches its way before the robot is in, done and out again. It
+//!    waits, or gives way when it stands on the partner's way. A partner whose last move took it away from the cell it heads
 //!    for is not coming (it does not need the passage yet). A partner who
 //!    stood still while the robot waited for it waits
 //!    for the robot: it is not waited for again for [`MAX_GIVE_WAY`] steps
@@ -64,8 +64,9 @@
 //!    ground (waits) when the partner is in the way: only the partner can
 //!    back out. Once both have stood still [`PATIENCE`] steps that way (the
 //!    partner waits at the mouth for the robot), it gives way (rule 1):
-//!    beside the mouth, or deeper in when that is off the partner's way. A partner who has pushed [`HOLD_AGAINST`] times in a row is
-//!    left to the model. Standing still at the mouth of a passage that the
+//!    beside the mouth, or deeper in when that is off the partner's way. A
+//!    partner who has pushed [`HOLD_AGAINST`] times in a row is left to the
+//!    model. Standing still at the mouth of a passage that the
 //!    partner is in and will come out through, the robot gives way (unless
 //!    it is about to pick up or deliver there: that takes one step).
 //!
@@ -976,8 +977,8 @@ fn next_cells(s: &Scene) -> Vec<Pos> {
 }
 
 /// Rule 4a: a partner with free hands who stands on the item the robot
-/// heads for and does not pick it up (for [`PATIENCE`] steps) leaves it to the robot, which
-/// cannot take it from there: the robot asks for it, with a step up to the
+/// heads for and does not pick it up (for [`PATIENCE`] steps) leaves it to
+/// the robot, which cannot take it from there: the robot asks for it, with a step up to the
 /// partner, [`MAX_PUSHES`] times in a row at most (a partner who had left
 /// the last item to the robot stood on it, and both waited for good).
 fn ask_for_the_item(s: &Scene) -> Option<(Action, String)> {

@@ -26,8 +26,8 @@
 //!   robot's shortest paths (a room it crosses diagonally), it backs off
 //!   to the nearest cell the robot can pass by on a shortest way
 //!   ([`refuge_beside`]); without that it pushed at a robot in a dead end
-//!   for good. It waits there; the yield lasts until it has
-//!   arrived and waited [`WAIT_AT_REFUGE`] steps. Already off the robot's
+//!   for good. It waits there; the yield lasts until it has arrived and
+//!   waited [`WAIT_AT_REFUGE`] steps. Already off the robot's
 //!   path, with the robot moving along its own way, it waits until the
 //!   robot has passed, up to [`MAX_YIELD`] steps from the start of the
 //!   yield.
