@@ -478,6 +478,14 @@ fn finishes_with_a_yielding_human(solver: Arc<Solver>, ai: ModelKind, human: Hum
     sim.session().state().is_done(solver.level())
 }
 
+/// Asserts [`finishes_with_a_yielding_human`] for each kitchen, robot,
+/// human and episode seed.
+fn every_case_finishes<const N: usize>(cases: [(Arc<Solver>, ModelKind, HumanKind, u64); N]) {
+    for (solver, ai, human, seed) in cases {
+        assert!(finishes_with_a_yielding_human(solver.clone(), ai, human, seed), "{ai:?} with {human:?} on\n{}", solver.level().to_toml());
+    }
+}
+
 #[test]
 fn a_partner_who_pushes_into_the_cell_the_robot_waits_on_is_let_through() {
     // Episodes of the shipped levels and the mixed set that ran out of
@@ -492,9 +500,7 @@ fn a_partner_who_pushes_into_the_cell_the_robot_waits_on_is_let_through() {
         (solver("l.....cG\n...R.##.\n.....#m.\n.p..H#..\ng...o#.b\n"), ModelKind::Goal, HumanKind::Static, 17400589577805585878),
         (solver("g......G\n.b..#R..\nl...#.c.\n....#H.m\n"), ModelKind::Joint, HumanKind::Goal, 15743936217868693839),
     ];
-    for (solver, ai, human, seed) in cases {
-        assert!(finishes_with_a_yielding_human(solver.clone(), ai, human, seed), "{ai:?} with {human:?} on\n{}", solver.level().to_toml());
-    }
+    every_case_finishes(cases);
 }
 
 #[test]
@@ -681,20 +687,14 @@ fn a_yielding_person_backs_off_from_a_robot_in_a_dead_end_when_every_cell_beyond
         (solver("##..H.l\n##m.Rb.\n##.....\nG.c..g.\n"), ModelKind::Joint, HumanKind::Fickle, 8671157884350388102),
         (solver("lg..#..c\n....#R.G\n....#H..\n..b.....\n"), ModelKind::Bayes, HumanKind::Joint, 7699785464225684349),
     ];
-    for (solver, ai, human, seed) in cases {
-        assert!(finishes_with_a_yielding_human(solver.clone(), ai, human, seed), "{ai:?} with {human:?} on\n{}", solver.level().to_toml());
-    }
+    every_case_finishes(cases);
 }
 
 /// The steps of an episode in which either cook's move failed because of
 /// the other.
 fn collision_steps(sim: &Sim) -> usize {
     let s = sim.session();
-    (0..s.actions().len())
-        .filter(|&i| {
-            [Agent::Robot, Agent::Human].into_iter().any(|a| move_failed(s.level(), &s.states()[i], s.actions()[i], &s.states()[i + 1], a))
-        })
-        .count()
+    (0..s.actions().len()).filter(|&i| cobot::metrics::is_collision_step(s.level(), s.states(), s.actions(), i)).count()
 }
 
 #[test]
@@ -724,15 +724,15 @@ fn a_robot_boxed_in_a_dead_end_by_a_person_waiting_at_its_mouth_gives_way() {
     // waited until `max_steps` (`--style mixed --per-n 20 --seed 7`, the
     // bench's seeds). Now, once both have waited, the robot gives way:
     // out beside the mouth, or deeper in when that is off the person's way.
+    let goal_at_the_end = solver(".R.l#.o\n....#bg\n.p.t#.#\nm.Hc..G\n");
+    let goal_in_the_passage = solver(".g.Gtc.\n####p.R\n.m.#.l.\n..o#...\nb.....H\n");
     let cases = [
-        (solver(".R.l#.o\n....#bg\n.p.t#.#\nm.Hc..G\n"), ModelKind::Goal, HumanKind::Static, 11984766516369437759),
-        (solver(".R.l#.o\n....#bg\n.p.t#.#\nm.Hc..G\n"), ModelKind::Bayes, HumanKind::Goal, 11984766516369437759),
-        (solver(".g.Gtc.\n####p.R\n.m.#.l.\n..o#...\nb.....H\n"), ModelKind::Bayes, HumanKind::Fickle, 17525521810879691394),
-        (solver(".g.Gtc.\n####p.R\n.m.#.l.\n..o#...\nb.....H\n"), ModelKind::Goal, HumanKind::Fickle, 17525521810879691394),
+        (goal_at_the_end.clone(), ModelKind::Goal, HumanKind::Static, 11984766516369437759),
+        (goal_at_the_end, ModelKind::Bayes, HumanKind::Goal, 11984766516369437759),
+        (goal_in_the_passage.clone(), ModelKind::Bayes, HumanKind::Fickle, 17525521810879691394),
+        (goal_in_the_passage, ModelKind::Goal, HumanKind::Fickle, 17525521810879691394),
     ];
-    for (solver, ai, human, seed) in cases {
-        assert!(finishes_with_a_yielding_human(solver.clone(), ai, human, seed), "{ai:?} with {human:?} on\n{}", solver.level().to_toml());
-    }
+    every_case_finishes(cases);
 }
 
 #[test]

@@ -793,9 +793,7 @@ impl Resolving {
             // to back out. The robot gives way (deeper in, when that is off
             // the partner's way).
             let deadlock = stood_still(s.ctx, self.me, PATIENCE) && s.partner_still(other);
-            if deadlock
-                && let Some(r) = self.start(s, Reason::Passage).filter(|(a, _)| move_target(s.solver.level(), s.me, *a) != s.partner)
-            {
+            if deadlock && let Some(r) = self.start(s, Reason::Passage) {
                 return Some(r);
             }
             return Some((Action::Wait, "in the passage the partner needs: getting out first".into()));
