@@ -23,6 +23,7 @@ pub mod sim;
 pub mod solver;
 pub mod stats;
 pub mod study;
+pub mod targets;
 #[cfg(feature = "tui")]
 pub mod tui;
 pub mod world;
