@@ -116,7 +116,7 @@ fn compare_pairs_two_models_by_level_with_every_human() {
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("a,b,human,levels,mean_c_a,mean_c_b,diff,ci95_low,ci95_high,t,p,better,same,worse"));
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 9, "one row per simulated human: {csv}");
+    assert_eq!(rows.len(), cobot::human::HumanKind::ALL.len(), "one row per simulated human: {csv}");
     for r in &rows {
         assert_eq!((r[0], r[1], r[3]), ("replan", "goal", "4"), "{r:?}");
         let (a, b, d): (f64, f64, f64) = (r[4].parse().unwrap(), r[5].parse().unwrap(), r[6].parse().unwrap());

@@ -37,7 +37,8 @@ pub struct Args {
     pub model: ModelKind,
     /// The simulated human (`none`: the robot alone), or `profile:FILE`: the
     /// human fitted by `cobot fit` [possible values: none, static, greedy,
-    /// goal, joint, boltzmann, random, fickle, static-skip, profile:FILE].
+    /// goal, joint, boltzmann, random, fickle, static-skip, hesitant, stubborn,
+    /// greedy-unstuck, lingering, racer, farthest, profile:FILE].
     #[arg(long, default_value = "goal", value_parser = super::beyond::HumanChoice::parse)]
     pub human: super::beyond::HumanChoice,
     /// Seed of every random choice of the episode.

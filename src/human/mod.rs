@@ -8,11 +8,18 @@ use crate::solver::Solver;
 use crate::world::Action;
 
 pub mod boltzmann;
+pub mod farthest;
 pub mod fickle;
 pub mod greedy;
+pub mod greedy_unstuck;
+pub mod habits;
+pub mod hesitant;
+pub mod lingering;
 pub mod planning;
 pub mod profile;
+pub mod racer;
 pub mod random;
+pub mod stubborn;
 pub mod yielding;
 
 /// A simulated human. Like the robot, it does not see the other agent's
@@ -92,6 +99,19 @@ pub enum HumanKind {
     StaticSkip,
     /// Fitted from people's play (`cobot fit`, `--human profile:FILE`): the human model of bayes/mcts with an idle probability.
     Profile,
+    /// Nearest item first, pausing at random and hesitating when the robot stops it.
+    Hesitant,
+    /// Nearest item first, pushing on 5 steps against the robot before it tries another way.
+    Stubborn,
+    /// Overcooked-AI's greedy human: nearest item first, a random move when neither cook moved.
+    #[serde(rename = "greedy-unstuck")]
+    GreedyUnstuck,
+    /// Nearest item first, lingering on the goal for a few steps after each delivery.
+    Lingering,
+    /// Races the robot for the item nearest to the robot, switching as the robot turns.
+    Racer,
+    /// The item farthest from it first.
+    Farthest,
 }
 
 impl HumanKind {
@@ -107,16 +127,32 @@ impl HumanKind {
         HumanKind::Random,
         HumanKind::Fickle,
         HumanKind::StaticSkip,
+        HumanKind::Hesitant,
+        HumanKind::Stubborn,
+        HumanKind::GreedyUnstuck,
+        HumanKind::Lingering,
+        HumanKind::Racer,
+        HumanKind::Farthest,
     ];
 
     pub fn name(self) -> &'static str {
         self.into()
     }
 
-    /// Whether this human plans its way (every one on the grid but `random`):
-    /// the ones `--human-conflict` applies to.
+    /// Whether this human plans its way and gives way by `--human-conflict`:
+    /// the planning humans. `random` and `profile` do not plan, and the
+    /// humans of [`habits`] keep their own ways in a conflict.
     pub fn plans(self) -> bool {
-        !matches!(self, HumanKind::None | HumanKind::Random | HumanKind::Profile)
+        matches!(
+            self,
+            HumanKind::Static
+                | HumanKind::Greedy
+                | HumanKind::Goal
+                | HumanKind::Joint
+                | HumanKind::Boltzmann
+                | HumanKind::Fickle
+                | HumanKind::StaticSkip
+        )
     }
 
     /// Whether this human is on the grid.
@@ -139,6 +175,12 @@ impl HumanKind {
             HumanKind::Fickle => Box::new(fickle::Fickle::new(solver, params.switch, seed)),
             HumanKind::StaticSkip => Box::new(planning::SkippingHuman::new()),
             HumanKind::Profile => Box::new(profile::Profile::new(params, seed)),
+            HumanKind::Hesitant => Box::new(hesitant::Hesitant::new(seed)),
+            HumanKind::Stubborn => Box::new(stubborn::new()),
+            HumanKind::GreedyUnstuck => Box::new(greedy_unstuck::GreedyUnstuck::new(seed)),
+            HumanKind::Lingering => Box::new(lingering::Lingering::new(seed)),
+            HumanKind::Racer => Box::new(racer::new()),
+            HumanKind::Farthest => Box::new(farthest::new()),
         };
         Some(match params.conflict {
             HumanConflict::Yield if self.plans() => Box::new(yielding::Yielding::new(human)),

@@ -12,11 +12,12 @@
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::agent::solo::clear_goal;
 use crate::agent::{Context, SubGoal};
 use crate::ai::human_model::action_probs;
 use crate::human::boltzmann::draw_action;
 use crate::human::{HumanKind, HumanParams, SimHuman};
-use crate::world::{Action, ItemSet};
+use crate::world::{Action, Agent, ItemSet};
 
 pub struct Profile {
     params: HumanParams,
@@ -52,7 +53,9 @@ impl SimHuman for Profile {
             self.target = None;
             SubGoal::Deliver
         } else if state.floor == 0 {
-            return Action::Wait;
+            // Nothing left to fetch: it makes room on the goal for the
+            // partner's last delivery (it waited there for good).
+            return clear_goal(ctx.solver, state, Agent::Human);
         } else {
             let keep = self.target.filter(|k| state.floor & (1 << k) != 0);
             let k = match keep {
@@ -67,5 +70,28 @@ impl SimHuman for Profile {
             return Action::Wait;
         }
         draw_action(&action_probs(ctx.solver, &h, state.floor, goal, self.params.beta), &mut self.rng)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::human::habits::testing::*;
+    use crate::world::JointState;
+
+    #[test]
+    fn with_nothing_left_to_deliver_it_leaves_the_goal() {
+        // The robot carries the last item to the only goal, where the human
+        // stands with empty hands: it must make room, not wait there.
+        let solver = solver("c.G.H\nR....\n");
+        let mut start = JointState::start(solver.level());
+        start.floor = 0;
+        start.robot.as_mut().unwrap().holding = Some(0);
+        start.human.as_mut().unwrap().pos = solver.level().goals[0];
+        let params = HumanParams { idle: 0.0, ..HumanParams::default() };
+        let robot = |_: usize, _: &JointState| Action::Wait;
+        let (states, _) = play(&solver, &mut Profile::new(&params, 1), start, 3, robot);
+        let h = states.last().unwrap().human.unwrap();
+        assert!(!solver.level().is_goal(h.pos), "the human still stands on the goal at {}", h.pos);
     }
 }
