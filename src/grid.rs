@@ -15,7 +15,7 @@ pub const MAX_ITEMS: usize = 16;
 pub const MAX_SIDE: usize = 16;
 pub const MAX_CELLS: usize = 255;
 
-/// Whether the two cooks get in each other's way (RULES.md, "A timestep").
+/// Whether the two cooks get in each other's way (assets/RULES.md, "A timestep").
 ///
 /// `Block` is our rule: the same target cell or a swap means both stay.
 /// `None` is the thesis's world: both always make their moves, may share a

@@ -1,4 +1,4 @@
-//! cobot: a kitchen shared by a human and an AI partner (see `RULES.md`).
+//! cobot: a kitchen shared by a human and an AI partner (see `assets/RULES.md`).
 //!
 //! This library is the pure core: the world and its step function, level
 //! files, the exact solver, the AI models, simulated humans and episodes. It

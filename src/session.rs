@@ -23,7 +23,7 @@ pub enum Outcome {
     Quit,
 }
 
-/// C = T*/T of RULES.md, the collaboration score of an episode of `t`
+/// C = T*/T of assets/RULES.md, the collaboration score of an episode of `t`
 /// steps (1 for an episode of no steps): the one place it is computed.
 /// Never above 1: T < T\* only on a level whose `max_steps` is below T\*,
 /// which `sim` refuses ([`crate::level::Level::too_few_steps`]).

@@ -1,4 +1,4 @@
-//! The world of `RULES.md`: positions, actions, joint states and the pure step function.
+//! The world of `assets/RULES.md`: positions, actions, joint states and the pure step function.
 
 use serde::{Deserialize, Serialize};
 
@@ -246,7 +246,7 @@ fn interact(grid: &Grid, agent: Agent, a: &mut AgentState, floor: &mut ItemSet, 
     }
 }
 
-/// One timestep of RULES.md: interacts first (from the start positions; the
+/// One timestep of assets/RULES.md: interacts first (from the start positions; the
 /// robot's first, which is the tie rule of [`Collisions::None`]), then moves;
 /// under [`Collisions::Block`] the same target cell or a swap means both stay,
 /// under [`Collisions::None`] both always move. Returns the next

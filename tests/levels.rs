@@ -1,5 +1,5 @@
 //! Level files: every shipped level loads, solves and teaches what it says;
-//! the format of RULES.md parses; every kind of bad file is refused with its
+//! the format of assets/RULES.md parses; every kind of bad file is refused with its
 //! file, line, column and what was expected.
 
 use std::collections::BTreeSet;
@@ -345,10 +345,10 @@ fn unknown_toml_key() {
 fn missing_map_or_name() {
     assert_eq!(
         error("name = \"x\"\ndescription = \"no map\"\n"),
-        "x.toml: missing key `map` (a level needs at least `name` and `map`, see RULES.md)"
+        "x.toml: missing key `map` (a level needs at least `name` and `map`, see assets/RULES.md)"
     );
-    assert_eq!(error("map = \"Rb.GH\"\n"), "x.toml: missing key `name` (a level needs at least `name` and `map`, see RULES.md)");
-    assert_eq!(error(""), "x.toml: missing key `name` (a level needs at least `name` and `map`, see RULES.md)");
+    assert_eq!(error("map = \"Rb.GH\"\n"), "x.toml: missing key `name` (a level needs at least `name` and `map`, see assets/RULES.md)");
+    assert_eq!(error(""), "x.toml: missing key `name` (a level needs at least `name` and `map`, see assets/RULES.md)");
 }
 
 #[test]

@@ -1,4 +1,4 @@
-//! Every rule of RULES.md ("A timestep" and the end of an episode), through
+//! Every rule of assets/RULES.md ("A timestep" and the end of an episode), through
 //! the public API, and invariants of the step function on random levels.
 
 use std::collections::BTreeMap;

@@ -58,7 +58,7 @@ fn check_joint_optimum(level: &Level) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-/// Both collision rules of RULES.md.
+/// Both collision rules of assets/RULES.md.
 fn rules() -> impl Strategy<Value = Collisions> {
     prop::sample::select(vec![Collisions::Block, Collisions::None])
 }

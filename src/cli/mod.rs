@@ -220,7 +220,7 @@ pub fn load_level(arg: &Path) -> Result<Level, CliError> {
 #[derive(clap::Args, Debug, Default, Clone, Copy)]
 pub struct CollisionsArg {
     /// The collision rule, over the level's own `collisions`: `block` (ours,
-    /// RULES.md: the same target cell or a swap means both stay) or `none`
+    /// assets/RULES.md: the same target cell or a swap means both stay) or `none`
     /// (the thesis's world: cooks may share a cell and pass through each
     /// other).
     #[arg(long, value_enum, value_name = "RULE")]

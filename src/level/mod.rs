@@ -1,4 +1,4 @@
-//! Level files (`levels/*.toml`, format in RULES.md): parsing and validation.
+//! Level files (`levels/*.toml`, format in assets/RULES.md): parsing and validation.
 //!
 //! Every error names the file, and the line and column where that applies.
 
@@ -16,7 +16,7 @@ pub const DEFAULT_MAX_STEPS: u32 = 200;
 /// The largest level file read (a 16×15 map with long names fits many times).
 pub const MAX_LEVEL_BYTES: u64 = 1 << 20;
 
-/// Built-in names of item letters (RULES.md).
+/// Built-in names of item letters (assets/RULES.md).
 pub const BUILTIN_NAMES: [(char, &str); 8] = [
     ('b', "broccoli"),
     ('c', "carrot"),
@@ -122,7 +122,7 @@ impl Level {
             let message = e.message().trim().replace("expected i64", "expected a whole number");
             // A missing key has no place in the file: toml points at the whole document.
             if let Some(key) = message.strip_prefix("missing field ") {
-                let message = format!("missing key {key} (a level needs at least `name` and `map`, see RULES.md)");
+                let message = format!("missing key {key} (a level needs at least `name` and `map`, see assets/RULES.md)");
                 return LevelError { file: file.to_string(), line: None, col: None, message };
             }
             match e.span() {
@@ -185,7 +185,7 @@ impl Level {
 
     /// The same level under another collision rule (`--collisions`); the
     /// file's text (`source`) is kept as written. Refused under `block` when
-    /// the agents could block each other for good (RULES.md).
+    /// the agents could block each other for good (assets/RULES.md).
     pub fn with_collisions(mut self, collisions: Collisions, file: &str) -> Result<Level, LevelError> {
         if self.collisions == collisions {
             return Ok(self);
@@ -200,7 +200,7 @@ impl Level {
         }
     }
 
-    /// The level as a TOML file in the format of RULES.md.
+    /// The level as a TOML file in the format of assets/RULES.md.
     pub fn to_toml(&self) -> String {
         let mut out = String::new();
         out.push_str(&format!("name = {}\n", toml_str(&self.name)));

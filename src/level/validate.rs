@@ -1,4 +1,4 @@
-//! What makes a map a level (RULES.md): rows of one width within the size
+//! What makes a map a level (assets/RULES.md): rows of one width within the size
 //! limits, known characters, exactly one robot and one human, a goal and an
 //! item, everything reachable from both starts, and two agents that cannot
 //! block each other for good. Each error points at the cell that breaks it.
@@ -228,7 +228,7 @@ fn joint_reach(level: &Level) -> ([Vec<bool>; 2], Vec<bool>) {
     (agent_at, touched)
 }
 
-/// The characters of RULES.md's map table.
+/// The characters of assets/RULES.md's map table.
 fn is_map_char(c: char) -> bool {
     matches!(c, '.' | '#' | 'G' | 'R' | 'H') || c.is_ascii_lowercase()
 }

@@ -1,4 +1,4 @@
-//! The exact optima of RULES.md, and bounded searches for when exact is too
+//! The exact optima of assets/RULES.md, and bounded searches for when exact is too
 //! slow.
 //!
 //! The joint optimum T* is found by A* ([`search`]) over packed joint states
