@@ -13,7 +13,7 @@ use crate::level::{Level, LevelError};
 use crate::metrics::{Collisions, Measures, Trace};
 use crate::sim::{Sim, Timer, untimed};
 use crate::solver::Solver;
-use crate::stats::{PairedTest, ci95, mean, median, percentile};
+use crate::stats::{PairedTest, ci95, holm, mean, median, percentile};
 
 /// An AI model playing with a simulated human.
 pub type Pairing = (ModelKind, HumanKind);
@@ -362,7 +362,9 @@ pub fn aggregate(levels: &[LevelFigures], pairings: &[Pairing]) -> Vec<Row> {
 
 /// Two AI models with one simulated human, paired by level: the mean
 /// difference of C (`a` − `b`) with its 95% interval and a paired t-test,
-/// and on how many levels `a` did better, as well or worse.
+/// its p adjusted for the family of comparisons (one per human,
+/// Holm–Bonferroni), and on how many levels `a` did better, as well or
+/// worse.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Comparison {
     pub a: ModelKind,
@@ -371,14 +373,27 @@ pub struct Comparison {
     pub mean_c_a: f64,
     pub mean_c_b: f64,
     pub test: PairedTest,
+    /// The test's p adjusted by Holm–Bonferroni over every human compared.
+    pub p_holm: Option<f64>,
     pub wins: usize,
     pub ties: usize,
     pub losses: usize,
 }
 
 /// The paired comparison of `a` and `b` with every human both played with
-/// on every level (in the order of `humans`).
+/// on every level (in the order of `humans`), the humans one family of
+/// comparisons for Holm–Bonferroni.
 pub fn compare(levels: &[LevelFigures], a: ModelKind, b: ModelKind, humans: &[HumanKind]) -> Vec<Comparison> {
+    let mut family = paired_by_level(levels, a, b, humans);
+    let adjusted = holm(&family.iter().map(|c| c.test.p).collect::<Vec<_>>());
+    for (c, p) in family.iter_mut().zip(adjusted) {
+        c.p_holm = p;
+    }
+    family
+}
+
+/// Each human's comparison alone (no adjustment yet).
+fn paired_by_level(levels: &[LevelFigures], a: ModelKind, b: ModelKind, humans: &[HumanKind]) -> Vec<Comparison> {
     let c_of = |l: &LevelFigures, ai: ModelKind, h: HumanKind| l.episodes.iter().find(|e| (e.ai, e.human) == (ai, h)).map(|e| e.c);
     humans
         .iter()
@@ -395,6 +410,7 @@ pub fn compare(levels: &[LevelFigures], a: ModelKind, b: ModelKind, humans: &[Hu
                 mean_c_a: mean(&ca),
                 mean_c_b: mean(&cb),
                 test: PairedTest::of(&diffs),
+                p_holm: None,
                 wins: diffs.iter().filter(|d| !tie(d) && **d > 0.0).count(),
                 ties: diffs.iter().filter(|d| tie(d)).count(),
                 losses: diffs.iter().filter(|d| !tie(d) && **d < 0.0).count(),

@@ -1,8 +1,8 @@
 //! The statistics every report uses, one definition each: means with 95%
-//! confidence intervals, nearest-rank percentiles and paired differences
-//! (`bench`, `sim`, `solver-bench`), and for the small samples of a study,
-//! medians, Student-t intervals and the paired t-test (the t distribution
-//! from `statrs`).
+//! confidence intervals (Student's t, from `statrs`), nearest-rank
+//! percentiles and paired differences (`bench`, `sim`, `solver-bench`),
+//! medians, the paired t-test, and the Holm–Bonferroni adjustment of a
+//! family of p-values (`bench --compare`, the study report).
 //!
 //! Percentiles are not `statrs`'s: it interpolates, a different definition
 //! from the nearest rank the README's tables use.
@@ -15,15 +15,12 @@ pub fn mean(xs: &[f64]) -> f64 {
     if xs.is_empty() { 0.0 } else { xs.iter().sum::<f64>() / xs.len() as f64 }
 }
 
-/// Half-width of the 95% confidence interval of the mean (normal
-/// approximation, 1.96 sample standard errors; 0 below two values).
+/// Half-width of the 95% confidence interval of the mean: the 97.5%
+/// quantile of Student's t with n − 1 degrees of freedom times the sample
+/// standard error (0 below two values). Not 1.96: with 5 values that would
+/// be 29% too narrow.
 pub fn ci95(xs: &[f64]) -> f64 {
-    if xs.len() < 2 {
-        return 0.0;
-    }
-    let m = mean(xs);
-    let var = xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (xs.len() - 1) as f64;
-    1.96 * (var / xs.len() as f64).sqrt()
+    sd(xs).map_or(0.0, |s| t975((xs.len() - 1) as f64) * s / (xs.len() as f64).sqrt())
 }
 
 /// The p-th percentile (0..=100) of sorted values, nearest rank (so p99 of
@@ -56,16 +53,42 @@ pub fn median(xs: &[f64]) -> Option<f64> {
 }
 
 /// The sample standard deviation (n − 1), for two values or more.
-fn sd(xs: &[f64]) -> Option<f64> {
+pub fn sd(xs: &[f64]) -> Option<f64> {
     (xs.len() >= 2).then(|| {
         let m = mean(xs);
         (xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (xs.len() - 1) as f64).sqrt()
     })
 }
 
-/// The 97.5% quantile of Student's t with `df` degrees of freedom.
-fn t975(df: f64) -> f64 {
-    StudentsT::new(0.0, 1.0, df).map_or(f64::NAN, |t| t.inverse_cdf(0.975))
+/// The `q` quantile (0 < q < 1) of Student's t with `df` degrees of
+/// freedom (NaN for df ≤ 0).
+pub fn t_quantile(q: f64, df: f64) -> f64 {
+    StudentsT::new(0.0, 1.0, df).map_or(f64::NAN, |t| t.inverse_cdf(q))
+}
+
+/// The 97.5% quantile of Student's t with `df` degrees of freedom: the
+/// factor of a two-sided 95% interval.
+pub fn t975(df: f64) -> f64 {
+    t_quantile(0.975, df)
+}
+
+/// Holm–Bonferroni: the adjusted p-values of a family of tests, in the
+/// order given. The i-th smallest of m is multiplied by m − i + 1, kept at
+/// least as large as the one before it (step-down) and at most 1; reject
+/// where the adjusted p is below α, which keeps the family-wise error rate
+/// at α. A p-value that is `None` (no test) stays `None` and is not counted
+/// in the family.
+pub fn holm(ps: &[Option<f64>]) -> Vec<Option<f64>> {
+    let mut order: Vec<usize> = (0..ps.len()).filter(|&i| ps[i].is_some()).collect();
+    order.sort_by(|&i, &j| ps[i].unwrap().total_cmp(&ps[j].unwrap()).then(i.cmp(&j)));
+    let m = order.len();
+    let mut out = vec![None; ps.len()];
+    let mut running: f64 = 0.0;
+    for (rank, &i) in order.iter().enumerate() {
+        running = running.max(((m - rank) as f64 * ps[i].unwrap()).min(1.0));
+        out[i] = Some(running);
+    }
+    out
 }
 
 /// A mean with its 95% confidence interval (Student's t; none below two
@@ -122,10 +145,13 @@ mod tests {
     fn mean_and_interval() {
         assert_eq!(mean(&[1.0, 2.0, 3.0]), 2.0);
         assert_eq!(mean(&[]), 0.0);
-        // Sample variance 2/3 over 4 values.
+        // Sample variance 1/3 over 4 values; t(3) 97.5% quantile is 3.182446.
         let ci = ci95(&[1.0, 2.0, 1.0, 2.0]);
-        assert!((ci - 1.96 * (1.0f64 / 3.0 / 4.0).sqrt()).abs() < 1e-12);
+        assert!((ci - 3.182446 * (1.0f64 / 3.0 / 4.0).sqrt()).abs() < 1e-6, "{ci}");
         assert_eq!(ci95(&[5.0]), 0.0);
+        // Two values: t(1) = 12.706, not 1.96.
+        assert!((ci95(&[0.0, 2.0]) - 12.706205).abs() < 1e-5);
+        assert!((ci95(&[1.0, 2.0, 3.0, 4.0, 5.0]) - 2.776445 * 1.581139 / 5f64.sqrt()).abs() < 1e-5);
     }
 
     #[test]
@@ -146,6 +172,34 @@ mod tests {
         assert_eq!((d, ci), (1.0, 0.0));
         let (d, _) = paired_difference(&[1.0, 3.0], &[2.0, 2.0]);
         assert_eq!(d, 0.0);
+    }
+}
+
+#[cfg(test)]
+mod holm_tests {
+    use super::*;
+
+    #[test]
+    fn against_r_p_adjust() {
+        // R: p.adjust(c(0.01, 0.04, 0.03, 0.005), "holm") = 0.03 0.06 0.06 0.02.
+        let adj = holm(&[Some(0.01), Some(0.04), Some(0.03), Some(0.005)]);
+        let want = [0.03, 0.06, 0.06, 0.02];
+        for (a, w) in adj.iter().zip(want) {
+            assert!((a.unwrap() - w).abs() < 1e-12, "{adj:?}");
+        }
+        // Capped at 1; a missing test is no member of the family.
+        assert_eq!(holm(&[Some(0.6), None, Some(0.9)]), vec![Some(1.0), None, Some(1.0)]);
+        assert_eq!(holm(&[None, Some(0.02)]), vec![None, Some(0.02)]);
+        assert_eq!(holm(&[]), Vec::<Option<f64>>::new());
+    }
+
+    #[test]
+    fn t_quantiles_against_tables() {
+        assert!((t975(1.0) - 12.706205).abs() < 1e-5);
+        assert!((t975(10.0) - 2.228139).abs() < 1e-5);
+        assert!((t_quantile(0.95, 5.0) - 2.015048).abs() < 1e-5);
+        assert!((t975(1000.0) - 1.962339).abs() < 1e-5, "{}", t975(1000.0));
+        assert!(t975(0.0).is_nan());
     }
 }
 

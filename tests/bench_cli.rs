@@ -46,6 +46,23 @@ fn the_csv_has_exactly_the_issue_columns_and_a_row_per_n_and_pairing() {
 }
 
 #[test]
+fn the_interval_of_c_is_students_t_not_1_96() {
+    // One level per n: the n rows are each level's C, and the "all" row's
+    // interval over two levels is t(1) = 12.706 standard errors, |C1 - C2| / 2.
+    let csv = ok(&["bench", "--matrix", "--models", "replan,goal", "--per-n", "1", "--items", "2..3", "--format", "csv", "--seed", "3"]);
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let c = |n: &str, ai: &str, h: &str| -> f64 { rows.iter().find(|r| (r[0], r[1], r[2]) == (n, ai, h)).unwrap()[4].parse().unwrap() };
+    let mut spread = 0;
+    for all in rows.iter().filter(|r| r[0] == "all") {
+        let (c2, c3) = (c("2", all[1], all[2]), c("3", all[1], all[2]));
+        let ci: f64 = all[5].parse().unwrap();
+        assert!((ci - 12.706205 * (c2 - c3).abs() / 2.0).abs() < 1e-3, "{all:?}: C {c2} and {c3}");
+        spread += usize::from((c2 - c3).abs() > 0.01);
+    }
+    assert!(spread > 0, "some pairing differs between the two levels: {csv}");
+}
+
+#[test]
 fn figures_other_than_times_do_not_depend_on_threads() {
     let base = ["bench", "--per-n", "3", "--items", "2..4", "--format", "csv", "--seed", "9"];
     let one = ok(&[&base[..], &["--threads", "1"]].concat());
@@ -114,15 +131,25 @@ fn shipped_levels_and_bad_input() {
 fn compare_pairs_two_models_by_level_with_every_human() {
     let csv = ok(&["bench", "--per-n", "2", "--items", "2..3", "--compare", "replan,goal", "--format", "csv"]);
     let mut lines = csv.lines();
-    assert_eq!(lines.next(), Some("a,b,human,levels,mean_c_a,mean_c_b,diff,ci95_low,ci95_high,t,p,better,same,worse"));
+    assert_eq!(lines.next(), Some("a,b,human,levels,mean_c_a,mean_c_b,diff,ci95_low,ci95_high,t,p,p_holm,better,same,worse"));
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 9, "one row per simulated human: {csv}");
     for r in &rows {
         assert_eq!((r[0], r[1], r[3]), ("replan", "goal", "4"), "{r:?}");
         let (a, b, d): (f64, f64, f64) = (r[4].parse().unwrap(), r[5].parse().unwrap(), r[6].parse().unwrap());
         assert!((a - b - d).abs() < 1e-3, "the mean difference is the difference of the means: {r:?}");
-        let counts: usize = r[11..14].iter().map(|c| c.parse::<usize>().unwrap()).sum();
+        let counts: usize = r[12..15].iter().map(|c| c.parse::<usize>().unwrap()).sum();
         assert_eq!(counts, 4);
+    }
+    // Holm over the humans: the k-th smallest p of m times m - k + 1, step-down, at most 1.
+    let mut ps: Vec<(f64, f64)> =
+        rows.iter().filter(|r| !r[10].is_empty()).map(|r| (r[10].parse().unwrap(), r[11].parse().unwrap())).collect();
+    assert!(rows.iter().all(|r| r[10].is_empty() == r[11].is_empty()), "{csv}");
+    ps.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut running: f64 = 0.0;
+    for (k, (p, adjusted)) in ps.iter().enumerate() {
+        running = running.max(((ps.len() - k) as f64 * p).min(1.0));
+        assert!((adjusted - running).abs() < 1e-3 && *adjusted >= *p, "{csv}");
     }
     for bad in [&["--compare", "goal"][..], &["--compare", "goal,goal"][..]] {
         let o = cobot(&[&["bench", "--per-n", "1", "--items", "2..2"][..], bad].concat());

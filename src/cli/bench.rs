@@ -105,7 +105,9 @@ pub struct Args {
     pub times: bool,
     /// Compare two AI models paired by level, with every human (or
     /// `--humans`): the mean difference of C with its 95% interval
-    /// (implies --matrix with these two models).
+    /// (Student's t), the paired t-test's p, and p adjusted by
+    /// Holm–Bonferroni over the humans compared (implies --matrix with
+    /// these two models).
     #[arg(long, value_enum, value_delimiter = ',', value_name = "A,B", num_args = 1)]
     pub compare: Vec<cobot::ai::ModelKind>,
     #[command(flatten)]

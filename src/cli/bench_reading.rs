@@ -44,12 +44,16 @@ fn signed(v: Option<f64>) -> String {
     v.map_or_else(|| "-".to_string(), |v| format!("{v:+.3}"))
 }
 
+fn p_cell(p: Option<f64>) -> String {
+    p.map_or_else(|| "-".to_string(), |p| if p < 1e-4 { "<0.0001".to_string() } else { format!("{p:.4}") })
+}
+
 /// The paired comparisons as a table.
 pub fn comparison_table(cs: &[Comparison], md: bool) -> String {
     let Some(first) = cs.first() else { return "no human played with both models\n".to_string() };
     let (a, b) = (first.a.name(), first.b.name());
     let header: Vec<String> =
-        ["human", "levels", &format!("C {a}"), &format!("C {b}"), &format!("{a} − {b}"), "95% CI", "p", "better/same/worse"]
+        ["human", "levels", &format!("C {a}"), &format!("C {b}"), &format!("{a} − {b}"), "95% CI", "p", "p (Holm)", "better/same/worse"]
             .map(String::from)
             .to_vec();
     let cells: Vec<Vec<String>> = cs
@@ -63,15 +67,18 @@ pub fn comparison_table(cs: &[Comparison], md: bool) -> String {
                 format!("{:.3}", c.mean_c_b),
                 signed(d.mean),
                 format!("[{}, {}]", signed(d.ci_low), signed(d.ci_high)),
-                c.test.p.map_or_else(|| "-".to_string(), |p| if p < 1e-4 { "<0.0001".to_string() } else { format!("{p:.4}") }),
+                p_cell(c.test.p),
+                p_cell(c.p_holm),
                 format!("{}/{}/{}", c.wins, c.ties, c.losses),
             ]
         })
         .collect();
     let mut out = format!(
         "Paired by level: C = T*/T of {a} minus that of {b} with the same human on the same level \
-         (mean, 95% CI and {})\n\n",
-        cobot::stats::PairedTest::NAME
+         (mean, 95% CI of Student's t and {}); p (Holm): adjusted by Holm–Bonferroni over the {} \
+         comparisons of this table, significant at 5% only where below 0.05\n\n",
+        cobot::stats::PairedTest::NAME,
+        cs.iter().filter(|c| c.test.p.is_some()).count()
     );
     out += &render(&header, &cells, md);
     out
@@ -80,11 +87,11 @@ pub fn comparison_table(cs: &[Comparison], md: bool) -> String {
 /// The paired comparisons as CSV.
 pub fn comparison_csv(cs: &[Comparison]) -> String {
     let f = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:.4}"));
-    let mut out = "a,b,human,levels,mean_c_a,mean_c_b,diff,ci95_low,ci95_high,t,p,better,same,worse\n".to_string();
+    let mut out = "a,b,human,levels,mean_c_a,mean_c_b,diff,ci95_low,ci95_high,t,p,p_holm,better,same,worse\n".to_string();
     for c in cs {
         let d = &c.test.diff;
         out += &format!(
-            "{},{},{},{},{:.4},{:.4},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{:.4},{:.4},{},{},{},{},{},{},{},{},{}\n",
             c.a.name(),
             c.b.name(),
             c.human.name(),
@@ -96,6 +103,7 @@ pub fn comparison_csv(cs: &[Comparison]) -> String {
             f(d.ci_high),
             f(c.test.t),
             f(c.test.p),
+            f(c.p_holm),
             c.wins,
             c.ties,
             c.losses
