@@ -43,7 +43,11 @@ fn dir(name: &str) -> std::path::PathBuf {
 }
 
 fn app(dir: &Path, participant: &str) -> App {
-    let p = Protocol::parse(PROTOCOL, "blind.toml", Path::new(".")).unwrap();
+    app_of(PROTOCOL, dir, participant)
+}
+
+fn app_of(protocol: &str, dir: &Path, participant: &str) -> App {
+    let p = Protocol::parse(protocol, "blind.toml", Path::new(".")).unwrap();
     let session = ParticipantSession::open(dir, p, participant, "2026-12-13T10:00:00Z").unwrap();
     let settings = Settings { theme: Theme::from_env(true), pace: Pace::TurnBased, episodes: None, seed: 0 };
     App::with_screen(
@@ -85,12 +89,31 @@ fn the_study_play_screen_names_no_model() {
     }
     let s = screen(&app);
     assert!(s.contains("Partner A"), "{s}");
-    for word in ["bayes", "Bayes", "mcts", "Monte", "belief", "thinks", "predict", "model"] {
+    // Nor a score: par and the steps over it would lead the answers.
+    for word in ["bayes", "Bayes", "mcts", "Monte", "belief", "thinks", "predict", "model", "best possible", "| +"] {
         assert!(!s.contains(word), "the study's play screen shows \"{word}\":\n{s}");
     }
     // The model keys did nothing: the partner is still the condition's.
     assert_eq!(app.game().unwrap().model(), ModelKind::Bayes);
     insta::assert_snapshot!(s);
+    drop(app);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// A protocol that asks for the score (`show_score = true`) gets par and
+/// the steps over it, blinded still.
+#[test]
+fn a_study_shows_the_score_only_when_its_protocol_asks() {
+    let d = dir("score");
+    let mut app = app_of(&format!("show_score = true\n{PROTOCOL}"), &d, "P1");
+    key(&mut app, KeyCode::Enter);
+    key(&mut app, KeyCode::Enter);
+    for _ in 0..12 {
+        key(&mut app, KeyCode::Char('.'));
+    }
+    let s = screen(&app);
+    assert!(s.contains("best possible 10") && s.contains("| +"), "{s}");
+    assert!(s.contains("Partner A") && !s.contains("bayes"), "{s}");
     drop(app);
     std::fs::remove_dir_all(&d).unwrap();
 }

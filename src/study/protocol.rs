@@ -105,6 +105,9 @@ pub struct Protocol {
     /// Asked once, after the last trial.
     pub end_questions: Vec<Question>,
     pub free_text: Option<FreeText>,
+    /// The panel shows par and the steps over it during a trial (`show_score
+    /// = true`); by default nothing tells the participant how well they do.
+    pub show_score: bool,
     /// Every trial's seed derives from it, the participant and the trial.
     pub seed: u64,
     /// The file's text, whole (a study directory keeps a copy).
@@ -152,6 +155,8 @@ struct RawProtocol {
     #[serde(default)]
     end_question: Vec<Spanned<RawQuestion>>,
     free_text: Option<RawFreeText>,
+    #[serde(default)]
+    show_score: bool,
 }
 
 #[derive(Deserialize)]
@@ -271,6 +276,7 @@ impl Protocol {
             questions,
             end_questions,
             free_text,
+            show_score: raw.show_score,
             seed: raw.seed,
             source: text.to_string(),
         })

@@ -313,10 +313,12 @@ impl Widget for Panel<'_, '_> {
         let mut lines = scene.tutorial.as_deref().map_or_else(Vec::new, |t| para(t, width, theme.key()));
         let sep = theme.sep().trim().to_string();
         let par = super::par::show(scene.par, theme);
-        let mut score =
-            vec![vec![Span::styled(format!("steps {t}"), theme.title())], vec![Span::raw(format!("{sep} best possible {par}"))]];
-        if let Some(over) = scene.par.and_then(Par::exact).and_then(|u| (t as u32).checked_sub(u)).filter(|&o| o > 0) {
-            score.push(vec![Span::styled(format!("{sep} +{over}"), theme.bad())]);
+        let mut score = vec![vec![Span::styled(format!("steps {t}"), theme.title())]];
+        if !scene.hide_score {
+            score.push(vec![Span::raw(format!("{sep} best possible {par}"))]);
+            if let Some(over) = scene.par.and_then(Par::exact).and_then(|u| (t as u32).checked_sub(u)).filter(|&o| o > 0) {
+                score.push(vec![Span::styled(format!("{sep} +{over}"), theme.bad())]);
+            }
         }
         score.push(vec![Span::raw(format!("{sep} delivered {}/{}", state.delivered.count_ones(), level.n_items()))]);
         lines.extend(flow_tight(score, width));

@@ -56,6 +56,9 @@ pub struct Scene<'a> {
     /// Blinded: the robot is shown under this label, with no model name,
     /// belief or predictions.
     pub blind: Option<&'a str>,
+    /// A study trial: no par and no steps over it, nothing that tells the
+    /// participant how well the team is doing (assets/STUDY.md).
+    pub hide_score: bool,
     pub thought: Thought<'a>,
     /// The robot's decided next step, drawn on the board.
     pub robot_next: Option<Action>,

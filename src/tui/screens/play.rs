@@ -96,6 +96,9 @@ pub struct PlayOptions {
     /// Blinded (a study): the model's name, belief, predictions and model
     /// keys are hidden; the robot is shown under this label.
     pub blind: Option<String>,
+    /// The panel shows no par and no steps over it (a study trial, unless
+    /// its protocol sets `show_score`).
+    pub hide_score: bool,
 }
 
 pub struct Play {
@@ -352,6 +355,7 @@ pub fn render_game(g: &Game, options: &PlayOptions, details: bool, theme: &Theme
         par: g.par(),
         model: g.model(),
         blind: options.blind.as_deref(),
+        hide_score: options.hide_score,
         thought,
         robot_next: g.robot_next(),
         details,

@@ -367,6 +367,7 @@ impl Replay {
             par: Some(self.par),
             model,
             blind: None,
+            hide_score: false,
             thought,
             robot_next: None,
             details: true,

@@ -223,6 +223,11 @@ impl StudyScreen {
         }
     }
 
+    /// Blinded, and without a score unless the protocol asks for one.
+    fn play_options(&self, label: &str) -> PlayOptions {
+        PlayOptions { blind: Some(label.to_string()), hide_score: !self.session.protocol.show_score }
+    }
+
     fn label(&self, i: usize) -> &str {
         &self.session.protocol.conditions[self.session.trials[i].condition].label
     }
@@ -426,11 +431,11 @@ impl Screen for StudyScreen {
     fn draw(&self, app: &Shared, area: Rect, buf: &mut Buffer) {
         match &self.phase {
             Phase::Playing { game, label, .. } => {
-                render_game(game, &PlayOptions { blind: Some(label.clone()) }, false, app.theme(), area, buf);
+                render_game(game, &self.play_options(label), false, app.theme(), area, buf);
                 return;
             }
             Phase::Ended { game, label, trial } => {
-                render_game(game, &PlayOptions { blind: Some(label.clone()) }, false, app.theme(), area, buf);
+                render_game(game, &self.play_options(label), false, app.theme(), area, buf);
                 let partner = trial.map(|_| label.as_str());
                 EndCard { game, partner, theme: app.theme() }.render(area, buf);
                 return;
