@@ -656,7 +656,7 @@ fn the_render_benchmark_reports_every_model() {
 #[test]
 fn a_blinded_game_hides_the_model_and_its_keys() {
     let mut app = app_on(&["02-thesis-example"], Theme::default(), None);
-    app.start_with(0, PlayOptions { blind: Some("Partner A".into()) });
+    app.start_with(0, PlayOptions { blind: Some("Partner A".into()), ..PlayOptions::default() });
     settle(&mut app);
     press(&mut app, key(KeyCode::Char('.')));
     let s = screen(&app, 80, 24);
