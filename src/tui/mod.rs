@@ -9,11 +9,13 @@
 pub mod app;
 pub mod bench;
 pub mod board;
+pub mod driver;
 pub mod feedback;
 pub mod game;
 pub mod keys;
 pub mod panel;
 pub mod par;
+pub mod remote;
 pub mod robot;
 pub mod screen;
 pub mod screens;
@@ -23,13 +25,12 @@ pub mod tutorial;
 pub mod view;
 
 use std::path::{Path, PathBuf};
-use std::sync::mpsc::{RecvTimeoutError, channel};
-use std::sync::{Arc, Mutex};
-use std::time::Instant;
+use std::sync::Mutex;
 
-use ratatui::crossterm::event::{self, Event, KeyEvent};
+use ratatui::crossterm::event::{self, Event};
 
 pub use app::{App, LevelEntry, Settings, Shared};
+pub use driver::{Events, Wake, drive};
 pub use game::{Game, Pace};
 pub use screen::{Screen, Transition};
 pub use screens::play::PlayOptions;
@@ -71,15 +72,6 @@ pub fn init_logging(path: &Path) -> Result<(), String> {
     Ok(())
 }
 
-enum Wake {
-    Key(KeyEvent),
-    Redraw,
-    Robot,
-    /// SIGTERM or SIGHUP: leave as on q (the episode is recorded as quit)
-    /// and give the terminal back.
-    Stop,
-}
-
 /// Turns SIGTERM and SIGHUP into a [`Wake::Stop`]: without this the
 /// process dies at once, leaving the terminal raw, in the alternate screen
 /// with the cursor hidden, and the episode without its footer.
@@ -119,13 +111,9 @@ pub fn run(mut app: App, start: Option<usize>) -> color_eyre::Result<()> {
     let _ = color_eyre::install();
     let mut terminal = ratatui::try_init()?;
     install_panic_hook();
-    let (tx, rx) = channel::<Wake>();
-    let robot_tx = Mutex::new(tx.clone());
-    app.set_waker(Arc::new(move || {
-        if let Ok(tx) = robot_tx.lock() {
-            let _ = tx.send(Wake::Robot);
-        }
-    }));
+    let events = Events::default();
+    events.attach(&mut app);
+    let tx = events.sender();
     #[cfg(unix)]
     forward_signals(tx.clone())?;
     if let Some(i) = start {
@@ -148,7 +136,7 @@ pub fn run(mut app: App, start: Option<usize>) -> color_eyre::Result<()> {
             }
         }
     })?;
-    let result = event_loop(&mut terminal, &mut app, &rx);
+    let result = drive(&mut terminal, &mut app, events).map_err(color_eyre::Report::from);
     // The footers first: after a SIGHUP the terminal may be gone, and
     // giving it back can then fail.
     drop(app);
@@ -158,50 +146,6 @@ pub fn run(mut app: App, start: Option<usize>) -> color_eyre::Result<()> {
         std::mem::forget(terminal);
     }
     result
-}
-
-fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App, rx: &std::sync::mpsc::Receiver<Wake>) -> color_eyre::Result<()> {
-    let mut next_tick: Option<Instant> = None;
-    loop {
-        terminal.draw(|f| f.render_widget(&*app, f.area()))?;
-        if app.should_quit() {
-            return Ok(());
-        }
-        next_tick = match (app.tick_period(), next_tick) {
-            (None, _) => None,
-            (Some(p), None) => Some(Instant::now() + p),
-            (Some(_), t) => t,
-        };
-        let first = match next_tick {
-            None => match rx.recv() {
-                Ok(w) => w,
-                Err(_) => return Ok(()),
-            },
-            Some(at) => match rx.recv_timeout(at.saturating_duration_since(Instant::now())) {
-                Ok(w) => w,
-                Err(RecvTimeoutError::Timeout) => {
-                    app.tick();
-                    next_tick = app.tick_period().map(|p| Instant::now() + p);
-                    continue;
-                }
-                Err(RecvTimeoutError::Disconnected) => return Ok(()),
-            },
-        };
-        // Take everything that is waiting before the next frame.
-        for wake in std::iter::once(first).chain(rx.try_iter()) {
-            match wake {
-                Wake::Key(k) => app.handle_key_sized(&k, terminal.size().map_or((0, 0), |s| (s.width, s.height))),
-                Wake::Stop => return Ok(()),
-                Wake::Robot => {
-                    app.on_robot();
-                }
-                Wake::Redraw => terminal.autoresize()?,
-            }
-            if app.should_quit() {
-                break;
-            }
-        }
-    }
 }
 
 /// Shows a replay until the player quits.
