@@ -102,5 +102,5 @@ fn the_same_screens_draw_into_a_remote_backend_and_follow_its_events() {
 
     // A Stop ends the loop without the app quitting by itself.
     input.send(Wake::Stop).unwrap();
-    assert_eq!(runner.join().unwrap().unwrap(), false);
+    assert!(!runner.join().unwrap().unwrap(), "the app did not quit by itself");
 }
