@@ -70,6 +70,107 @@ pub const TUNING_HUMANS: &[&str] = &[
 pub const HELD_OUT_HUMANS: &[&str] =
     &["greedy-unstuck", "farthest", "exec:python3 assets/agents/sidestepper.py", "exec:python3 assets/agents/dawdler.py"];
 
+use serde::Serialize;
+
+use crate::ai::ModelKind;
+use crate::bench::EpisodeFigures;
+use crate::human::HumanKind;
+use crate::stats::mean;
+
+/// The adaptive models the targets hold.
+pub const MODELS: [ModelKind; 5] = [ModelKind::Replan, ModelKind::Goal, ModelKind::Joint, ModelKind::Bayes, ModelKind::Mcts];
+
+/// The yielding humans: held to 100% success and to the baseline's mean C.
+pub const YIELDING: &[&str] = &["static", "greedy", "goal", "joint", "boltzmann", "fickle"];
+
+/// The least success rate with every human but `random`.
+pub const SUCCESS: f64 = 0.99;
+/// The largest collision rate (failed moves caused by the partner, per step).
+pub const COLLISION: f64 = 0.05;
+/// How far below the baseline the mean C with a yielding human may be.
+pub const C_SLACK: f64 = 0.01;
+
+/// Episodes per level with a human whose choices are random (one with the
+/// others: they play the same episode every time).
+pub const STOCHASTIC_EPISODES: usize = 2;
+
+/// How many episodes a human plays on each level.
+pub fn episodes_per_level(kind: HumanKind) -> usize {
+    use HumanKind::*;
+    match kind {
+        Boltzmann | Fickle | Random | Profile | Hesitant | GreedyUnstuck | Lingering => STOCHASTIC_EPISODES,
+        _ => 1,
+    }
+}
+
+/// A part of the split.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Part {
+    Tuning,
+    HeldOut,
+}
+
+impl Part {
+    pub fn name(self) -> &'static str {
+        match self {
+            Part::Tuning => "tuning",
+            Part::HeldOut => "held-out",
+        }
+    }
+
+    /// What the part plays: each entry some humans on some level sets.
+    pub fn plays(self) -> Vec<(Vec<LevelSet>, &'static [&'static str])> {
+        match self {
+            Part::Tuning => vec![(TUNING_LEVELS.to_vec(), TUNING_HUMANS)],
+            Part::HeldOut => vec![([TUNING_LEVELS, HELD_OUT_LEVELS].concat(), HELD_OUT_HUMANS), (HELD_OUT_LEVELS.to_vec(), TUNING_HUMANS)],
+        }
+    }
+}
+
+/// What one pairing (a model with a human) gave over a part's episodes.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Figures {
+    pub episodes: usize,
+    pub success_rate: f64,
+    /// The mean over the episodes of each one's share of collision steps.
+    pub collision_rate: f64,
+    pub mean_c: f64,
+}
+
+impl Figures {
+    pub fn of(episodes: &[&EpisodeFigures]) -> Figures {
+        let k = episodes.len().max(1) as f64;
+        Figures {
+            episodes: episodes.len(),
+            success_rate: episodes.iter().filter(|e| e.success).count() as f64 / k,
+            collision_rate: mean(&episodes.iter().map(|e| e.collisions.rate()).collect::<Vec<_>>()),
+            mean_c: mean(&episodes.iter().map(|e| e.c).collect::<Vec<_>>()),
+        }
+    }
+}
+
+/// The targets a pairing with `human` (a `--human` value) misses, in
+/// words; empty when it meets them all. `baseline_c` is the mean C the
+/// same pairing had in the baseline, if recorded.
+pub fn misses(human: &str, f: &Figures, baseline_c: Option<f64>) -> Vec<String> {
+    let mut out = Vec::new();
+    let yielding = YIELDING.contains(&human);
+    let least = if yielding { 1.0 } else { SUCCESS };
+    if human != "random" && f.success_rate < least {
+        out.push(format!("success {:.1}% < {:.0}%", 100.0 * f.success_rate, 100.0 * least));
+    }
+    if f.collision_rate > COLLISION {
+        out.push(format!("collisions {:.1}% > {:.0}%", 100.0 * f.collision_rate, 100.0 * COLLISION));
+    }
+    if let Some(b) = baseline_c.filter(|_| yielding)
+        && f.mean_c < b - C_SLACK
+    {
+        out.push(format!("C {:.3} < baseline {b:.3} - {C_SLACK}", f.mean_c));
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -84,5 +185,17 @@ mod tests {
         }
         let seven = |l: &LevelSet| matches!(l, LevelSet::Mixed { seed: 7, .. });
         assert!(!TUNING_LEVELS.iter().chain(HELD_OUT_LEVELS).any(seven));
+    }
+
+    #[test]
+    fn the_targets_in_words() {
+        let f = |success_rate, collision_rate, mean_c| Figures { episodes: 100, success_rate, collision_rate, mean_c };
+        assert!(misses("greedy", &f(1.0, 0.05, 0.80), Some(0.81)).is_empty());
+        assert_eq!(misses("greedy", &f(0.995, 0.01, 0.80), None), ["success 99.5% < 100%"]);
+        assert!(misses("stubborn", &f(0.995, 0.01, 0.80), None).is_empty());
+        assert!(misses("random", &f(0.2, 0.04, 0.3), None).is_empty());
+        assert_eq!(misses("random", &f(0.2, 0.06, 0.3), None), ["collisions 6.0% > 5%"]);
+        assert_eq!(misses("joint", &f(1.0, 0.0, 0.85), Some(0.9)), ["C 0.850 < baseline 0.900 - 0.01"]);
+        assert!(misses("stubborn", &f(1.0, 0.0, 0.5), Some(0.9)).is_empty(), "C is held only with the yielding humans");
     }
 }

@@ -110,6 +110,20 @@ pub struct Args {
     /// these two models).
     #[arg(long, value_enum, value_delimiter = ',', value_name = "A,B", num_args = 1)]
     pub compare: Vec<cobot::ai::ModelKind>,
+    /// The targets of issue 24: every adaptive model with every human of
+    /// the frozen tuning and held-out parts (src/targets.rs,
+    /// assets/TUNING.md) on their levels, each pairing's success, collision
+    /// rate and mean C checked against the targets. Run it from the
+    /// repository root (it reads `assets/`).
+    #[arg(long, conflicts_with_all = ["matrix", "models", "humans", "human", "compare", "times", "levels", "style"])]
+    pub targets: bool,
+    /// `--targets`: only this part (default: both).
+    #[arg(long, value_enum, requires = "targets")]
+    pub part: Option<cobot::targets::Part>,
+    /// `--targets`: the baseline's figures (a `--targets --format csv`
+    /// output), for the mean-C target [default: assets/targets-baseline.csv].
+    #[arg(long, value_name = "FILE", requires = "targets")]
+    pub baseline: Option<PathBuf>,
     #[command(flatten)]
     pub beyond: super::beyond::BeyondArgs,
     #[command(flatten)]
@@ -209,7 +223,7 @@ fn thesis_tables(rows: &[Row], md: bool) -> String {
 
 /// A success rate: 100% only when every episode finished (99.7% is not
 /// rounded up).
-fn success_label(rate: f64) -> String {
+pub(super) fn success_label(rate: f64) -> String {
     if rate >= 1.0 { "100%".to_string() } else { format!("{:.1}%", (1000.0 * rate).floor() / 10.0) }
 }
 
@@ -350,7 +364,7 @@ fn style_problems(style: SetStyle, args: &Args) -> Result<(Vec<Problem>, String)
 }
 
 /// The pool that plays the levels: `--threads` of them, or one per core.
-fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError> {
+pub(super) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError> {
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(t) = threads {
         if t == 0 {
@@ -443,7 +457,7 @@ fn wanted_pairings(args: &Args, models: &[cobot::ai::ModelKind]) -> Vec<Pairing>
 
 /// The models' and humans' parameters of a run, and the clock that times
 /// the decisions (`matrix`: the matrix, else the thesis tables).
-fn params(args: &Args, matrix: bool) -> Result<(ModelParams, HumanParams, super::args::DecisionTimer), CliError> {
+pub(super) fn params(args: &Args, matrix: bool) -> Result<(ModelParams, HumanParams, super::args::DecisionTimer), CliError> {
     // The thesis tables play the thesis's models as it specifies them.
     let mut model_params = ModelParams { beta: args.beta, resolve_conflicts: matrix, ..ModelParams::default() };
     let conflict = args.human_conflict.unwrap_or(if matrix { HumanConflict::Yield } else { HumanConflict::Push });
@@ -464,6 +478,9 @@ fn params(args: &Args, matrix: bool) -> Result<(ModelParams, HumanParams, super:
 }
 
 pub fn run(args: Args) -> CliResult {
+    if args.targets {
+        return super::bench_targets::run(&args);
+    }
     let pool = thread_pool(args.threads)?;
     let (problems, what) = problems(&args, &pool)?;
     if problems.is_empty() {

@@ -22,6 +22,7 @@ mod analyze;
 mod args;
 mod bench;
 mod bench_reading;
+mod bench_targets;
 mod bench_times;
 mod beyond;
 mod episodes;
