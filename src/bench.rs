@@ -69,10 +69,12 @@ pub fn matrix_pairings() -> Vec<Pairing> {
     ModelKind::ALL.iter().flat_map(|&a| HumanKind::ALL.iter().map(move |&h| (a, h))).collect()
 }
 
-/// One level of the benchmark: its item count (the table's row), the seed
-/// of its episodes, and the level.
+/// One level of the benchmark: its place in the problem set (what
+/// `bench --shard` deals out and `--merge` orders by), its item count (the
+/// table's row), the seed of its episodes, and the level.
 #[derive(Clone, Debug)]
 pub struct Problem {
+    pub index: usize,
     pub n: usize,
     pub seed: u64,
     pub level: Level,
@@ -108,7 +110,7 @@ pub fn style_set(
     for n in items {
         for i in 0..per_n {
             let (level_seed, level) = set_level(style, size, n, i, seed)?;
-            out.push(Problem { n, seed: level_seed, level });
+            out.push(Problem { index: out.len(), n, seed: level_seed, level });
         }
     }
     Ok(out)
@@ -119,7 +121,7 @@ pub fn problems_from_levels(levels: Vec<Level>, seed: u64) -> Vec<Problem> {
     levels
         .into_iter()
         .enumerate()
-        .map(|(i, level)| Problem { n: level.n_items(), seed: problem_seed(seed, level.n_items(), i), level })
+        .map(|(i, level)| Problem { index: i, n: level.n_items(), seed: problem_seed(seed, level.n_items(), i), level })
         .collect()
 }
 
@@ -128,12 +130,15 @@ pub fn problems_from_levels(levels: Vec<Level>, seed: u64) -> Vec<Problem> {
 pub struct EpisodeFigures {
     pub ai: ModelKind,
     pub human: HumanKind,
+    /// Which of the level's episodes of this pairing (0 unless the human is
+    /// stochastic and several are played, [`episode_seed`]).
+    pub episode: usize,
     pub steps: usize,
     pub success: bool,
     /// C = T*/T.
     pub c: f64,
     /// C_bsr = t_ideal/T, t_ideal the `joint` model's episode with the same
-    /// human (T* for the `none` human).
+    /// human and seed (T* for the `none` human).
     pub c_bsr: f64,
     /// The model's decision times.
     pub decide_ns: Vec<u64>,
@@ -152,45 +157,63 @@ pub struct LevelFigures {
     pub episodes: Vec<EpisodeFigures>,
 }
 
+/// The seed of a level's episode `k`: the level's own seed for the first
+/// (so one episode per level is the benchmark as it always was), then a
+/// seed drawn from it.
+pub fn episode_seed(level_seed: u64, k: usize) -> u64 {
+    if k == 0 { level_seed } else { problem_seed(level_seed, usize::MAX, k) }
+}
+
+/// How many episodes a pairing plays on each level: `per_level` with a
+/// stochastic human, one with a deterministic one (its episodes would all
+/// be the same).
+pub fn episodes_of(human: HumanKind, per_level: usize) -> usize {
+    if human.stochastic() { per_level.max(1) } else { 1 }
+}
+
 /// Plays every pairing on one level whose joint optimum is `joint_optimum`
-/// (solved by the caller, within its budget), timing the model with
-/// `time`, plus the untimed `joint` episodes that C_bsr needs and the
-/// pairings lack.
+/// (solved by the caller, within its budget), each [`episodes_of`] times
+/// (`per_level` with a stochastic human), timing the model with `time`,
+/// plus the untimed `joint` episodes that C_bsr needs and the pairings
+/// lack.
 pub fn run_level(
     problem: &Problem,
     joint_optimum: u32,
     pairings: &[Pairing],
-    model_params: &ModelParams,
-    human_params: &HumanParams,
+    per_level: usize,
+    (model_params, human_params): (&ModelParams, &HumanParams),
     time: Timer,
 ) -> LevelFigures {
     let solver = Arc::new(Solver::new(&problem.level));
-    let play = |ai, human, time: Timer| {
-        let mut sim = Sim::build(solver.clone(), ai, human, model_params, human_params, problem.seed);
+    let play = |ai, human, k, time: Timer| {
+        let mut sim = Sim::build(solver.clone(), ai, human, model_params, human_params, episode_seed(problem.seed, k));
         sim.run(time);
         let summary = sim.summary(joint_optimum);
         (summary.steps, summary.success, sim.decide_ns().to_vec(), episode_measures(&sim))
     };
-    let played: Vec<_> = pairings.iter().map(|&(a, h)| play(a, h, &mut *time)).collect();
-    let ideal = |human: HumanKind| -> usize {
+    let runs: Vec<(Pairing, usize)> =
+        pairings.iter().flat_map(|&(a, h)| (0..episodes_of(h, per_level)).map(move |k| ((a, h), k))).collect();
+    let played: Vec<_> = runs.iter().map(|&((a, h), k)| play(a, h, k, &mut *time)).collect();
+    let ideal = |human: HumanKind, k: usize| -> usize {
         if !human.present() {
             return joint_optimum as usize;
         }
-        match pairings.iter().position(|&p| p == (ModelKind::Joint, human)) {
+        match runs.iter().position(|&r| r == ((ModelKind::Joint, human), k)) {
             Some(i) => played[i].0,
-            None => play(ModelKind::Joint, human, &mut untimed).0,
+            None => play(ModelKind::Joint, human, k, &mut untimed).0,
         }
     };
-    let episodes = pairings
+    let episodes = runs
         .iter()
         .zip(&played)
-        .map(|(&(ai, human), (steps, success, decide_ns, (collisions, measures)))| EpisodeFigures {
+        .map(|(&((ai, human), episode), (steps, success, decide_ns, (collisions, measures)))| EpisodeFigures {
             ai,
             human,
+            episode,
             steps: *steps,
             success: *success,
             c: crate::session::score(joint_optimum, *steps),
-            c_bsr: if *steps == 0 { 1.0 } else { ideal(human) as f64 / *steps as f64 },
+            c_bsr: if *steps == 0 { 1.0 } else { ideal(human, episode) as f64 / *steps as f64 },
             decide_ns: decide_ns.clone(),
             collisions: *collisions,
             measures: *measures,
@@ -315,9 +338,17 @@ impl Row {
         )
     }
 
-    fn of(n: Option<usize>, (ai, human): Pairing, episodes: &[&EpisodeFigures]) -> Row {
-        let cs: Vec<f64> = episodes.iter().map(|e| e.c).collect();
-        let bsr: Vec<f64> = episodes.iter().map(|e| e.c_bsr).collect();
+    /// The row of a pairing from its episodes, grouped by level: C and
+    /// C_bsr are averaged over each level's episodes first, so that the
+    /// mean, its interval and the median are over levels (the unit the
+    /// problems were drawn as), the episodes nested in them.
+    fn of(n: Option<usize>, (ai, human): Pairing, by_level: &[Vec<&EpisodeFigures>]) -> Row {
+        let by_level: Vec<&Vec<&EpisodeFigures>> = by_level.iter().filter(|l| !l.is_empty()).collect();
+        let level_mean = |f: fn(&EpisodeFigures) -> f64| -> Vec<f64> {
+            by_level.iter().map(|l| mean(&l.iter().map(|e| f(e)).collect::<Vec<_>>())).collect()
+        };
+        let (cs, bsr) = (level_mean(|e| e.c), level_mean(|e| e.c_bsr));
+        let episodes: Vec<&EpisodeFigures> = by_level.iter().flat_map(|l| l.iter().copied()).collect();
         let mut times: Vec<u64> = episodes.iter().flat_map(|e| e.decide_ns.iter().copied()).collect();
         times.sort_unstable();
         let k = episodes.len().max(1) as f64;
@@ -325,7 +356,7 @@ impl Row {
             n,
             ai,
             human,
-            levels: episodes.len(),
+            levels: by_level.len(),
             mean_c: mean(&cs),
             ci95_c: ci95(&cs),
             mean_c_bsr: mean(&bsr),
@@ -337,7 +368,7 @@ impl Row {
             collision_rate: mean(&episodes.iter().map(|e| e.collisions.rate()).collect::<Vec<_>>()),
             standoffs: mean(&episodes.iter().map(|e| e.collisions.standoffs as f64).collect::<Vec<_>>()),
             median_c_bsr: median(&bsr).unwrap_or(0.0),
-            fluency: Fluency::of(episodes),
+            fluency: Fluency::of(&episodes),
         }
     }
 }
@@ -348,8 +379,8 @@ pub fn aggregate(levels: &[LevelFigures], pairings: &[Pairing]) -> Vec<Row> {
     let mut ns: Vec<usize> = levels.iter().map(|l| l.n).collect();
     ns.sort_unstable();
     ns.dedup();
-    let pick = |n: Option<usize>, p: Pairing| -> Vec<&EpisodeFigures> {
-        levels.iter().filter(|l| n.is_none_or(|n| l.n == n)).flat_map(|l| l.episodes.iter().filter(move |e| (e.ai, e.human) == p)).collect()
+    let pick = |n: Option<usize>, p: Pairing| -> Vec<Vec<&EpisodeFigures>> {
+        levels.iter().filter(|l| n.is_none_or(|n| l.n == n)).map(|l| l.episodes.iter().filter(|e| (e.ai, e.human) == p).collect()).collect()
     };
     let mut rows = Vec::new();
     for n in ns.into_iter().map(Some).chain([None]) {
@@ -360,8 +391,8 @@ pub fn aggregate(levels: &[LevelFigures], pairings: &[Pairing]) -> Vec<Row> {
     rows
 }
 
-/// Two AI models with one simulated human, paired by level: the mean
-/// difference of C (`a` − `b`) with its 95% interval and a paired t-test,
+/// Two AI models with one simulated human, paired by level (each level's
+/// C the mean over its episodes): the mean difference of C (`a` − `b`) with its 95% interval and a paired t-test,
 /// its p adjusted for the family of comparisons (one per human,
 /// Holm–Bonferroni), and on how many levels `a` did better, as well or
 /// worse.
@@ -394,7 +425,10 @@ pub fn compare(levels: &[LevelFigures], a: ModelKind, b: ModelKind, humans: &[Hu
 
 /// Each human's comparison alone (no adjustment yet).
 fn paired_by_level(levels: &[LevelFigures], a: ModelKind, b: ModelKind, humans: &[HumanKind]) -> Vec<Comparison> {
-    let c_of = |l: &LevelFigures, ai: ModelKind, h: HumanKind| l.episodes.iter().find(|e| (e.ai, e.human) == (ai, h)).map(|e| e.c);
+    let c_of = |l: &LevelFigures, ai: ModelKind, h: HumanKind| {
+        let cs: Vec<f64> = l.episodes.iter().filter(|e| (e.ai, e.human) == (ai, h)).map(|e| e.c).collect();
+        (!cs.is_empty()).then(|| mean(&cs))
+    };
     humans
         .iter()
         .filter_map(|&human| {
@@ -436,6 +470,7 @@ mod tests {
         let ep = |ai, c| EpisodeFigures {
             ai,
             human: HumanKind::Greedy,
+            episode: 0,
             steps: 10,
             success: true,
             c,

@@ -9,7 +9,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use cobot::ai::ModelParams;
+use cobot::ai::{ModelKind, ModelParams};
 use cobot::bench::{
     Comparison, LevelFigures, Pairing, Problem, Row, THESIS_COLUMNS, aggregate, compare, matrix_pairings, problem_set,
     problems_from_levels, run_level, style_set, thesis_figures, thesis_pairings,
@@ -20,6 +20,7 @@ use cobot::level::load_dir;
 use cobot::solver::Solver;
 
 use super::args::{BudgetArgs, parse_range, parse_size};
+use super::bench_raw::{Pass, Played, Shard};
 use super::bench_reading::{comparison_csv, comparison_table, fluency_table};
 use super::text::render;
 use super::{CliError, CliResult};
@@ -114,6 +115,34 @@ pub struct Args {
     pub beyond: super::beyond::BeyondArgs,
     #[command(flatten)]
     pub budget: BudgetArgs,
+    /// Episodes per level of each pairing with a stochastic human
+    /// (boltzmann, random, fickle, profile), each with its own seed
+    /// (1 to 1000). A level's C is the mean of its episodes, and the means,
+    /// intervals and paired tests are over levels: the episodes are nested
+    /// in them. Deterministic humans play once per level.
+    #[arg(long, default_value_t = 5, value_parser = super::args::count(1000), value_name = "K")]
+    pub episodes_per_level: usize,
+    /// Play only shard I of N (1-based): the levels at positions I, I + N,
+    /// I + 2N, ... of the problem set, the same on every machine. Give each
+    /// shard `--raw FILE`, then print the tables with `--merge`
+    /// (assets/CLUSTER.md).
+    #[arg(long, value_parser = super::bench_raw::Shard::parse, value_name = "I/N")]
+    pub shard: Option<super::bench_raw::Shard>,
+    /// Also write every episode played as one CSV row to FILE: everything
+    /// the tables need, with this run's settings and version. Refuses an
+    /// existing FILE unless --force.
+    #[arg(long, value_name = "FILE")]
+    pub raw: Option<PathBuf>,
+    /// With --raw: replace FILE if it exists.
+    #[arg(long, requires = "raw")]
+    pub force: bool,
+    /// Play nothing: print the tables of these raw files (the --raw of each
+    /// shard of one run), exactly as the unsharded run prints them. The
+    /// settings come from the files (only --format, --plot, --times apply);
+    /// files from different settings or versions, or a shard missing or
+    /// given twice, are refused.
+    #[arg(long, value_name = "FILE", num_args = 1.., conflicts_with_all = ["raw", "shard"])]
+    pub merge: Vec<PathBuf>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -268,8 +297,9 @@ fn problems(args: &Args, pool: &rayon::ThreadPool) -> Result<(Vec<Solved>, Strin
         if levels.is_empty() {
             return Err(CliError::Input(format!("{}: no *.toml level files", dir.display())));
         }
-        let (set, skipped) = within_budget(pool, problems_from_levels(levels, args.seed), &files, &args.budget, true)?;
-        let what = format!("{} levels of {}{}", set.len(), dir.display(), skipped_note(skipped, &args.budget));
+        let (set, files) = shard_of(args.shard, problems_from_levels(levels, args.seed), files)?;
+        let (set, skipped) = within_budget(pool, set, &files, &args.budget, true)?;
+        let what = format!("{} levels of {}{}{}", set.len(), dir.display(), shard_note(args.shard), skipped_note(skipped, &args.budget));
         return Ok((set, what));
     }
     let (a, b) = args.items;
@@ -284,16 +314,35 @@ fn problems(args: &Args, pool: &rayon::ThreadPool) -> Result<(Vec<Solved>, Strin
         p.level = args.collisions.apply(p.level.clone())?;
     }
     let names: Vec<PathBuf> = set.iter().map(|p| PathBuf::from(format!("level {} (n={}, seed {})", p.level.name, p.n, p.seed))).collect();
+    let (set, names) = shard_of(args.shard, set, names)?;
     let total = set.len();
     let (set, skipped) = within_budget(pool, set, &names, &args.budget, false)?;
     let what = format!(
-        "{} {kind} (n = {a}..{b}, {} per n, seed {}){}",
+        "{} {kind} (n = {a}..{b}, {} per n, seed {}){}{}",
         total - skipped,
         args.per_n,
         args.seed,
+        shard_note(args.shard),
         skipped_note(skipped, &args.budget)
     );
     Ok((set, what))
+}
+
+/// `--shard I/N`'s levels of the set (with their names), or all of them.
+fn shard_of(shard: Option<Shard>, set: Vec<Problem>, names: Vec<PathBuf>) -> Result<(Vec<Problem>, Vec<PathBuf>), CliError> {
+    let Some(shard) = shard else { return Ok((set, names)) };
+    if shard.index > set.len() {
+        return Err(CliError::Input(format!(
+            "--shard {shard}: the problem set has only {} levels, so shard {} has none",
+            set.len(),
+            shard.index
+        )));
+    }
+    Ok(set.into_iter().zip(names).filter(|(p, _)| shard.takes(p.index)).unzip())
+}
+
+fn shard_note(shard: Option<Shard>) -> String {
+    shard.map_or_else(String::new, |s| format!(", shard {s}"))
 }
 
 /// A problem and its T\*, solved once (within the budget) for every
@@ -380,8 +429,8 @@ fn play_levels(
     pool: &rayon::ThreadPool,
     problems: &[Solved],
     pairings: &[Pairing],
-    model_params: &ModelParams,
-    human_params: &HumanParams,
+    per_level: usize,
+    params: (&ModelParams, &HumanParams),
     timer: super::args::DecisionTimer,
 ) -> (Vec<LevelFigures>, Vec<Vec<u64>>, f64) {
     let bar = if std::io::stderr().is_terminal() { ProgressBar::new(problems.len() as u64) } else { ProgressBar::hidden() };
@@ -392,7 +441,7 @@ fn play_levels(
             .par_iter()
             .map(|(p, t_star)| {
                 let mut work = Vec::new();
-                let f = run_level(p, *t_star, pairings, model_params, human_params, &mut super::bench_times::with_work(timer, &mut work));
+                let f = run_level(p, *t_star, pairings, per_level, params, &mut super::bench_times::with_work(timer, &mut work));
                 bar.inc(1);
                 (f, work)
             })
@@ -463,32 +512,87 @@ fn params(args: &Args, matrix: bool) -> Result<(ModelParams, HumanParams, super:
     Ok((model_params, human_params, timer))
 }
 
+/// What a run plays, from its settings: the pairings, whether it is the
+/// matrix, the two models of `--compare`, and the parameters.
+pub struct Plan {
+    pub matrix: bool,
+    pub compare: Option<(ModelKind, ModelKind)>,
+    pub pairings: Vec<Pairing>,
+    pub model_params: ModelParams,
+    pub human_params: HumanParams,
+    pub timer: super::args::DecisionTimer,
+    /// The thesis's tables again under `collisions = "none"` (plain `bench`
+    /// without `--collisions`).
+    pub second_rule: bool,
+}
+
+impl Plan {
+    pub fn of(args: &Args) -> Result<Plan, CliError> {
+        if !args.compare.is_empty() && (args.compare.len() != 2 || args.compare[0] == args.compare[1]) {
+            return Err(CliError::Input("--compare takes two different models, as A,B (e.g. goal,replan)".into()));
+        }
+        let matrix = args.matrix || !args.models.is_empty() || !args.humans.is_empty() || !args.compare.is_empty() || args.human.is_some();
+        let models = if args.models.is_empty() { args.compare.clone() } else { args.models.clone() };
+        let pairings = if matrix { wanted_pairings(args, &models) } else { thesis_pairings() };
+        let (model_params, human_params, timer) = params(args, matrix)?;
+        let compare = if let [a, b] = args.compare[..] { Some((a, b)) } else { None };
+        let second_rule = !matrix && args.collisions.collisions.is_none();
+        Ok(Plan { matrix, compare, pairings, model_params, human_params, timer, second_rule })
+    }
+}
+
 pub fn run(args: Args) -> CliResult {
+    if !args.merge.is_empty() {
+        return super::bench_raw::merge(args);
+    }
+    let plan = Plan::of(&args)?;
+    if let Some(raw) = &args.raw {
+        super::bench_raw::refuse_existing(raw, args.force)?;
+    }
     let pool = thread_pool(args.threads)?;
     let (problems, what) = problems(&args, &pool)?;
     if problems.is_empty() {
         return Err(CliError::Input(format!("no levels to benchmark: {what}")));
     }
-    if !args.compare.is_empty() && (args.compare.len() != 2 || args.compare[0] == args.compare[1]) {
-        return Err(CliError::Input("--compare takes two different models, as A,B (e.g. goal,replan)".into()));
-    }
-    let matrix = args.matrix || !args.models.is_empty() || !args.humans.is_empty() || !args.compare.is_empty() || args.human.is_some();
-    let models = if args.models.is_empty() { args.compare.clone() } else { args.models.clone() };
-    let pairings = if matrix { wanted_pairings(&args, &models) } else { thesis_pairings() };
-    let (model_params, human_params, timer) = params(&args, matrix)?;
-    let conflict = human_params.conflict;
     let threads = pool.current_num_threads();
-    let play = |problems: &[Solved]| play_levels(&pool, problems, &pairings, &model_params, &human_params, timer);
+    let params = (&plan.model_params, &plan.human_params);
+    let play = |problems: &[Solved]| play_levels(&pool, problems, &plan.pairings, args.episodes_per_level, params, plan.timer);
     let (figures, work, wall_s) = play(&problems);
-    let rows = aggregate(&figures, &pairings);
-    if let [a, b] = args.compare[..] {
-        let humans: Vec<_> = pairings.iter().filter(|p| p.0 == a).map(|p| p.1).collect();
-        return print_comparison(&args, &compare(&figures, a, b, &humans), &rows, wall_s);
+    // The second rule's tables are printed in the table formats only, and
+    // kept in the raw file for a merge that prints them.
+    let text = matches!(args.format, Format::Table | Format::Md) && plan.compare.is_none() && !args.times;
+    let none = if plan.second_rule && (text || args.raw.is_some()) {
+        let none = under_no_collisions(&pool, &problems, &args.budget)?;
+        let (figures, work, _) = play(&none);
+        Some(Pass::of(&none, (figures, work)))
+    } else {
+        None
+    };
+    let played = Played { main: Pass::of(&problems, (figures, work)), none, wall_s, threads };
+    if let Some(raw) = &args.raw {
+        super::bench_raw::write(raw, &args, &played)?;
     }
-    let (n, clock) = (pairings.len(), args.clock.describe());
-    let summary = format!("cobot bench: {what}; {n} pairings; {} humans; {threads} threads; {wall_s:.1} s{clock}", conflict.name());
+    let summary = format!(
+        "cobot bench: {what}; {} pairings; {} humans; {threads} threads; {wall_s:.1} s{}",
+        plan.pairings.len(),
+        plan.human_params.conflict.name(),
+        args.clock.describe()
+    );
+    report(&args, &plan, &played, &summary)
+}
+
+/// Prints what `args` asks for of the episodes `played` (a run's own, or a
+/// merge's), after `summary`.
+pub fn report(args: &Args, plan: &Plan, played: &Played, summary: &str) -> CliResult {
+    let main = &played.main;
+    let rows = aggregate(&main.figures, &plan.pairings);
+    if let Some((a, b)) = plan.compare {
+        let humans: Vec<_> = plan.pairings.iter().filter(|p| p.0 == a).map(|p| p.1).collect();
+        return print_comparison(args, &compare(&main.figures, a, b, &humans), &rows, played.wall_s);
+    }
     if args.times {
-        super::bench_times::print(&problems, (&figures, &work), &model_params, args.format, &summary);
+        let names: Vec<&str> = main.levels.iter().map(|l| l.name.as_str()).collect();
+        super::bench_times::print(&names, (&main.figures, &main.work), &plan.model_params, args.format, summary);
         return Ok(());
     }
     match args.format {
@@ -500,24 +604,23 @@ pub fn run(args: Args) -> CliResult {
             eprintln!("{summary}");
         }
         Format::Json => {
-            let thesis = if matrix { Vec::new() } else { thesis_values() };
-            let out = BenchJson { levels: problems.len(), seed: args.seed, style: args.style, threads, wall_s, rows: &rows, thesis };
+            let thesis = if plan.matrix { Vec::new() } else { thesis_values() };
+            let (levels, threads, wall_s) = (main.figures.len(), played.threads, played.wall_s);
+            let out = BenchJson { levels, seed: args.seed, style: args.style, threads, wall_s, rows: &rows, thesis };
             println!("{}", serde_json::to_string(&out).expect("serializes"));
         }
         Format::Table | Format::Md => {
             let md = args.format == Format::Md;
             println!("{summary}\n");
-            if matrix {
+            if plan.matrix {
                 print!("{}", matrix_table(&rows, md));
             } else {
                 print!("{}", thesis_tables(&rows, md));
             }
             println!();
             print!("{}", fluency_table(&rows, md));
-            if !matrix && args.collisions.collisions.is_none() {
-                let none = under_no_collisions(&pool, &problems, &args.budget)?;
-                let (figures, _, _) = play(&none);
-                let rows = aggregate(&figures, &pairings);
+            if let Some(none) = &played.none {
+                let rows = aggregate(&none.figures, &plan.pairings);
                 println!(
                     "\nThe same levels and models in the thesis's world (collisions = \"none\": the cooks may share a cell and pass through each other)\n"
                 );

@@ -13,7 +13,7 @@
 use serde::Serialize;
 
 use cobot::ai::{ModelKind, ModelParams};
-use cobot::bench::{LevelFigures, Problem};
+use cobot::bench::LevelFigures;
 use cobot::stats::percentile;
 
 use super::args::{DecisionTimer, thread_cpu_ns};
@@ -92,7 +92,7 @@ fn of_level(f: &LevelFigures, work: &[u64], ai: ModelKind) -> (Vec<u64>, Vec<u64
 }
 
 /// Each model's times per level, in the order played, then over all levels.
-fn times(problems: &[(Problem, u32)], (figures, work): (&[LevelFigures], &[Vec<u64>]), params: &ModelParams) -> Vec<Times> {
+fn times(names: &[&str], (figures, work): (&[LevelFigures], &[Vec<u64>]), params: &ModelParams) -> Vec<Times> {
     let mut models: Vec<ModelKind> = Vec::new();
     for e in figures.iter().flat_map(|f| &f.episodes) {
         if !models.contains(&e.ai) {
@@ -100,8 +100,8 @@ fn times(problems: &[(Problem, u32)], (figures, work): (&[LevelFigures], &[Vec<u
         }
     }
     let mut rows = Vec::new();
-    for ((p, _), (f, w)) in problems.iter().zip(figures.iter().zip(work)) {
-        rows.extend(models.iter().map(|&ai| Times::of(p.level.name.clone(), ai, of_level(f, w, ai), params)));
+    for (name, (f, w)) in names.iter().zip(figures.iter().zip(work)) {
+        rows.extend(models.iter().map(|&ai| Times::of(name.to_string(), ai, of_level(f, w, ai), params)));
     }
     for &ai in &models {
         let (ns, cpu) =
@@ -118,8 +118,8 @@ fn times(problems: &[(Problem, u32)], (figures, work): (&[LevelFigures], &[Vec<u
 /// Prints the times in `format`, after `summary` (on stderr for csv, as
 /// the tables do); `played` is the figures of every level and the
 /// processor time of each of its timed decisions, in the order played.
-pub fn print(problems: &[(Problem, u32)], played: (&[LevelFigures], &[Vec<u64>]), params: &ModelParams, format: Format, summary: &str) {
-    let rows = times(problems, played, params);
+pub fn print(names: &[&str], played: (&[LevelFigures], &[Vec<u64>]), params: &ModelParams, format: Format, summary: &str) {
+    let rows = times(names, played, params);
     let budget = |f: &Figures| f.past_budget.map_or("-".into(), |n| n.to_string());
     match format {
         Format::Json => println!("{}", serde_json::to_string(&rows).expect("serializes")),

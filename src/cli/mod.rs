@@ -21,6 +21,7 @@ macro_rules! print {
 mod analyze;
 mod args;
 mod bench;
+mod bench_raw;
 mod bench_reading;
 mod bench_times;
 mod beyond;

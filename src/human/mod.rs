@@ -119,6 +119,16 @@ impl HumanKind {
         !matches!(self, HumanKind::None | HumanKind::Random | HumanKind::Profile)
     }
 
+    /// Whether this human draws on its seed (so one episode per level
+    /// mixes the level with its luck, and `bench --episodes-per-level`
+    /// plays several). Every human is listed: a new one must say.
+    pub fn stochastic(self) -> bool {
+        match self {
+            HumanKind::Boltzmann | HumanKind::Random | HumanKind::Fickle | HumanKind::Profile => true,
+            HumanKind::None | HumanKind::Static | HumanKind::Greedy | HumanKind::Goal | HumanKind::Joint | HumanKind::StaticSkip => false,
+        }
+    }
+
     /// Whether this human is on the grid.
     pub fn present(self) -> bool {
         self != HumanKind::None
