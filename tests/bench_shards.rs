@@ -32,10 +32,16 @@ fn sharded(dir: &Path, base: &[&str], format: &[&str]) -> (String, String) {
     (whole, merged)
 }
 
-/// The output without the summary line and the measured decision times.
+/// The output without the summary line and the measured decision times
+/// (Table 6.2, whose column widths follow its times, and the CSV's
+/// `time_cells`).
 fn untimed(out: &str, time_cells: &[usize]) -> Vec<String> {
+    let mut in_times = false;
     out.lines()
-        .filter(|l| !l.starts_with("cobot bench") && !l.contains(" ms ("))
+        .filter(|l| {
+            in_times = (in_times || l.starts_with("Table 6.2")) && !l.starts_with("Fluency");
+            !in_times && !l.starts_with("cobot bench")
+        })
         .map(|l| l.split(',').enumerate().filter(|(i, _)| !time_cells.contains(i)).map(|(_, c)| c).collect::<Vec<_>>().join(","))
         .collect()
 }
@@ -55,7 +61,7 @@ fn three_shards_merged_print_the_tables_of_the_unsharded_run() {
     }
     let (whole, merged) = sharded(&dir, &MATRIX, &["--format", "csv"]);
     assert_eq!(untimed(&whole, &[9, 10, 11]), untimed(&merged, &[9, 10, 11]));
-    assert_eq!(whole.lines().count(), 1 + 3 * 18, "{whole}");
+    assert_eq!(whole.lines().count(), 1 + 3 * 2 * cobot::human::HumanKind::ALL.len(), "{whole}");
     // Merging the unsharded run's own raw file gives its output exactly, times too.
     assert_eq!(ok(&dir, &["bench", "--merge", "all.csv", "--format", "csv"]), whole);
 }

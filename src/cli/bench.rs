@@ -115,8 +115,9 @@ pub struct Args {
     pub beyond: super::beyond::BeyondArgs,
     #[command(flatten)]
     pub budget: BudgetArgs,
-    /// Episodes per level of each pairing with a stochastic human
-    /// (boltzmann, random, fickle, profile), each with its own seed
+    /// Episodes per level of each pairing with a stochastic human (one
+    /// that draws on its seed: boltzmann, random, fickle, hesitant,
+    /// greedy-unstuck, lingering, profile), each with its own seed
     /// (1 to 1000). A level's C is the mean of its episodes, and the means,
     /// intervals and paired tests are over levels: the episodes are nested
     /// in them. Deterministic humans play once per level.

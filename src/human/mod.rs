@@ -160,8 +160,22 @@ impl HumanKind {
     /// plays several). Every human is listed: a new one must say.
     pub fn stochastic(self) -> bool {
         match self {
-            HumanKind::Boltzmann | HumanKind::Random | HumanKind::Fickle | HumanKind::Profile => true,
-            HumanKind::None | HumanKind::Static | HumanKind::Greedy | HumanKind::Goal | HumanKind::Joint | HumanKind::StaticSkip => false,
+            HumanKind::Boltzmann
+            | HumanKind::Random
+            | HumanKind::Fickle
+            | HumanKind::Profile
+            | HumanKind::Hesitant
+            | HumanKind::GreedyUnstuck
+            | HumanKind::Lingering => true,
+            HumanKind::None
+            | HumanKind::Static
+            | HumanKind::Greedy
+            | HumanKind::Goal
+            | HumanKind::Joint
+            | HumanKind::StaticSkip
+            | HumanKind::Stubborn
+            | HumanKind::Racer
+            | HumanKind::Farthest => false,
         }
     }
 
