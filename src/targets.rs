@@ -74,7 +74,6 @@ use serde::Serialize;
 
 use crate::ai::ModelKind;
 use crate::bench::EpisodeFigures;
-use crate::human::HumanKind;
 use crate::stats::mean;
 
 /// The adaptive models the targets hold.
@@ -90,18 +89,10 @@ pub const COLLISION: f64 = 0.05;
 /// How far below the baseline the mean C with a yielding human may be.
 pub const C_SLACK: f64 = 0.01;
 
-/// Episodes per level with a human whose choices are random (one with the
-/// others: they play the same episode every time).
+/// Episodes per level with a human that draws on its seed
+/// ([`HumanKind::stochastic`]); the others play one (they would play the
+/// same episode every time).
 pub const STOCHASTIC_EPISODES: usize = 2;
-
-/// How many episodes a human plays on each level.
-pub fn episodes_per_level(kind: HumanKind) -> usize {
-    use HumanKind::*;
-    match kind {
-        Boltzmann | Fickle | Random | Profile | Hesitant | GreedyUnstuck | Lingering => STOCHASTIC_EPISODES,
-        _ => 1,
-    }
-}
 
 /// A part of the split.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, clap::ValueEnum)]

@@ -191,3 +191,21 @@ fn analyze_reproduces_the_bench_figures_of_the_same_episodes() {
         assert_eq!(analyzed["steps"].as_f64(), row["mean_steps"].as_f64(), "{level}: the same episode");
     }
 }
+
+#[test]
+fn the_targets_options_say_what_they_need() {
+    for args in [&["bench", "--part", "tuning"][..], &["bench", "--targets", "--matrix"], &["bench", "--targets", "--style", "mixed"]] {
+        let o = cobot(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(!o.stderr.is_empty(), "{args:?}: a clear error");
+    }
+    // A damaged baseline is refused before anything is played.
+    let dir = std::env::temp_dir().join(format!("cobot-targets-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("baseline.csv");
+    std::fs::write(&bad, "part,ai,human,episodes,success_rate,collision_rate,mean_c,misses\ntuning,goal,greedy,1,1,0,high,\n").unwrap();
+    let o = cobot(&["bench", "--targets", "--baseline", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("mean_c"), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -10,10 +10,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use cobot::bench::{EpisodeFigures, Problem, problems_from_levels, run_level, style_set};
-use cobot::generate::{SetStyle, problem_seed};
+use cobot::generate::SetStyle;
 use cobot::human::HumanKind;
 use cobot::solver::Solver;
-use cobot::targets::{Figures, LevelSet, MODELS, Part, episodes_per_level, misses};
+use cobot::targets::{Figures, LevelSet, MODELS, Part, STOCHASTIC_EPISODES, misses};
 
 use super::bench::{Args, Format};
 use super::beyond::HumanChoice;
@@ -22,6 +22,9 @@ use super::{CliError, CliResult};
 
 /// Where the baseline figures are read from unless `--baseline` says.
 pub const BASELINE: &str = "assets/targets-baseline.csv";
+
+/// `mcts`'s simulations per decision unless `--rollouts` says.
+pub const MCTS_ROLLOUTS: u32 = 100;
 
 /// The episode seed of the shipped levels (the bench's default seed).
 const SHIPPED_SEED: u64 = 2026;
@@ -40,7 +43,6 @@ struct Line {
     ai: cobot::ai::ModelKind,
     human: &'static str,
     figures: Figures,
-    p99_ms: f64,
 }
 
 fn levels_of(set: LevelSet) -> Result<Vec<Problem>, CliError> {
@@ -107,7 +109,6 @@ fn play_part(
     sets: &BTreeMap<String, Vec<(Problem, u32)>>,
     base: &cobot::human::HumanParams,
     model_params: &cobot::ai::ModelParams,
-    timer: super::args::DecisionTimer,
     pool: &rayon::ThreadPool,
 ) -> Vec<Line> {
     let mut seats: Vec<Seat> = Vec::new();
@@ -120,17 +121,12 @@ fn play_part(
             }
         }
     }
-    // One job per seat, level and episode seed.
-    let mut jobs: Vec<(usize, Problem, u32)> = Vec::new();
+    // One job per seat and level.
+    let mut jobs: Vec<(usize, &Problem, u32)> = Vec::new();
     for (levels, humans) in &plays {
-        for (i, seat) in seats.iter().enumerate().filter(|(_, s)| humans.contains(&s.spec)) {
+        for (i, _) in seats.iter().enumerate().filter(|(_, s)| humans.contains(&s.spec)) {
             for set in levels {
-                for (p, t) in &sets[&set.describe()] {
-                    for e in 0..episodes_per_level(seat.kind) {
-                        let seed = if e == 0 { p.seed } else { problem_seed(p.seed, 0, e) };
-                        jobs.push((i, Problem { seed, ..p.clone() }, *t));
-                    }
-                }
+                jobs.extend(sets[&set.describe()].iter().map(|(p, t)| (i, p, *t)));
             }
         }
     }
@@ -139,8 +135,8 @@ fn play_part(
             .map(|(i, p, t)| {
                 let seat = &seats[*i];
                 let pairings: Vec<_> = MODELS.iter().map(|&m| (m, seat.kind)).collect();
-                let mut time = timer;
-                (*i, run_level(p, *t, &pairings, model_params, &seat.params, &mut time).episodes)
+                let figures = run_level(p, *t, &pairings, STOCHASTIC_EPISODES, (model_params, &seat.params), &mut cobot::sim::untimed);
+                (*i, figures.episodes)
             })
             .collect()
     });
@@ -149,10 +145,7 @@ fn play_part(
         for &ai in &MODELS {
             let eps: Vec<&EpisodeFigures> =
                 played.iter().filter(|(j, _)| *j == i).flat_map(|(_, es)| es.iter().filter(|e| e.ai == ai)).collect();
-            let mut times: Vec<u64> = eps.iter().flat_map(|e| e.decide_ns.iter().copied()).collect();
-            times.sort_unstable();
-            let p99_ms = cobot::stats::percentile(&times, 99.0) as f64 / 1e6;
-            lines.push(Line { part, ai, human: seat.spec, figures: Figures::of(&eps), p99_ms });
+            lines.push(Line { part, ai, human: seat.spec, figures: Figures::of(&eps) });
         }
     }
     lines
@@ -162,21 +155,27 @@ fn play_part(
 pub fn run(args: &Args) -> CliResult {
     let started = Instant::now();
     let pool = super::bench::thread_pool(args.threads)?;
-    let (model_params, base, timer) = super::bench::params(args, true)?;
+    let (mut model_params, base, _) = super::bench::params(args, true)?;
+    // Without a clock, so that the figures are the same on a loaded machine
+    // (and comparable with the baseline): no decision deadline, and `mcts`
+    // a fixed number of simulations. The decision times are measured by
+    // `bench --times`.
+    model_params.deadline_ms = f64::INFINITY;
+    model_params.rollouts = Some(args.beyond.rollouts.unwrap_or(MCTS_ROLLOUTS));
     let baseline_path = args.baseline.clone().unwrap_or_else(|| PathBuf::from(BASELINE));
     let baseline = read_baseline(&baseline_path)?;
     let sets = solved_sets(args, &pool)?;
     let parts: Vec<Part> = args.part.map_or_else(|| vec![Part::Tuning, Part::HeldOut], |p| vec![p]);
-    let lines: Vec<Line> = parts.iter().flat_map(|&part| play_part(part, &sets, &base, &model_params, timer, &pool)).collect();
+    let lines: Vec<Line> = parts.iter().flat_map(|&part| play_part(part, &sets, &base, &model_params, &pool)).collect();
     let wall_s = started.elapsed().as_secs_f64();
     let base_c = |l: &Line| baseline.get(&(l.part.name().to_string(), l.ai.name().to_string(), l.human.to_string())).copied();
     if args.format == Format::Csv {
-        println!("part,ai,human,episodes,success_rate,collision_rate,mean_c,decision_p99_ms,misses");
+        println!("part,ai,human,episodes,success_rate,collision_rate,mean_c,misses");
         for l in &lines {
             let f = &l.figures;
             let miss = misses(l.human, f, base_c(l)).join("; ");
             println!(
-                "{},{},{},{},{:.4},{:.4},{:.4},{:.2},{}",
+                "{},{},{},{},{:.4},{:.4},{:.4},{}",
                 l.part.name(),
                 l.ai.name(),
                 l.human,
@@ -184,7 +183,6 @@ pub fn run(args: &Args) -> CliResult {
                 f.success_rate,
                 f.collision_rate,
                 f.mean_c,
-                l.p99_ms,
                 miss
             );
         }
@@ -203,7 +201,7 @@ pub fn run(args: &Args) -> CliResult {
     for part in parts {
         let rows: Vec<&Line> = lines.iter().filter(|l| l.part == part).collect();
         let header: Vec<String> =
-            ["ai", "human", "episodes", "success", "collide", "C", "baseline C", "p99 ms", "targets"].map(String::from).to_vec();
+            ["ai", "human", "episodes", "success", "collide", "C", "baseline C", "targets"].map(String::from).to_vec();
         let mut cells = Vec::new();
         let mut missed = 0;
         for l in &rows {
@@ -218,7 +216,6 @@ pub fn run(args: &Args) -> CliResult {
                 format!("{:.1}%", 100.0 * f.collision_rate),
                 format!("{:.3}", f.mean_c),
                 base_c(l).map_or_else(|| "-".into(), |c| format!("{c:.3}")),
-                format!("{:.1}", l.p99_ms),
                 if miss.is_empty() { "met".to_string() } else { format!("MISSED: {}", miss.join("; ")) },
             ]);
         }

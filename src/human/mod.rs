@@ -155,6 +155,30 @@ impl HumanKind {
         )
     }
 
+    /// Whether this human draws on its seed (so one episode per level
+    /// mixes the level with its luck, and `bench --episodes-per-level`
+    /// plays several). Every human is listed: a new one must say.
+    pub fn stochastic(self) -> bool {
+        match self {
+            HumanKind::Boltzmann
+            | HumanKind::Random
+            | HumanKind::Fickle
+            | HumanKind::Profile
+            | HumanKind::Hesitant
+            | HumanKind::GreedyUnstuck
+            | HumanKind::Lingering => true,
+            HumanKind::None
+            | HumanKind::Static
+            | HumanKind::Greedy
+            | HumanKind::Goal
+            | HumanKind::Joint
+            | HumanKind::StaticSkip
+            | HumanKind::Stubborn
+            | HumanKind::Racer
+            | HumanKind::Farthest => false,
+        }
+    }
+
     /// Whether this human is on the grid.
     pub fn present(self) -> bool {
         self != HumanKind::None
