@@ -289,10 +289,11 @@ fn the_report_of_a_hand_made_study_has_the_known_answers() {
     assert_eq!(lines.len(), 17);
     assert_eq!(
         lines[0],
-        "study,version,cobot,participant,trial,position,condition,model,level,outcome,T,T*,C,h_idle,r_idle,c_act,f_del_ms,collision_rate,fluent,contributed,trust,understood,committed,smooth,fun"
+        "study,version,cobot,participant,trial,position,condition,model,level,outcome,valid,T,T*,C,h_idle,r_idle,c_act,f_del_ms,collision_rate,fluent,contributed,trust,understood,committed,smooth,fun"
     );
     assert!(lines.iter().all(|l| !l.split(',').any(str::is_empty)), "{csv}");
     assert!(lines[1].starts_with(&format!("t,1,{},P1,1,1,Partner A,goal,", cobot::VERSION)), "{}", lines[1]);
+    assert!(data.problems.is_empty() && data.rows.iter().all(|r| r.valid), "{:?}", data.problems);
     assert!(cobot::VERSION.starts_with(env!("CARGO_PKG_VERSION")), "{}", cobot::VERSION);
     // The fluency columns are `cobot analyze`'s figures of the trial's episode.
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_cobot"))
@@ -312,7 +313,7 @@ fn the_report_of_a_hand_made_study_has_the_known_answers() {
     assert!((a.c.mean.unwrap() - mean_c).abs() < 1e-6);
     // fluent for A over P1..P4 (two trials each): 2, 3, 1, 2.
     let fluent = &a.questions[0];
-    assert_eq!((fluent.id.as_str(), fluent.mean, fluent.median), ("fluent", Some(2.0), Some(2.0)));
+    assert_eq!((fluent.id.as_str(), fluent.mean.mean, fluent.median), ("fluent", Some(2.0), Some(2.0)));
     let d = summary.paired.iter().find(|x| x.measure == "fluent").unwrap();
     assert_eq!((d.a.as_str(), d.b.as_str(), d.test.diff.n, d.test.diff.mean), ("Partner A", "Partner B", 4, Some(-2.0)));
     // Differences -2, -3, -1, -2: t = -2 / (0.8165 / 2) = -4.899 on 3 df, p = 0.0163.
@@ -320,7 +321,10 @@ fn the_report_of_a_hand_made_study_has_the_known_answers() {
     assert!((d.test.p.unwrap() - 0.0163).abs() < 5e-4, "{d:?}");
     // Every participant rated "smooth" 4 under both: no spread, no p.
     assert_eq!(summary.paired.iter().find(|x| x.measure == "smooth").unwrap().test.p, None);
-    assert_eq!(summary.order.iter().map(|o| (o.position, o.c.n)).collect::<Vec<_>>(), [(1, 8), (2, 8)]);
+    // Over the four participants' means at each position (two trials each).
+    assert_eq!(summary.order.iter().map(|o| (o.position, o.c.n)).collect::<Vec<_>>(), [(1, 4), (2, 4)]);
+    // One comparison per measure: Holm leaves its p as it is.
+    assert_eq!(d.p_holm, d.test.p);
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_cobot"))
         .args(["study", "report"])
         .arg(&dir)
@@ -439,4 +443,290 @@ fn bench_plays_a_fitted_profile() {
     let out = cobot(&["bench", "--levels", "levels", "--human", "profile:/nonexistent.toml"]);
     assert_eq!(out.status.code(), Some(2), "{out:?}");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A finished study of BASE (2 conditions x 2 levels) for P1 and P2,
+/// played by the greedy human, every question answered 4.
+fn finished_study() -> (std::path::PathBuf, Protocol) {
+    let dir = tempdir();
+    let p = parse(BASE).unwrap();
+    for n in 1..=2 {
+        let mut s = ParticipantSession::open(&dir, p.clone(), &format!("P{n}"), T0).unwrap();
+        for i in 0..s.trials.len() {
+            play_trial(&mut s, i, HumanKind::Greedy);
+            for q in &p.questions {
+                s.answer(Some(i), &q.id, 4, T0).unwrap();
+            }
+        }
+        s.finish(T0).unwrap();
+    }
+    (dir, p)
+}
+
+/// Rewrites the last line (the footer) of an episode file by `edit`.
+fn edit_footer(path: &Path, edit: impl Fn(&mut serde_json::Value)) -> usize {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut footer: serde_json::Value = serde_json::from_str(lines.last().unwrap()).unwrap();
+    assert_eq!(footer["kind"], "footer");
+    edit(&mut footer);
+    *lines.last_mut().unwrap() = footer.to_string();
+    std::fs::write(path, lines.join("\n") + "\n").unwrap();
+    lines.len()
+}
+
+/// The report checks every trial as `replay --check` does: a footer whose
+/// C or T* was edited makes the trial invalid, named with its file and
+/// line, and it is in no figure (before, the report took the footer's word:
+/// C = 5 was reported as is, a null C as 0).
+#[test]
+fn the_report_verifies_every_trial_like_replay_check() {
+    let (dir, _) = finished_study();
+    let clean = StudyData::read(&dir).unwrap();
+    assert!(clean.problems.is_empty() && clean.rows.len() == 8 && clean.rows.iter().all(|r| r.valid), "{:?}", clean.problems);
+    let file = dir.join("P1").join("trial-01.jsonl");
+    let original = std::fs::read(&file).unwrap();
+    let forged: [(&str, Box<dyn Fn(&mut serde_json::Value)>); 5] = [
+        ("C=5.0000", Box::new(|f| f["C"] = serde_json::json!(5.0))),
+        ("C=-3.0000", Box::new(|f| f["C"] = serde_json::json!(-3.0))),
+        ("C=100000", Box::new(|f| f["C"] = serde_json::json!(1e308))),
+        ("C=none", Box::new(|f| f["C"] = serde_json::Value::Null)),
+        ("the level's joint optimum is", Box::new(|f| f["T*"] = serde_json::json!(f["T*"].as_u64().unwrap() + 1))),
+    ];
+    for (want, edit) in forged {
+        std::fs::write(&file, &original).unwrap();
+        let line = edit_footer(&file, edit);
+        let data = StudyData::read(&dir).unwrap();
+        let row = data.rows.iter().find(|r| r.participant == "P1" && r.trial == 1).unwrap();
+        assert!(!row.valid && row.c.is_none(), "{want}: {row:?}");
+        assert_eq!(data.problems.len(), 1, "{want}: {:?}", data.problems);
+        let shown = data.problems[0].to_string();
+        assert!(shown.starts_with(&format!("{}:{line}: ", file.display())) && shown.contains(want), "{want}: {shown}");
+        let s = summarise(&data);
+        assert_eq!((s.trials, s.invalid_trials), (7, 1));
+        assert!(s.conditions.iter().all(|c| c.c.mean.is_some_and(|m| (0.0..=1.0).contains(&m))), "{:?}", s.conditions);
+        // The binary lists it and still exits 0; --strict makes it status 2.
+        let out = cobot(&["study", "report", dir.to_str().unwrap()]);
+        let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+        assert!(out.status.success() && stdout.contains(&shown) && stderr.contains("1 trial(s) invalid"), "{stdout}{stderr}");
+        assert_eq!(cobot(&["study", "report", dir.to_str().unwrap(), "--strict"]).status.code(), Some(2));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The model of a row is the episode's, and a protocol edited after the
+/// trials (another model for a label) makes them invalid instead of
+/// relabelling them.
+#[test]
+fn an_edited_protocol_does_not_relabel_its_trials() {
+    let (dir, _) = finished_study();
+    let ppath = dir.join("protocol.toml");
+    std::fs::write(&ppath, BASE.replace("model = \"goal\"", "model = \"replan\"")).unwrap();
+    let data = StudyData::read(&dir).unwrap();
+    let a: Vec<&cobot::study::report::Row> = data.rows.iter().filter(|r| r.condition == "Partner A").collect();
+    assert!(a.len() == 4 && a.iter().all(|r| !r.valid), "{a:?}");
+    assert!(data.rows.iter().filter(|r| r.condition == "Partner B").all(|r| r.valid && r.model == "joint"));
+    assert_eq!(data.problems.len(), 4, "{:?}", data.problems);
+    assert!(
+        data.problems.iter().all(|p| p.line == Some(1) && p.message.contains("protocol.toml gives Partner A the model replan")),
+        "{:?}",
+        data.problems
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Answers outside their scale, answered twice, of a question not asked,
+/// and a `start` line of another participant are refused with the file and
+/// line (before, all were taken as they stood, the last of two answers kept).
+#[test]
+fn bad_answers_and_a_foreign_start_are_flagged_with_their_line() {
+    let (dir, p) = finished_study();
+    let s1 = dir.join("P1").join(SESSION_FILE);
+    let mut log = std::fs::read_to_string(&s1).unwrap();
+    // Take away P1's answers of trial 1 to "fluent", "trust" and "smooth", then forge them.
+    let forged = ["\"id\":\"fluent\"", "\"id\":\"trust\"", "\"id\":\"smooth\""];
+    let keep: Vec<&str> = log.lines().filter(|l| !(l.contains("\"trial\":1,") && forged.iter().any(|f| l.contains(f)))).collect();
+    log = keep.join("\n") + "\n";
+    let base = log.lines().count();
+    for (id, v) in [("fluent", 99), ("trust", 3), ("trust", 5), ("nope", 1)] {
+        log.push_str(&format!("{{\"kind\":\"answer\",\"trial\":1,\"id\":\"{id}\",\"value\":{v},\"time\":\"{T0}\"}}\n"));
+    }
+    log.push_str(&format!("{{\"kind\":\"answer\",\"trial\":1,\"id\":\"smooth\",\"value\":-1000000,\"time\":\"{T0}\"}}\n"));
+    std::fs::write(&s1, &log).unwrap();
+    let s2 = dir.join("P2").join(SESSION_FILE);
+    let other = std::fs::read_to_string(&s2).unwrap().replacen("\"participant\":\"P2\"", "\"participant\":\"P1\"", 1);
+    std::fs::write(&s2, other).unwrap();
+
+    let data = StudyData::read(&dir).unwrap();
+    let shown: Vec<String> = data.problems.iter().map(|p| p.to_string()).collect();
+    let at = |line: usize, what: &str| {
+        let want = format!("{}:{line}: ", s1.display());
+        assert!(shown.iter().any(|s| s.starts_with(&want) && s.contains(what)), "no {want}{what} in {shown:#?}");
+    };
+    at(base + 1, "answer 99 to \"fluent\" is outside its scale [1, 7]");
+    at(base + 3, &format!("\"trust\" of trial 1 answered a second time (first on line {})", base + 2));
+    at(base + 4, "an answer to \"nope\", which the protocol does not ask there");
+    at(base + 5, "answer -1000000 to \"smooth\" is outside its scale [1, 7]");
+    assert!(shown.iter().any(|s| s.starts_with(&format!("{}:1: ", s2.display())) && s.contains("for participant P1")), "{shown:#?}");
+    let row = |pp: &str, t: u32| data.rows.iter().find(|r| r.participant == pp && r.trial == t).unwrap();
+    assert_eq!((row("P1", 1).answers["fluent"], row("P1", 1).answers["trust"], row("P1", 1).answers["smooth"]), (None, None, None));
+    assert_eq!((row("P1", 1).answers["understood"], row("P1", 2).answers["smooth"]), (Some(4), Some(4)));
+    assert!(row("P1", 1).valid && data.rows.iter().filter(|r| r.participant == "P2").all(|r| !r.valid));
+    assert_eq!(p.questions.len(), 6);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `--csv` and `--means` never write inside the study directory (not even
+/// through a link), and never over a file without `--force`, which then
+/// replaces a link instead of writing through it. Before, `--csv
+/// DIR/P1/session.jsonl` destroyed the answers with exit 0.
+#[test]
+fn the_report_never_overwrites_the_study_or_an_existing_file() {
+    let (dir, _) = finished_study();
+    let d = dir.to_str().unwrap();
+    let session = dir.join("P1").join(SESSION_FILE);
+    let before = std::fs::read(&session).unwrap();
+    let protocol = std::fs::read(dir.join("protocol.toml")).unwrap();
+    for (flag, target, force) in [
+        ("--csv", session.clone(), false),
+        ("--csv", session.clone(), true),
+        ("--means", dir.join("protocol.toml"), true),
+        ("--csv", dir.join("new.csv"), false),
+    ] {
+        let mut args = vec!["study", "report", d, flag, target.to_str().unwrap()];
+        if force {
+            args.push("--force");
+        }
+        let out = cobot(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("is inside the study directory"), "{err}");
+    }
+    assert!(!dir.join("new.csv").exists());
+    let outside = tempdir();
+    let csv = outside.join("trials.csv");
+    std::fs::write(&csv, "precious").unwrap();
+    let c = csv.to_str().unwrap();
+    let out = cobot(&["study", "report", d, "--csv", c]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("exists: give --force to replace it"), "{out:?}");
+    assert_eq!(std::fs::read_to_string(&csv).unwrap(), "precious");
+    assert!(cobot(&["study", "report", d, "--csv", c, "--force"]).status.success());
+    assert!(std::fs::read_to_string(&csv).unwrap().starts_with("study,version,"));
+    // A link into the study is refused even with --force; a link elsewhere is replaced, its target kept.
+    let link = outside.join("link.csv");
+    std::os::unix::fs::symlink(&session, &link).unwrap();
+    for force in [false, true] {
+        let mut args = vec!["study", "report", d, "--csv", link.to_str().unwrap()];
+        if force {
+            args.push("--force");
+        }
+        let out = cobot(&args);
+        assert_eq!(out.status.code(), Some(2), "{out:?}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains("is inside the study directory"), "{out:?}");
+    }
+    let elsewhere = outside.join("elsewhere.txt");
+    std::fs::write(&elsewhere, "keep me").unwrap();
+    let link2 = outside.join("link2.csv");
+    std::os::unix::fs::symlink(&elsewhere, &link2).unwrap();
+    assert!(cobot(&["study", "report", d, "--means", link2.to_str().unwrap(), "--force"]).status.success());
+    assert_eq!(std::fs::read_to_string(&elsewhere).unwrap(), "keep me");
+    assert!(!std::fs::symlink_metadata(&link2).unwrap().file_type().is_symlink());
+    assert!(std::fs::read_to_string(&link2).unwrap().starts_with("participant,condition,measure,mean,trials"));
+    assert_eq!(std::fs::read(&session).unwrap(), before);
+    assert_eq!(std::fs::read(dir.join("protocol.toml")).unwrap(), protocol);
+    std::fs::remove_dir_all(&dir).unwrap();
+    std::fs::remove_dir_all(&outside).unwrap();
+}
+
+/// Protocols are refused as `sim` and `bench` refuse their input: a level
+/// whose max_steps is below T*, rollouts 0 or absurd; and ids of a fixed
+/// column, scales near i64::MAX (before: accepted, overflowing to 0).
+#[test]
+fn protocols_are_validated_like_levels_and_cli_parameters() {
+    let dir = tempdir();
+    let level = std::fs::read_to_string("levels/02-thesis-example.toml").unwrap().replace("max_steps = 100", "max_steps = 5");
+    std::fs::write(dir.join("short.toml"), level).unwrap();
+    let text = BASE.replace("levels = [\"02-thesis-example\", \"03-split-the-work\"]", "levels = [\"03-split-the-work\", \"short.toml\"]");
+    let err = Protocol::parse(&text, "s.toml", &dir).unwrap_err().to_string();
+    assert!(err.starts_with("s.toml:3:32: level \"short.toml\": max_steps = 5 is below the joint optimum T* ="), "{err}");
+    let cases: &[(&str, &str, &str)] = &[
+        ("model = \"joint\"", "model = \"mcts\"\nrollouts = 0", "s.toml:12:12: rollouts must be between 1 and 10000000, found 0"),
+        (
+            "model = \"joint\"",
+            "model = \"mcts\"\nrollouts = 4294967295",
+            "s.toml:12:12: rollouts must be between 1 and 10000000, found 4294967295",
+        ),
+    ];
+    for (from, to, want) in cases {
+        let err = parse(&BASE.replace(from, to)).unwrap_err();
+        assert!(err.starts_with(want), "{err}\n  wanted {want}");
+    }
+    let question = |id: &str, scale: &str| {
+        format!("{BASE}\n[[question]]\nid = \"{id}\"\ntext = \"Q?\"\nscale = {scale}\nanchors = [\"lo\", \"hi\"]\n")
+    };
+    for id in ["C", "participant", "t*", "T", "f_del_ms", "Valid"] {
+        let err = parse(&question(id, "[1, 7]")).unwrap_err();
+        assert!(err.contains("is the name of the report's column") || err.contains("must be letters"), "{id}: {err}");
+    }
+    for scale in ["[0, 9223372036854775807]", "[-9223372036854775808, 0]", "[9223372036854775806, 9223372036854775807]", "[1, 11]"] {
+        let err = parse(&question("q", scale)).unwrap_err();
+        assert!(err.contains("at most 10 points, from 0 up"), "{scale}: {err}");
+    }
+    assert!(parse(&question("q", "[0, 9]")).is_ok());
+    let free = format!("{BASE}\n[free_text]\nid = \"C\"\ntext = \"Anything?\"\n");
+    assert!(parse(&free).unwrap_err().contains("is the name of the report's column `C`"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Each level's hash is recorded at the first session; a level file edited
+/// before a later participant is refused with a clear message (before, it
+/// was played in its new form under the same name and pooled).
+#[test]
+fn a_level_edited_between_participants_is_refused() {
+    let dir = tempdir();
+    let src = dir.join("src");
+    std::fs::create_dir_all(&src).unwrap();
+    let level = std::fs::read_to_string("levels/02-thesis-example.toml").unwrap();
+    std::fs::write(src.join("mine.toml"), &level).unwrap();
+    let text = BASE.replace("\"02-thesis-example\"", "\"mine.toml\"");
+    let study = dir.join("data");
+    let p = Protocol::parse(&text, "s.toml", &src).unwrap();
+    drop(ParticipantSession::open(&study, p, "P1", T0).unwrap());
+    let hashes: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(study.join("level-hashes.json")).unwrap()).unwrap();
+    assert!(hashes["mine.toml"].is_string() && hashes["03-split-the-work"].is_string(), "{hashes}");
+    std::fs::write(src.join("mine.toml"), level.replace("max_steps = 100", "max_steps = 90")).unwrap();
+    let p = Protocol::parse(&text, "s.toml", &src).unwrap();
+    let err = ParticipantSession::open(&study, p, "P2", T0).err().unwrap().to_string();
+    assert!(err.contains("level \"mine.toml\" has changed since this study's first session"), "{err}");
+    assert!(!study.join("P2").exists() || !study.join("P2").join(SESSION_FILE).exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Participants starting at once in a new directory all start (before, 2
+/// in 17 failed with `protocol.toml: File exists`).
+#[test]
+fn concurrent_first_starts_in_one_directory_are_safe() {
+    let p = parse(BASE).unwrap();
+    for round in 0..15 {
+        let dir = tempdir();
+        let barrier = Arc::new(std::sync::Barrier::new(6));
+        let handles: Vec<_> = (1..=6)
+            .map(|n| {
+                let (dir, p, barrier) = (dir.clone(), p.clone(), barrier.clone());
+                std::thread::spawn(move || {
+                    barrier.wait();
+                    ParticipantSession::open(&dir, p, &format!("P{n}"), T0).map(drop).map_err(|e| e.to_string())
+                })
+            })
+            .collect();
+        for h in handles {
+            h.join().unwrap().unwrap_or_else(|e| panic!("round {round}: {e}"));
+        }
+        assert_eq!(std::fs::read_to_string(dir.join("protocol.toml")).unwrap(), BASE);
+        let left: Vec<_> =
+            std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().ends_with(".tmp")).collect();
+        assert!(left.is_empty(), "temporary files left: {left:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

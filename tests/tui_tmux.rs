@@ -322,6 +322,61 @@ fn a_two_by_one_study_in_tmux_survives_a_kill() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `study run` stopped before its end says so with a non-zero status, where
+/// it will resume and why it stopped: on SIGTERM, and when a file cannot be
+/// written (the episode past `ulimit -f`, as on a full disk). Before, both
+/// exited 0.
+#[test]
+fn a_study_stopped_before_its_end_exits_non_zero_and_says_why() {
+    let Some(tmux) = shell_sized("study-stop", 80, 24) else { return };
+    let dir = temp_dir("study-stop");
+    let protocol = dir.join("study.toml");
+    std::fs::write(&protocol, STUDY_2X1).unwrap();
+    let t = Duration::from_secs(30);
+    let run = |data: &str, limit: &str| {
+        tmux.respawn(&format!(
+            "sh -c 'echo $$ > {pid}; {limit} exec {BIN} study run {protocol} --participant P1 --dir {data} 2> {err}'; r=$?; printf '\\r\\nCOBOT-EXIT=%s\\r\\n' $r; sleep 600",
+            pid = dir.join("pid").display(),
+            protocol = protocol.display(),
+            data = dir.join(data).display(),
+            err = dir.join(format!("{data}.err")).display(),
+        ));
+        tmux.wait_for("the instructions", t, |s| s.contains("Press Enter to begin"));
+        tmux.send(&["Enter"]);
+        tmux.wait_for("trial 1's page", t, |s| s.contains("Trial 1 of 2"));
+        tmux.send(&["Enter"]);
+        tmux.wait_for("trial 1's kitchen", t, |s| s.contains("steps 0 ·"));
+    };
+    run("term", "");
+    tmux.send(&["Up"]);
+    tmux.wait_for("one step", t, |s| s.contains("steps 1 ·"));
+    let pid: i32 = std::fs::read_to_string(dir.join("pid")).unwrap().trim().parse().unwrap();
+    // SAFETY: a plain kill(2) of the study we started.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
+    tmux.wait_for("the exit", t, |s| s.contains("COBOT-EXIT="));
+    assert!(tmux.screen().contains("COBOT-EXIT=1"), "{}", tmux.screen());
+    let err = std::fs::read_to_string(dir.join("term.err")).unwrap();
+    assert!(
+        err.contains("P1's session stopped before its end. Run the same command again") && err.contains("it will resume at trial 1 of 2"),
+        "{err}"
+    );
+
+    // 4 blocks of 512 bytes a file: the episode's lines soon pass it; SIGXFSZ ignored, the write fails.
+    run("full", "trap \"\" XFSZ; ulimit -f 4;");
+    for _ in 0..12 {
+        tmux.send(&["."]);
+    }
+    tmux.wait_for("the stop page", t, |s| s.contains("The session stopped"));
+    tmux.send(&["Enter"]);
+    tmux.wait_for("the exit", t, |s| s.contains("COBOT-EXIT="));
+    assert!(tmux.screen().contains("COBOT-EXIT=1"), "{}", tmux.screen());
+    let err = std::fs::read_to_string(dir.join("full.err")).unwrap();
+    assert!(err.contains("P1's session stopped before its end: ") && err.contains("trial-01.jsonl"), "{err}");
+    assert!(dir.join("full").join("P1").join("trial-01.jsonl").is_file(), "the message names a file that is there");
+    drop(tmux);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 const STUDY_2X1: &str = r#"name = "Two partners"
 version = "1"
 instructions = "Cook with two partners."

@@ -74,6 +74,10 @@ pub trait AiModel: Send {
     fn decide(&mut self, ctx: &Context) -> Decision;
 }
 
+/// The most `mcts` simulations per decision a command or a protocol accepts:
+/// beyond it one decision takes minutes.
+pub const MAX_ROLLOUTS: u32 = 10_000_000;
+
 /// Parameters of the models that have them (documented defaults).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -91,7 +95,8 @@ pub struct ModelParams {
     /// measured by `clock` ([`deadline`]; default one frame, 16 ms).
     /// Episode files written before it load with the default.
     pub deadline_ms: f64,
-    /// `mcts`: exactly this many simulations per decision (deterministic).
+    /// `mcts`: exactly this many simulations per decision (deterministic),
+    /// 1 to [`MAX_ROLLOUTS`].
     pub rollouts: Option<u32>,
     /// `mcts`: how a new node of the tree is valued.
     pub leaf: mcts::Leaf,

@@ -16,7 +16,7 @@ pub struct BeyondArgs {
     pub budget_ms: f64,
     /// `mcts`: exactly N simulations per decision instead of a time budget
     /// (deterministic for a seed).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=10_000_000))]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=cobot::ai::MAX_ROLLOUTS as i64))]
     pub rollouts: Option<u32>,
     /// `mcts`: how new tree nodes are valued.
     #[arg(long, value_enum, default_value_t = Leaf::Solver)]

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use cobot::stats::Estimate;
-use cobot::study::report::{StudyData, Summary, summarise};
+use cobot::study::report::{StudyData, Summary, summarise, write_means, write_outside};
 
 use super::{CliError, CliResult};
 
@@ -34,9 +34,15 @@ pub enum Format {
     Json,
 }
 
-/// Summarise a study directory: per condition n, mean C with a 95% CI and
-/// the answers; within subjects, paired differences with a CI and a paired
-/// t-test; mean C by position in the order. `--csv` writes the tidy table.
+/// Summarise a study directory: every trial checked as `replay --check`
+/// does (T*, C, the level by its hash, the model and seed the protocol
+/// gives) and every answer against its scale; what is wrong is listed with
+/// its file and line and left out of every figure. Then per condition n and
+/// mean C with a 95% CI over participants' means, and the answers; within
+/// subjects, paired differences of participants' means with a CI, a paired
+/// t-test and Holm's adjusted p; mean C by position in the order. `--csv`
+/// writes the tidy table, `--means` the participants' means; neither
+/// writes inside the study directory or over a file without `--force`.
 ///
 /// Example: cobot study report study-data --csv trials.csv
 #[derive(clap::Args, Debug)]
@@ -47,6 +53,17 @@ pub struct ReportArgs {
     /// for standard output (then no summary is printed).
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
+    /// Write each participant's mean of C and of each per-trial question
+    /// under each condition here (what the paired tests are computed from);
+    /// `-` for standard output.
+    #[arg(long, value_name = "FILE")]
+    pub means: Option<PathBuf>,
+    /// Replace an existing `--csv`/`--means` file.
+    #[arg(long)]
+    pub force: bool,
+    /// Exit with status 2 when any trial or answer is invalid (after the report).
+    #[arg(long)]
+    pub strict: bool,
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
 }
@@ -59,21 +76,46 @@ pub fn run(args: Args) -> CliResult {
     }
 }
 
+/// Writes a table to `path` (`-`: standard output) by `write`.
+fn output(dir: &std::path::Path, path: &std::path::Path, force: bool, write: impl Fn(&mut Vec<u8>) -> Result<(), String>) -> CliResult {
+    let mut bytes = Vec::new();
+    write(&mut bytes).map_err(CliError::Other)?;
+    if path.as_os_str() == "-" {
+        use std::io::Write;
+        return std::io::stdout().lock().write_all(&bytes).map_err(|e| CliError::Other(e.to_string()));
+    }
+    write_outside(dir, path, force, &bytes).map_err(CliError::Input)
+}
+
 fn report(args: ReportArgs) -> CliResult {
     let data = StudyData::read(&args.dir).map_err(CliError::Input)?;
-    match args.csv.as_deref() {
-        Some(p) if p.as_os_str() == "-" => return data.write_csv(std::io::stdout().lock()).map_err(CliError::Other),
-        Some(p) => {
-            let f = std::fs::File::create(p).map_err(|e| CliError::Other(format!("{}: {e}", p.display())))?;
-            data.write_csv(std::io::BufWriter::new(f)).map_err(CliError::Other)?;
-        }
-        None => {}
+    let to_stdout = |p: &Option<PathBuf>| p.as_ref().is_some_and(|p| p.as_os_str() == "-");
+    if to_stdout(&args.csv) && to_stdout(&args.means) {
+        return Err(CliError::Input("--csv - and --means - cannot both go to standard output".into()));
+    }
+    if let Some(p) = &args.csv {
+        output(&args.dir, p, args.force, |b| data.write_csv(b))?;
+    }
+    if let Some(p) = &args.means {
+        output(&args.dir, p, args.force, |b| write_means(&data, b))?;
     }
     let summary = summarise(&data);
-    match args.format {
-        Format::Json => println!("{}", serde_json::to_string_pretty(&summary).expect("serializes")),
-        Format::Table => print!("{}", render(&summary, false)),
-        Format::Md => print!("{}", render(&summary, true)),
+    if !summary.problems.is_empty() {
+        eprintln!(
+            "cobot study report: {} problem(s) found; {} trial(s) invalid, left out of every figure (listed in the report)",
+            summary.problems.len(),
+            summary.invalid_trials
+        );
+    }
+    if !(to_stdout(&args.csv) || to_stdout(&args.means)) {
+        match args.format {
+            Format::Json => println!("{}", serde_json::to_string_pretty(&summary).expect("serializes")),
+            Format::Table => print!("{}", render(&summary, false)),
+            Format::Md => print!("{}", render(&summary, true)),
+        }
+    }
+    if args.strict && !summary.problems.is_empty() {
+        return Err(CliError::Input(format!("{} problem(s) found (--strict)", summary.problems.len())));
     }
     Ok(())
 }
@@ -129,8 +171,20 @@ fn render(s: &Summary, md: bool) -> String {
         format!("{} (version {}), {:?} design: {} participants, {} trials\n", s.study, s.version, s.design, s.participants, s.trials)
             .replace("Within", "within")
             .replace("Between", "between");
-    out.push_str(&title("Per condition (C = T*/T, mean with 95% CI over trials; answers: mean / median)"));
-    let mut head = strings(&["condition", "model", "n", "C", "95% CI"]);
+    if !s.problems.is_empty() {
+        out.push_str(&title(&format!(
+            "Problems ({}; {} trial(s) invalid, left out of every figure below)",
+            s.problems.len(),
+            s.invalid_trials
+        )));
+        for p in &s.problems {
+            out.push_str(&format!("{}{}\n", if md { "- " } else { "" }, cobot::printable::printable(&p.to_string())));
+        }
+    }
+    out.push_str(&title(
+        "Per condition (C = T*/T; mean of the participants' means with a 95% CI over participants, Student's t; answers: mean of participants' means / median)",
+    ));
+    let mut head = strings(&["condition", "model", "trials", "participants", "C", "95% CI"]);
     if let Some(c) = s.conditions.first() {
         head.extend(c.questions.iter().map(|q| q.id.clone()));
     }
@@ -138,14 +192,18 @@ fn render(s: &Summary, md: bool) -> String {
         .conditions
         .iter()
         .map(|c| {
-            let mut r = vec![c.condition.clone(), c.model.clone(), c.n.to_string(), num(c.c.mean, 3), ci(&c.c, 3)];
-            r.extend(c.questions.iter().map(|q| format!("{} / {}", num(q.mean, 2), num(q.median, 1))));
+            let mut r =
+                vec![c.condition.clone(), c.model.clone(), c.n.to_string(), c.participants.to_string(), num(c.c.mean, 3), ci(&c.c, 3)];
+            r.extend(c.questions.iter().map(|q| format!("{} / {}", num(q.mean.mean, 2), num(q.median, 1))));
             r
         })
         .collect();
     out.push_str(&table(&head, &rows, md));
     if !s.paired.is_empty() {
-        out.push_str(&title(&format!("Within subjects: each participant's mean under A minus under B ({})", s.paired_test)));
+        out.push_str(&title(&format!(
+            "Within subjects: each participant's mean under A minus under B ({}; p Holm: {})",
+            s.paired_test, s.correction
+        )));
         let rows: Vec<Vec<String>> = s
             .paired
             .iter()
@@ -158,15 +216,18 @@ fn render(s: &Summary, md: bool) -> String {
                     ci(&p.test.diff, 3),
                     num(p.test.t, 2),
                     num(p.test.p, 4),
+                    num(p.p_holm, 4),
                 ]
             })
             .collect();
-        out.push_str(&table(&strings(&["A - B", "measure", "pairs", "difference", "95% CI", "t", "p"]), &rows, md));
+        out.push_str(&table(&strings(&["A - B", "measure", "pairs", "difference", "95% CI", "t", "p", "p Holm"]), &rows, md));
     }
-    out.push_str(&title("Order effects: mean C by the position of the trial's condition"));
+    out.push_str(&title("Order effects: mean C by the position of the trial's condition (over participants' means)"));
     let rows: Vec<Vec<String>> =
         s.order.iter().map(|o| vec![o.position.to_string(), o.c.n.to_string(), num(o.c.mean, 3), ci(&o.c, 3)]).collect();
-    out.push_str(&table(&strings(&["position", "n", "C", "95% CI"]), &rows, md));
+    out.push_str(&table(&strings(&["position", "participants", "C", "95% CI"]), &rows, md));
+    out.push_str(&title("Mixed model"));
+    out.push_str(&format!("{}\n", s.mixed_model));
     out
 }
 

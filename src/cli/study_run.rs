@@ -81,19 +81,28 @@ pub fn run(args: Args) -> CliResult {
     super::terminal::start_logging(None)?;
     let settings = Settings { theme: Theme::from_env(args.ascii), pace: Pace::TurnBased, episodes: None, seed: 0 };
     let session_file = session.dir().join(cobot::study::participant::SESSION_FILE);
-    let screen = Box::new(StudyScreen::new(session, note));
-    let app = App::with_screen(Vec::new(), ModelKind::Joint, settings, cobot::tui::robot::registry_factory(), screen);
+    let (protocol, trials) = (session.protocol.clone(), session.trials.clone());
+    let screen = StudyScreen::new(session, note);
+    let failure = screen.failure();
+    let app = App::with_screen(Vec::new(), ModelKind::Joint, settings, cobot::tui::robot::registry_factory(), Box::new(screen));
     cobot::tui::run(app, None).map_err(|e| CliError::Other(format!("{e:#}")))?;
-    // Said to the researcher, who may not have seen the session stop (Ctrl-C).
-    let finished = Progress::read(&session_file).is_ok_and(|p| p.finished);
-    if finished {
+    // Said to the researcher, who may not have seen the session stop (Ctrl-C, SIGTERM, a full disk).
+    let progress = Progress::read(&session_file);
+    if progress.as_ref().is_ok_and(|p| p.finished) {
         eprintln!("{}'s session is complete; answers and episodes are in {}", args.participant, dir.display());
-    } else {
-        eprintln!(
-            "{}'s session stopped before its end: run the same command again to resume it (answers and episodes so far are in {})",
-            args.participant,
-            dir.display()
-        );
+        return Ok(());
     }
-    Ok(())
+    let at = match &progress {
+        Ok(p) => {
+            let next = cobot::study::participant::next_step(&protocol, &trials, p);
+            cobot::study::participant::resume_note(&trials, &next).replacen("resuming", "it will resume", 1)
+        }
+        Err(e) => format!("its answers file cannot be read: {e}"),
+    };
+    let why = failure.lock().ok().and_then(|f| f.clone()).map_or(String::new(), |e| format!(": {e}"));
+    Err(CliError::Other(format!(
+        "{}'s session stopped before its end{why}. Run the same command again to resume it ({at}; answers and episodes so far are in {})",
+        args.participant,
+        dir.display()
+    )))
 }

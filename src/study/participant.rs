@@ -25,6 +25,9 @@ use crate::shipped;
 pub const PROTOCOL_FILE: &str = "protocol.toml";
 /// A participant's answers and progress.
 pub const SESSION_FILE: &str = "session.jsonl";
+/// Each level's hash, recorded at the study's first session and checked at
+/// every later one and by the report.
+pub const LEVEL_HASHES: &str = "level-hashes.json";
 const LOCK_FILE: &str = "lock";
 /// The largest answers file read: far above a session's (a line per
 /// answer, about 100 bytes), far below what would exhaust memory.
@@ -145,22 +148,76 @@ impl Progress {
     /// Reads an answers file. A torn last line (a crash while writing it)
     /// is skipped; any other bad line is an error naming it.
     pub fn read(path: &Path) -> io::Result<Progress> {
+        Ok(Progress::of(read_records(path)?.iter().map(|(_, r)| r)))
+    }
+
+    /// The progress the records say, in order.
+    pub fn of<'a>(records: impl IntoIterator<Item = &'a LogRecord>) -> Progress {
         let mut p = Progress::default();
-        let text = match crate::files::read_text_capped(path, MAX_SESSION_BYTES, "an answers file") {
-            Ok(t) => t,
-            Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(p),
-            Err(e) => return Err(io::Error::new(e.kind(), format!("{}: {e}", path.display()))),
-        };
-        let whole = text.ends_with('\n');
-        let lines: Vec<&str> = text.lines().collect();
-        for (i, line) in lines.iter().enumerate() {
-            match serde_json::from_str::<LogRecord>(line) {
-                Ok(r) => p.apply(&r),
-                Err(_) if i + 1 == lines.len() && !whole => break,
-                Err(e) => return Err(io::Error::new(io::ErrorKind::InvalidData, format!("{}:{}: {e}", path.display(), i + 1))),
-            }
+        for r in records {
+            p.apply(r);
         }
-        Ok(p)
+        p
+    }
+}
+
+/// The records of an answers file with their line numbers (1-based); none
+/// when there is no file. A torn last line (a crash while writing it) is
+/// skipped; any other bad line is an error naming it.
+pub fn read_records(path: &Path) -> io::Result<Vec<(usize, LogRecord)>> {
+    let text = match crate::files::read_text_capped(path, MAX_SESSION_BYTES, "an answers file") {
+        Ok(t) => t,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(io::Error::new(e.kind(), format!("{}: {e}", path.display()))),
+    };
+    let whole = text.ends_with('\n');
+    let lines: Vec<&str> = text.lines().collect();
+    let mut out = Vec::with_capacity(lines.len());
+    for (i, line) in lines.iter().enumerate() {
+        match serde_json::from_str::<LogRecord>(line) {
+            Ok(r) => out.push((i + 1, r)),
+            Err(_) if i + 1 == lines.len() && !whole => break,
+            Err(e) => return Err(io::Error::new(io::ErrorKind::InvalidData, format!("{}:{}: {e}", path.display(), i + 1))),
+        }
+    }
+    Ok(out)
+}
+
+/// Where a session goes on, from its answers file alone (what
+/// [`ParticipantSession::next`] says; callable without the lock, e.g. to
+/// tell where a stopped session is).
+pub fn next_step(protocol: &Protocol, trials: &[Trial], p: &Progress) -> Next {
+    if !protocol.practice.is_empty() && !p.practice_done {
+        return Next::Practice;
+    }
+    for (i, t) in trials.iter().enumerate() {
+        match p.episodes.get(&t.trial) {
+            Some((_, true)) => {}
+            _ => return Next::Play(i),
+        }
+        let given = p.answers.get(&Some(t.trial));
+        if let Some(q) = protocol.questions.iter().position(|q| given.is_none_or(|g| !g.contains_key(&q.id))) {
+            return Next::Question { trial: i, question: q };
+        }
+    }
+    let given = p.answers.get(&None);
+    if let Some(q) = protocol.end_questions.iter().position(|q| given.is_none_or(|g| !g.contains_key(&q.id))) {
+        return Next::EndQuestion(q);
+    }
+    if protocol.free_text.is_some() && p.text.is_none() {
+        return Next::FreeText;
+    }
+    Next::Done
+}
+
+/// What a resumed session says before it goes on at `next`.
+pub fn resume_note(trials: &[Trial], next: &Next) -> String {
+    match *next {
+        Next::Practice => "resuming: the practice again".into(),
+        Next::Play(i) => format!("resuming at trial {} of {} (the trial starts again from its beginning)", trials[i].trial, trials.len()),
+        Next::Question { trial, .. } => format!("resuming at the questions after trial {} of {}", trials[trial].trial, trials.len()),
+        Next::EndQuestion(_) | Next::FreeText => "resuming at the end-of-session questions".into(),
+        Next::Done => "this participant's session is complete".into(),
     }
 }
 
@@ -189,35 +246,98 @@ fn at(path: &Path, e: io::Error) -> io::Error {
     io::Error::new(e.kind(), format!("{}: {e}", path.display()))
 }
 
-/// Makes `dir` a study directory of `protocol`, or checks that it is one.
-/// Level files that are not shipped are copied in, so that the directory
-/// alone is the whole study.
-pub fn prepare_dir(dir: &Path, protocol: &Protocol) -> io::Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| at(dir, e))?;
-    for l in protocol.practice.iter().chain(&protocol.levels).filter(|l| shipped::find(&l.name).is_none()) {
-        let ldir = dir.join(COPIED_LEVELS);
-        std::fs::create_dir_all(&ldir).map_err(|e| at(&ldir, e))?;
-        let path = ldir.join(&l.name);
-        if !path.exists() {
-            std::fs::write(&path, &l.level.source).map_err(|e| at(&path, e))?;
-        }
+/// Creates `path` holding `bytes` unless it exists, atomically: the bytes
+/// go to a temporary file beside it, which is then hard-linked to `path`
+/// (refused if `path` exists), so that a reader never sees a part of them
+/// and two runs starting at once cannot both create it. Says whether it
+/// created the file.
+pub fn create_once(path: &Path, bytes: &[u8]) -> io::Result<bool> {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static N: AtomicU64 = AtomicU64::new(0);
+    let name = path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let tmp = path.with_file_name(format!(".{name}.{}-{}.tmp", std::process::id(), N.fetch_add(1, Ordering::Relaxed)));
+    let written = (|| {
+        let mut f = OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()
+    })();
+    let linked = written.and_then(|()| std::fs::hard_link(&tmp, path));
+    let _ = std::fs::remove_file(&tmp);
+    match linked {
+        Ok(()) => Ok(true),
+        Err(e) if e.kind() == io::ErrorKind::AlreadyExists => Ok(false),
+        Err(e) => Err(at(path, e)),
     }
-    let path = dir.join(PROTOCOL_FILE);
-    match super::protocol::read_protocol_text(&path) {
-        Ok(text) if text == protocol.source => Ok(()),
-        Ok(_) => Err(io::Error::new(
-            io::ErrorKind::InvalidInput,
-            format!(
-                "{}: this directory holds another protocol (or another version of it); give each version its own --dir",
-                path.display()
-            ),
-        )),
-        Err(e) if e.kind() == io::ErrorKind::NotFound => {
-            let mut f = OpenOptions::new().write(true).create_new(true).open(&path).map_err(|e| at(&path, e))?;
-            f.write_all(protocol.source.as_bytes()).and_then(|()| f.sync_all()).map_err(|e| at(&path, e))
-        }
+}
+
+/// The level hashes a study directory recorded at its first session (none
+/// for a directory made before they were recorded), by level name.
+pub fn recorded_level_hashes(dir: &Path) -> io::Result<Option<BTreeMap<String, String>>> {
+    let path = dir.join(LEVEL_HASHES);
+    match crate::files::read_text_capped(&path, MAX_SESSION_BYTES, "a level-hash file") {
+        Ok(text) => serde_json::from_str(&text)
+            .map(Some)
+            .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, format!("{}: {e}", path.display()))),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(at(&path, e)),
     }
+}
+
+/// A level's hash as the level-hash file and episode headers write it.
+pub fn hash_hex(level: &crate::level::Level) -> String {
+    format!("{:016x}", episode::level_hash(&level.source))
+}
+
+fn refuse(message: String) -> io::Error {
+    io::Error::new(io::ErrorKind::InvalidInput, message)
+}
+
+/// Makes `dir` a study directory of `protocol`, or checks that it is one:
+/// the same protocol text, and every level as it was at the first session
+/// (its hash). Level files that are not shipped are copied in, so that the
+/// directory alone is the whole study. Safe when several runs start at once
+/// in a new directory.
+pub fn prepare_dir(dir: &Path, protocol: &Protocol) -> io::Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| at(dir, e))?;
+    let path = dir.join(PROTOCOL_FILE);
+    if !create_once(&path, protocol.source.as_bytes())? {
+        let text = super::protocol::read_protocol_text(&path).map_err(|e| at(&path, e))?;
+        if text != protocol.source {
+            return Err(refuse(format!(
+                "{}: this directory holds another protocol (or another version of it); give each version its own --dir",
+                path.display()
+            )));
+        }
+    }
+    let levels: Vec<_> = protocol.practice.iter().chain(&protocol.levels).collect();
+    for l in levels.iter().filter(|l| shipped::find(&l.name).is_none()) {
+        let ldir = dir.join(COPIED_LEVELS);
+        std::fs::create_dir_all(&ldir).map_err(|e| at(&ldir, e))?;
+        // A copy that differs is caught by the hashes below.
+        create_once(&ldir.join(&l.name), l.level.source.as_bytes())?;
+    }
+    let hashes: BTreeMap<String, String> = levels.iter().map(|l| (l.name.clone(), hash_hex(&l.level))).collect();
+    let text = serde_json::to_string_pretty(&hashes).map_err(io::Error::other)? + "\n";
+    let hpath = dir.join(LEVEL_HASHES);
+    if create_once(&hpath, text.as_bytes())? {
+        return Ok(());
+    }
+    let recorded = recorded_level_hashes(dir)?.unwrap_or_default();
+    for l in levels {
+        let now = hash_hex(&l.level);
+        match recorded.get(&l.name) {
+            Some(h) if *h == now => {}
+            Some(h) => {
+                return Err(refuse(format!(
+                    "level \"{}\" has changed since this study's first session (hash {h} in {}, {now} now): trials on its two versions would be pooled under one name; restore the level, or give the new version its own protocol version and --dir",
+                    l.name,
+                    hpath.display()
+                )));
+            }
+            None => return Err(refuse(format!("{}: level \"{}\" is not recorded there (the file was edited?)", hpath.display(), l.name))),
+        }
+    }
+    Ok(())
 }
 
 /// Cuts a line torn by a crash off the end of the answers file, so that the
@@ -295,43 +415,12 @@ impl ParticipantSession {
 
     /// Where the session goes on, from the answers file alone.
     pub fn next(&self) -> Next {
-        let p = &self.progress;
-        if !self.protocol.practice.is_empty() && !p.practice_done {
-            return Next::Practice;
-        }
-        for (i, t) in self.trials.iter().enumerate() {
-            match p.episodes.get(&t.trial) {
-                Some((_, true)) => {}
-                _ => return Next::Play(i),
-            }
-            let given = p.answers.get(&Some(t.trial));
-            if let Some(q) = self.protocol.questions.iter().position(|q| given.is_none_or(|g| !g.contains_key(&q.id))) {
-                return Next::Question { trial: i, question: q };
-            }
-        }
-        let given = p.answers.get(&None);
-        if let Some(q) = self.protocol.end_questions.iter().position(|q| given.is_none_or(|g| !g.contains_key(&q.id))) {
-            return Next::EndQuestion(q);
-        }
-        if self.protocol.free_text.is_some() && p.text.is_none() {
-            return Next::FreeText;
-        }
-        Next::Done
+        next_step(&self.protocol, &self.trials, &self.progress)
     }
 
     /// What a resumed session says before it goes on.
     pub fn resume_note(&self) -> String {
-        match self.next() {
-            Next::Practice => "resuming: the practice again".into(),
-            Next::Play(i) => {
-                format!("resuming at trial {} of {} (the trial starts again from its beginning)", self.trials[i].trial, self.trials.len())
-            }
-            Next::Question { trial, .. } => {
-                format!("resuming at the questions after trial {} of {}", self.trials[trial].trial, self.trials.len())
-            }
-            Next::EndQuestion(_) | Next::FreeText => "resuming at the end-of-session questions".into(),
-            Next::Done => "this participant's session is complete".into(),
-        }
+        resume_note(&self.trials, &self.next())
     }
 
     /// Logs the resume; call once after [`ParticipantSession::open`] when

@@ -12,6 +12,7 @@ use crate::ai::mcts::Leaf;
 use crate::ai::{ModelKind, ModelParams};
 use crate::level::{Level, LevelError, line_col};
 use crate::shipped;
+use crate::solver::{Par, SolveLimits, Solver};
 
 /// A protocol file that cannot be used: the same shape (file:line:col and
 /// why) as a bad level file.
@@ -44,6 +45,9 @@ pub struct StudyLevel {
     /// file: what episodes record, never a path of this machine.
     pub name: String,
     pub level: Level,
+    /// The level's par within the default solve limits (no clock), as
+    /// `replay --check` computes it: T\*, or its bounds.
+    pub par: Par,
 }
 
 /// A partner as the study names it.
@@ -168,7 +172,7 @@ struct RawCondition {
     switch: Option<f64>,
     prior: Option<Prior>,
     budget_ms: Option<f64>,
-    rollouts: Option<u32>,
+    rollouts: Option<Spanned<u32>>,
     leaf: Option<Leaf>,
     deadline_ms: Option<Spanned<u64>>,
     realtime_ms: Option<Spanned<u64>>,
@@ -258,11 +262,12 @@ impl Protocol {
         };
         let taken: BTreeSet<String> = questions.iter().map(|q| q.id.clone()).collect();
         let end_questions = parse_questions(&src, &raw.end_question, &taken)?;
-        let free_text = raw.free_text.map(|f| FreeText { id: f.id, text: f.text });
-        if let Some(f) = &free_text
-            && (f.id.trim().is_empty() || taken.contains(&f.id) || end_questions.iter().any(|q| q.id == f.id))
-        {
-            return Err(src.nowhere(format!("the free-text question's id \"{}\" is empty or already taken", f.id)));
+        let free_text = raw.free_text.map(|f| FreeText { id: f.id.trim().to_string(), text: f.text });
+        if let Some(f) = &free_text {
+            check_id(&f.id).map_err(|m| src.nowhere(format!("[free_text]: {m}")))?;
+            if taken.contains(&f.id) || end_questions.iter().any(|q| q.id == f.id) {
+                return Err(src.nowhere(format!("the free-text question's id \"{}\" is already taken", f.id)));
+            }
         }
         Ok(Protocol {
             name: raw.name.into_inner(),
@@ -310,8 +315,8 @@ fn study_levels(src: &Src, list: &Spanned<Vec<Spanned<String>>>, base: &Path, ke
     let mut out: Vec<StudyLevel> = Vec::new();
     for entry in list.get_ref() {
         let name = entry.get_ref();
-        let level = if let Some(s) = shipped::find(name) {
-            StudyLevel { name: s.stem().into(), level: shipped::load(s)? }
+        let (study_name, level) = if let Some(s) = shipped::find(name) {
+            (s.stem().to_string(), shipped::load(s)?)
         } else {
             let mut path = base.join(name);
             if !path.is_file()
@@ -329,8 +334,18 @@ fn study_levels(src: &Src, list: &Spanned<Vec<Spanned<String>>>, base: &Path, ke
             }
             // Only the file name is recorded: a path would tell where this machine keeps it.
             let file_name = path.file_name().map_or_else(|| name.clone(), |f| f.to_string_lossy().into_owned());
-            StudyLevel { name: file_name, level: Level::load(&path)? }
+            (file_name, Level::load(&path)?)
         };
+        let par = SolveLimits::default().solve_without_clock(&Solver::new(&level)).par;
+        // As `sim` and `bench` refuse it: every trial would fail and score 0.
+        let short = match par {
+            Par::Exact(t) => level.too_few_steps(t),
+            Par::Bounds { lower, .. } => level.too_few_steps(lower),
+        };
+        if let Some(why) = short {
+            return Err(src.at(entry.span(), format!("level \"{name}\": {why}")));
+        }
+        let level = StudyLevel { name: study_name, level, par };
         if out.iter().any(|l| l.name == level.name) {
             return Err(src.at(entry.span(), format!("level \"{name}\" is listed twice")));
         }
@@ -362,7 +377,12 @@ fn conditions(src: &Src, raw: Option<&Spanned<Vec<Spanned<RawCondition>>>>) -> R
         params.switch = c.switch.unwrap_or(params.switch);
         params.prior = c.prior.unwrap_or(params.prior);
         params.budget_ms = c.budget_ms.unwrap_or(params.budget_ms);
-        params.rollouts = c.rollouts.or(params.rollouts);
+        if let Some(r) = &c.rollouts
+            && !(1..=crate::ai::MAX_ROLLOUTS).contains(r.get_ref())
+        {
+            return Err(src.at(r.span(), format!("rollouts must be between 1 and {}, found {}", crate::ai::MAX_ROLLOUTS, r.get_ref())));
+        }
+        params.rollouts = c.rollouts.as_ref().map(|r| *r.get_ref()).or(params.rollouts);
         params.leaf = c.leaf.unwrap_or(params.leaf);
         let valid = params.beta >= 0.0
             && params.beta.is_finite()
@@ -387,15 +407,26 @@ fn conditions(src: &Src, raw: Option<&Spanned<Vec<Spanned<RawCondition>>>>) -> R
     Ok(out)
 }
 
+/// Why a question or free-text id is refused, if it is: it names a column
+/// of the tidy table, so letters, digits, `_` or `-`, and not a fixed column.
+fn check_id(id: &str) -> Result<(), String> {
+    let valid = !id.is_empty() && id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if !valid {
+        return Err(format!("question id \"{id}\" must be letters, digits, '_' or '-' (it names a column)"));
+    }
+    // Compared without case, as spreadsheets do.
+    if let Some(c) = super::report::fixed_columns().find(|c| c.eq_ignore_ascii_case(id)) {
+        return Err(format!("question id \"{id}\" is the name of the report's column `{c}`: choose another"));
+    }
+    Ok(())
+}
+
 fn parse_questions(src: &Src, raw: &[Spanned<RawQuestion>], taken: &BTreeSet<String>) -> Result<Vec<Question>, ProtocolError> {
     let mut out: Vec<Question> = Vec::new();
     for q in raw {
         let q = q.get_ref();
         let id = q.id.get_ref().trim();
-        let valid = !id.is_empty() && id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
-        if !valid {
-            return Err(src.at(q.id.span(), format!("question id \"{id}\" must be letters, digits, '_' or '-' (it names a column)")));
-        }
+        check_id(id).map_err(|m| src.at(q.id.span(), m))?;
         if taken.contains(id) || out.iter().any(|o| o.id == id) {
             return Err(src.at(q.id.span(), format!("duplicate question id \"{id}\"")));
         }
@@ -403,7 +434,8 @@ fn parse_questions(src: &Src, raw: &[Spanned<RawQuestion>], taken: &BTreeSet<Str
         if min >= max {
             return Err(src.at(q.scale.span(), format!("scale [{min}, {max}]: the minimum must be below the maximum")));
         }
-        if max - min + 1 > MAX_SCALE_POINTS || min < 0 {
+        // A point is a digit key: 0 to 9 (so no sum below can overflow, even at i64::MAX).
+        if min < 0 || max >= MAX_SCALE_POINTS {
             return Err(
                 src.at(q.scale.span(), format!("scale [{min}, {max}]: at most {MAX_SCALE_POINTS} points, from 0 up (one digit key each)"))
             );

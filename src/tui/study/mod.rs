@@ -10,7 +10,7 @@
 
 pub mod questions;
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use ratatui::buffer::Buffer;
@@ -92,6 +92,9 @@ pub struct StudyScreen {
     note: Option<String>,
     /// The practice level played next.
     practice: usize,
+    /// Why the session stopped, once a file could not be written: read by
+    /// `study run` after the screen is gone ([`StudyScreen::failure`]).
+    failure: Arc<Mutex<Option<String>>>,
 }
 
 /// The model of a condition, with the wall clock for `mcts`'s budget.
@@ -108,13 +111,27 @@ fn pace(c: Option<&Condition>) -> Pace {
 impl StudyScreen {
     /// The session's screen, on its welcome page; `note` is shown on it.
     pub fn new(session: ParticipantSession, note: Option<String>) -> StudyScreen {
-        StudyScreen { session, phase: Phase::Welcome, note, practice: 0 }
+        StudyScreen { session, phase: Phase::Welcome, note, practice: 0, failure: Arc::default() }
+    }
+
+    /// Where the screen puts the error that stopped the session, if one does.
+    pub fn failure(&self) -> Arc<Mutex<Option<String>>> {
+        self.failure.clone()
+    }
+
+    /// The session stops here on `e` (it resumes later).
+    fn set_failed(&mut self, e: String) {
+        tracing::error!("study: {e}");
+        if let Ok(mut f) = self.failure.lock() {
+            *f = Some(e.clone());
+        }
+        self.phase = Phase::Failed(e);
     }
 
     /// Where the answers file says to go on.
     fn go_on(&mut self) {
         let p = &self.session.protocol;
-        self.phase = match self.session.next() {
+        let next = match self.session.next() {
             Next::Practice => Phase::Intro(None),
             Next::Play(i) => Phase::Intro(Some(i)),
             Next::Question { trial, question } => Phase::Rating {
@@ -128,17 +145,17 @@ impl StudyScreen {
             Next::FreeText => Phase::Text(String::new()),
             Next::Done => match self.session.finish(&now()) {
                 Ok(()) => Phase::Thanks,
-                Err(e) => Phase::Failed(e.to_string()),
+                Err(e) => return self.set_failed(e.to_string()),
             },
         };
+        self.phase = next;
     }
 
     fn fail(&mut self, r: std::io::Result<()>) -> bool {
         match r {
             Ok(()) => false,
             Err(e) => {
-                tracing::error!("study: {e}");
-                self.phase = Phase::Failed(e.to_string());
+                self.set_failed(e.to_string());
                 true
             }
         }
@@ -164,13 +181,21 @@ impl StudyScreen {
         // Within the default limits: a level past them is scored against its bounds.
         let par = super::par::ParCell::ready(super::par::solve_now(&solver, SolveLimits::default()), super::par::ParSource::Solved);
         let seed = header.seed;
+        let mut file = None;
         let recording = match trial {
             None => RecordingSession::create_in(&path, solver, header),
-            Some(i) => self.session.begin_trial(i, &time).and_then(|path| RecordingSession::create(&path, solver, header)),
+            Some(i) => self.session.begin_trial(i, &time).and_then(|path| {
+                file = Some(path.clone());
+                RecordingSession::create(&path, solver, header)
+            }),
         };
         let recording = match recording {
             Ok(r) => r,
-            Err(e) => return self.phase = Phase::Failed(e.to_string()),
+            // Said so when the episode file is not there: a message never points to a file that is not.
+            Err(e) => match file.filter(|f| !f.exists()) {
+                Some(_) => return self.set_failed(format!("{e} (the episode file was not created)")),
+                None => return self.set_failed(e.to_string()),
+            },
         };
         let (params, label) = match (&condition, trial) {
             (Some(c), Some(_)) => (c.params.clone(), c.label.clone()),
@@ -186,8 +211,7 @@ impl StudyScreen {
         let Phase::Playing { game, trial, .. } = &self.phase else { return };
         if let Some(e) = game.record_error() {
             let e = e.to_string();
-            self.phase = Phase::Failed(e);
-            return;
+            return self.set_failed(e);
         }
         let Some(outcome) = game.outcome() else { return };
         let trial = *trial;
