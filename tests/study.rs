@@ -486,7 +486,8 @@ fn the_report_verifies_every_trial_like_replay_check() {
     assert!(clean.problems.is_empty() && clean.rows.len() == 8 && clean.rows.iter().all(|r| r.valid), "{:?}", clean.problems);
     let file = dir.join("P1").join("trial-01.jsonl");
     let original = std::fs::read(&file).unwrap();
-    let forged: [(&str, Box<dyn Fn(&mut serde_json::Value)>); 5] = [
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let forged: [(&str, Edit); 5] = [
         ("C=5.0000", Box::new(|f| f["C"] = serde_json::json!(5.0))),
         ("C=-3.0000", Box::new(|f| f["C"] = serde_json::json!(-3.0))),
         ("C=100000", Box::new(|f| f["C"] = serde_json::json!(1e308))),
