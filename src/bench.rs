@@ -6,12 +6,13 @@
 use serde::Serialize;
 use std::sync::Arc;
 
+use crate::agent::exec::AgentFailure;
 use crate::ai::{ModelKind, ModelParams};
 use crate::generate::{SetStyle, problem_seed, set_level};
 use crate::human::{HumanKind, HumanParams};
 use crate::level::{Level, LevelError};
 use crate::metrics::{Collisions, Measures, Trace};
-use crate::sim::{Sim, Timer, untimed};
+use crate::sim::{Sim, StepError, Timer, untimed};
 use crate::solver::Solver;
 use crate::stats::{PairedTest, ci95, mean, median, percentile};
 
@@ -155,7 +156,7 @@ pub struct LevelFigures {
 /// Plays every pairing on one level whose joint optimum is `joint_optimum`
 /// (solved by the caller, within its budget), timing the model with
 /// `time`, plus the untimed `joint` episodes that C_bsr needs and the
-/// pairings lack.
+/// pairings lack. An outside agent's failure (`exec:` seats) ends the level.
 pub fn run_level(
     problem: &Problem,
     joint_optimum: u32,
@@ -163,40 +164,42 @@ pub fn run_level(
     model_params: &ModelParams,
     human_params: &HumanParams,
     time: Timer,
-) -> LevelFigures {
+) -> Result<LevelFigures, AgentFailure> {
     let solver = Arc::new(Solver::new(&problem.level));
     let play = |ai, human, time: Timer| {
         let mut sim = Sim::build(solver.clone(), ai, human, model_params, human_params, problem.seed);
-        sim.run(time);
+        sim.try_run(time).map_err(|e| match e {
+            StepError::Agent(f) => f,
+            StepError::Record(_) => unreachable!("a session without a file cannot fail to step"),
+        })?;
         let summary = sim.summary(joint_optimum);
-        (summary.steps, summary.success, sim.decide_ns().to_vec(), episode_measures(&sim))
+        Ok((summary.steps, summary.success, sim.decide_ns().to_vec(), episode_measures(&sim)))
     };
-    let played: Vec<_> = pairings.iter().map(|&(a, h)| play(a, h, &mut *time)).collect();
-    let ideal = |human: HumanKind| -> usize {
+    let played: Vec<_> = pairings.iter().map(|&(a, h)| play(a, h, &mut *time)).collect::<Result<_, AgentFailure>>()?;
+    let ideal = |human: HumanKind| -> Result<usize, AgentFailure> {
         if !human.present() {
-            return joint_optimum as usize;
+            return Ok(joint_optimum as usize);
         }
         match pairings.iter().position(|&p| p == (ModelKind::Joint, human)) {
-            Some(i) => played[i].0,
-            None => play(ModelKind::Joint, human, &mut untimed).0,
+            Some(i) => Ok(played[i].0),
+            None => Ok(play(ModelKind::Joint, human, &mut untimed)?.0),
         }
     };
-    let episodes = pairings
-        .iter()
-        .zip(&played)
-        .map(|(&(ai, human), (steps, success, decide_ns, (collisions, measures)))| EpisodeFigures {
+    let mut episodes = Vec::with_capacity(pairings.len());
+    for (&(ai, human), (steps, success, decide_ns, (collisions, measures))) in pairings.iter().zip(&played) {
+        episodes.push(EpisodeFigures {
             ai,
             human,
             steps: *steps,
             success: *success,
             c: crate::session::score(joint_optimum, *steps),
-            c_bsr: if *steps == 0 { 1.0 } else { ideal(human) as f64 / *steps as f64 },
+            c_bsr: if *steps == 0 { 1.0 } else { ideal(human)? as f64 / *steps as f64 },
             decide_ns: decide_ns.clone(),
             collisions: *collisions,
             measures: *measures,
-        })
-        .collect();
-    LevelFigures { n: problem.n, joint_optimum, episodes }
+        });
+    }
+    Ok(LevelFigures { n: problem.n, joint_optimum, episodes })
 }
 
 /// The collision and the fluency measures of a played episode.

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use std::io;
 use std::sync::Arc;
 
+use crate::agent::exec::AgentFailure;
 use crate::ai::{AiModel, Decision, ModelKind, ModelParams};
 use crate::episode::RecordingSession;
 use crate::human::{HumanKind, HumanParams, SimHuman};
@@ -87,9 +88,19 @@ pub struct Sim<S: Stepper = Session> {
     decide_ns: Vec<u64>,
 }
 
+/// Why a step could not be played: a recording's failed write (the step
+/// was played), or an outside agent that failed (it was not).
+#[derive(Debug, thiserror::Error)]
+pub enum StepError {
+    #[error("{0}")]
+    Record(io::Error),
+    #[error("{0}")]
+    Agent(AgentFailure),
+}
+
 /// Both players from the registries. Model and human draw from different
 /// streams of the same seed.
-fn players(
+pub fn players(
     solver: &Arc<Solver>,
     ai: ModelKind,
     human: HumanKind,
@@ -121,8 +132,10 @@ impl Sim {
     }
 
     /// Decides and plays one timestep; `None` once the episode is over.
+    /// Only for built-in players: an outside agent that fails panics here
+    /// ([`Sim::try_step`] returns its failure).
     pub fn step(&mut self, time: Timer) -> Option<Played> {
-        self.try_step(time).expect("a session without a file cannot fail to step")
+        self.try_step(time).unwrap_or_else(|e| panic!("{e}"))
     }
 
     /// Plays to the end.
@@ -168,9 +181,17 @@ impl<S: Stepper> Sim<S> {
         &self.decide_ns
     }
 
+    /// Plays to the end, or to the failure of an outside agent.
+    pub fn try_run(&mut self, time: Timer) -> Result<(), StepError> {
+        while self.try_step(time)?.is_some() {}
+        Ok(())
+    }
+
     /// Decides and plays one timestep; `None` once the episode is over. An
-    /// error is a recording's failed write (the step was played).
-    pub fn try_step(&mut self, time: Timer) -> io::Result<Option<Played>> {
+    /// error is a recording's failed write (the step was played) or an
+    /// outside agent's failure (it was not, and the episode stops there:
+    /// every outside agent is stopped).
+    pub fn try_step(&mut self, time: Timer) -> Result<Option<Played>, StepError> {
         let session = self.session.session();
         if session.outcome().is_some() {
             return Ok(None);
@@ -178,16 +199,37 @@ impl<S: Stepper> Sim<S> {
         let ctx = session.context();
         let mut decision = None;
         let model = &mut self.model;
-        let decide_ns = time(&mut || decision = Some(model.decide(&ctx)));
-        let decision = decision.expect("the timer runs the decision");
-        let human = self.human.as_mut().map_or(Action::Wait, |h| h.act(&ctx));
+        let decide_ns = time(&mut || decision = Some(model.try_decide(&ctx)));
+        let chosen = decision.expect("the timer runs the decision").and_then(|d| match self.human.as_mut() {
+            Some(h) => h.try_act(&ctx).map(|a| (d, a)),
+            None => Ok((d, Action::Wait)),
+        });
+        let (decision, human) = match chosen {
+            Ok(c) => c,
+            Err(f) => {
+                self.end_agents(Outcome::Quit);
+                return Err(StepError::Agent(f));
+            }
+        };
         let action = JointAction::new(decision.action, human);
         let t = session.t();
         let played = self.session.play(action, &decision, decide_ns);
         self.decisions.push(decision.clone());
         self.decide_ns.push(decide_ns);
-        let events = played?.expect("the episode is not over");
+        if let Some(o) = self.session.session().outcome() {
+            self.end_agents(o);
+        }
+        let events = played.map_err(StepError::Record)?.expect("the episode is not over");
         Ok(Some(Played { t, action, decision, events, decide_ns }))
+    }
+
+    /// Tells the outside agents the end and stops them.
+    fn end_agents(&mut self, outcome: Outcome) {
+        let t = self.session.session().t();
+        let human = self.human.as_mut().and_then(|h| h.exec());
+        for agent in [self.model.exec(), human].into_iter().flatten() {
+            agent.end(outcome, t);
+        }
     }
 
     /// T, T*, C and the outcome so far; `joint_optimum` is the level's T*,

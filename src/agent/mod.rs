@@ -9,6 +9,8 @@ use crate::grid::Grid;
 use crate::solver::Solver;
 use crate::world::{ItemId, JointAction, JointState};
 
+pub mod exec;
+pub mod protocol;
 pub mod solo;
 
 /// A sub-goal of an agent: fetch an item, or deliver what it holds.

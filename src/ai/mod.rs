@@ -8,6 +8,7 @@
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
+use crate::agent::exec::{AgentFailure, AgentSpec, ExecAgent};
 use crate::agent::{Context, SubGoal};
 use crate::solver::Solver;
 use crate::world::{Action, Agent};
@@ -72,6 +73,16 @@ pub trait AiModel: Send {
     fn kind(&self) -> ModelKind;
     /// The robot's action for the coming step.
     fn decide(&mut self, ctx: &Context) -> Decision;
+    /// [`AiModel::decide`] for a player that can fail: an outside agent
+    /// ([`crate::agent::exec`]); the built-in models never do.
+    fn try_decide(&mut self, ctx: &Context) -> Result<Decision, AgentFailure> {
+        Ok(self.decide(ctx))
+    }
+    /// The outside agent playing the seat (`--model exec:CMD`), to start
+    /// it, name it and tell it the end.
+    fn exec(&mut self) -> Option<&mut ExecAgent> {
+        None
+    }
 }
 
 /// Parameters of the models that have them (documented defaults).
@@ -105,6 +116,10 @@ pub struct ModelParams {
     /// core has none); not saved. Without it no model looks at the time.
     #[serde(skip)]
     pub clock: Option<deadline::Clock>,
+    /// `exec`: the outside agent in the robot's seat (`--model exec:CMD`),
+    /// with the name it gave; episode headers record it here.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub agent: Option<AgentSpec>,
 }
 
 impl Default for ModelParams {
@@ -122,6 +137,7 @@ impl Default for ModelParams {
             replan_prediction: replan::ReplanPrediction::default(),
             resolve_conflicts: true,
             clock: None,
+            agent: None,
         }
     }
 }
@@ -167,11 +183,25 @@ pub enum ModelKind {
     /// items its partner took.
     #[serde(rename = "static-skip")]
     StaticSkip,
+    /// An outside program in the robot's seat (`--model exec:CMD`, the
+    /// agent protocol of `assets/AGENTS.md`); its command is in
+    /// [`ModelParams::agent`].
+    #[value(skip)]
+    Exec,
 }
 
 impl ModelKind {
-    /// Every model: `--model`, the benchmark's matrix, episode files.
-    pub const ALL: &'static [ModelKind] = <ModelKind as strum::VariantArray>::VARIANTS;
+    /// Every built-in model: `--model`, the benchmark's matrix, episode
+    /// files (`exec` is given with its command).
+    pub const ALL: &'static [ModelKind] = &[
+        ModelKind::Static,
+        ModelKind::Replan,
+        ModelKind::Goal,
+        ModelKind::Joint,
+        ModelKind::Bayes,
+        ModelKind::Mcts,
+        ModelKind::StaticSkip,
+    ];
     /// The partners the game offers a person (its hotkeys 1-6, in this
     /// order): every model but our research variant `static-skip`.
     pub const PARTNERS: &'static [ModelKind] =
@@ -192,6 +222,7 @@ impl ModelKind {
             ModelKind::Joint => "plans the best route for you both and expects you to follow it",
             ModelKind::Bayes => "weighs which item you go for as you move, and takes another",
             ModelKind::Mcts => "tries many possible futures each step and keeps the best",
+            ModelKind::Exec => "an outside program plays the robot",
         }
     }
 
@@ -205,6 +236,7 @@ impl ModelKind {
             ModelKind::Bayes => "Bayesian goal inference (beyond the thesis)",
             ModelKind::Mcts => "Monte Carlo tree search (thesis 7.1)",
             ModelKind::StaticSkip => "Simple Multi-Agent, skipping (ours)",
+            ModelKind::Exec => "outside agent (agent protocol v1)",
         }
     }
 
@@ -231,6 +263,10 @@ impl ModelKind {
             }
             ModelKind::Mcts => Box::new(mcts::Mcts::new(solver, params.mcts(), params.clock.clone(), seed)),
             ModelKind::StaticSkip => return Box::new(static_plan::SkippingPlan::new(Agent::Robot)),
+            ModelKind::Exec => {
+                let spec = params.agent.clone().expect("the exec model is built with its command (ModelParams::agent)");
+                return Box::new(ExecAgent::new(spec, Agent::Robot, seed));
+            }
         };
         // Every adaptive model resolves conflicts by the same rules.
         if params.resolve_conflicts { Box::new(conflict::Resolving::new(model)) } else { model }

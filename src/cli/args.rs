@@ -6,7 +6,6 @@ use std::sync::Arc;
 use cobot::ai::deadline::{DEFAULT_DEADLINE_MS, valid_deadline_ms};
 use cobot::ai::{ModelKind, ModelParams};
 use cobot::episode::{Header, HumanSpec, RecordingSession, default_dir, start_time};
-use cobot::human::{HumanKind, HumanParams};
 use cobot::solver::{Budget, Solve, SolveLimits, Solver};
 use std::time::Instant;
 
@@ -171,15 +170,12 @@ impl RecordArgs {
 
     /// Starts recording a `sim` episode if `--record` was given; `level_arg`
     /// is the level as given on the command line.
-    #[allow(clippy::too_many_arguments)]
     pub fn start_sim(
         &self,
         level_arg: &Path,
         solver: &Arc<Solver>,
-        model: ModelKind,
-        model_params: &ModelParams,
-        human: HumanKind,
-        human_params: &HumanParams,
+        (model, model_params): (ModelKind, &ModelParams),
+        human: HumanSpec,
         seed: u64,
     ) -> Result<Option<RecordingSession>, CliError> {
         if !self.enabled() {
@@ -190,7 +186,6 @@ impl RecordArgs {
             Some(s) if !level_arg.exists() => format!("levels/{}", s.file),
             _ => level_arg.display().to_string(),
         };
-        let human = HumanSpec::Simulated { model: human, params: human_params.clone() };
         let header =
             Header::new(level, Some(level_path), model, model_params.clone(), human, seed, start_time(time::OffsetDateTime::now_utc()));
         self.open(solver.clone(), header)

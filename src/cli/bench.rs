@@ -69,11 +69,18 @@ pub struct Args {
     /// Only these AI models in the matrix (comma-separated; implies --matrix).
     #[arg(long, value_enum, value_delimiter = ',', value_name = "MODELS")]
     pub models: Vec<cobot::ai::ModelKind>,
+    /// This one AI model with every simulated human (or `--human`,
+    /// `--humans`), or `exec:CMD`: an outside program in the robot's seat
+    /// (`assets/AGENTS.md`; implies --matrix).
+    #[arg(long, value_parser = super::seats::ModelChoice::parse, conflicts_with_all = ["models", "compare"], value_name = "MODEL")]
+    pub model: Option<super::seats::ModelChoice>,
     /// Only these simulated humans in the matrix (comma-separated; implies --matrix).
     #[arg(long, value_enum, value_delimiter = ',', value_name = "HUMANS")]
     pub humans: Vec<cobot::human::HumanKind>,
-    /// Every AI model with this one simulated human, or `profile:FILE`: the
-    /// human fitted from people's play by `cobot fit` (implies --matrix).
+    /// Every AI model with this one simulated human, `profile:FILE`: the
+    /// human fitted from people's play by `cobot fit`, or `exec:CMD`: an
+    /// outside program in the human's seat (`assets/AGENTS.md`; implies
+    /// --matrix).
     #[arg(long, value_parser = super::beyond::HumanChoice::parse, conflicts_with = "humans", value_name = "HUMAN")]
     pub human: Option<super::beyond::HumanChoice>,
     /// Output format.
@@ -108,6 +115,8 @@ pub struct Args {
     /// (implies --matrix with these two models).
     #[arg(long, value_enum, value_delimiter = ',', value_name = "A,B", num_args = 1)]
     pub compare: Vec<cobot::ai::ModelKind>,
+    #[command(flatten)]
+    pub agents: super::seats::AgentArgs,
     #[command(flatten)]
     pub beyond: super::beyond::BeyondArgs,
     #[command(flatten)]
@@ -381,23 +390,24 @@ fn play_levels(
     model_params: &ModelParams,
     human_params: &HumanParams,
     timer: super::args::DecisionTimer,
-) -> (Vec<LevelFigures>, Vec<Vec<u64>>, f64) {
+) -> Result<(Vec<LevelFigures>, Vec<Vec<u64>>, f64), CliError> {
     let bar = if std::io::stderr().is_terminal() { ProgressBar::new(problems.len() as u64) } else { ProgressBar::hidden() };
     bar.set_style(ProgressStyle::with_template("{spinner} {bar:40} {pos}/{len} levels  {elapsed} (eta {eta})").expect("valid template"));
     let started = Instant::now();
-    let (figures, work) = pool.install(|| {
+    let played: Result<Vec<_>, _> = pool.install(|| {
         problems
             .par_iter()
             .map(|(p, t_star)| {
                 let mut work = Vec::new();
                 let f = run_level(p, *t_star, pairings, model_params, human_params, &mut super::bench_times::with_work(timer, &mut work));
                 bar.inc(1);
-                (f, work)
+                f.map(|f| (f, work))
             })
-            .unzip()
+            .collect()
     });
     bar.finish_and_clear();
-    (figures, work, started.elapsed().as_secs_f64())
+    let (figures, work) = played.map_err(super::seats::agent_error)?.into_iter().unzip();
+    Ok((figures, work, started.elapsed().as_secs_f64()))
 }
 
 /// The problems again under `collisions = "none"`, for the second set of
@@ -433,6 +443,13 @@ fn print_comparison(args: &Args, cs: &[Comparison], rows: &[Row], wall_s: f64) -
 /// its file).
 fn wanted_pairings(args: &Args, models: &[cobot::ai::ModelKind]) -> Vec<Pairing> {
     let model = |a: &cobot::ai::ModelKind| models.is_empty() || models.contains(a);
+    if let Some(m) = &args.model {
+        let humans = match &args.human {
+            Some(h) => vec![h.kind],
+            None => cobot::human::HumanKind::ALL.iter().copied().filter(|h| args.humans.is_empty() || args.humans.contains(h)).collect(),
+        };
+        return humans.into_iter().map(|h| (m.kind, h)).collect();
+    }
     if let Some(h) = &args.human {
         return cobot::ai::ModelKind::ALL.iter().filter(|a| model(a)).map(|&a| (a, h.kind)).collect();
     }
@@ -452,6 +469,9 @@ fn params(args: &Args, matrix: bool) -> Result<(ModelParams, HumanParams, super:
     }
     args.deadline.apply(&mut model_params);
     let timer = args.clock.apply(&mut model_params);
+    let (model_agent, human_agent) =
+        (args.model.as_ref().and_then(|m| m.agent.as_ref()), args.human.as_ref().and_then(|h| h.agent.as_ref()));
+    args.agents.apply_headless(model_agent, human_agent, &mut model_params, &mut human_params);
     if !matrix {
         // The thesis's models as written: joint's exact plan, never a
         // fallback on the wall clock, so the tables do not depend on the
@@ -470,14 +490,19 @@ pub fn run(args: Args) -> CliResult {
     if !args.compare.is_empty() && (args.compare.len() != 2 || args.compare[0] == args.compare[1]) {
         return Err(CliError::Input("--compare takes two different models, as A,B (e.g. goal,replan)".into()));
     }
-    let matrix = args.matrix || !args.models.is_empty() || !args.humans.is_empty() || !args.compare.is_empty() || args.human.is_some();
+    let matrix = args.matrix
+        || !args.models.is_empty()
+        || !args.humans.is_empty()
+        || !args.compare.is_empty()
+        || args.human.is_some()
+        || args.model.is_some();
     let models = if args.models.is_empty() { args.compare.clone() } else { args.models.clone() };
     let pairings = if matrix { wanted_pairings(&args, &models) } else { thesis_pairings() };
     let (model_params, human_params, timer) = params(&args, matrix)?;
     let conflict = human_params.conflict;
     let threads = pool.current_num_threads();
     let play = |problems: &[Solved]| play_levels(&pool, problems, &pairings, &model_params, &human_params, timer);
-    let (figures, work, wall_s) = play(&problems);
+    let (figures, work, wall_s) = play(&problems)?;
     let rows = aggregate(&figures, &pairings);
     if let [a, b] = args.compare[..] {
         let humans: Vec<_> = pairings.iter().filter(|p| p.0 == a).map(|p| p.1).collect();
@@ -514,7 +539,7 @@ pub fn run(args: Args) -> CliResult {
             print!("{}", fluency_table(&rows, md));
             if !matrix && args.collisions.collisions.is_none() {
                 let none = under_no_collisions(&pool, &problems, &args.budget)?;
-                let (figures, _, _) = play(&none);
+                let (figures, _, _) = play(&none)?;
                 let rows = aggregate(&figures, &pairings);
                 println!(
                     "\nThe same levels and models in the thesis's world (collisions = \"none\": the cooks may share a cell and pass through each other)\n"

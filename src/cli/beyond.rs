@@ -45,23 +45,29 @@ pub struct BeyondArgs {
     pub human_model: Option<std::path::PathBuf>,
 }
 
-/// `--human`: a simulated human by name, or `profile:FILE`, the `profile`
-/// human with the parameters of a profile file (`cobot fit`).
+/// `--human`: a simulated human by name, `profile:FILE`, the `profile`
+/// human with the parameters of a profile file (`cobot fit`), or
+/// `exec:CMD`, an outside agent (`assets/AGENTS.md`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct HumanChoice {
     pub kind: HumanKind,
     pub profile: Option<std::path::PathBuf>,
+    pub agent: Option<cobot::agent::exec::AgentSpec>,
 }
 
 impl HumanChoice {
     /// Parses the flag's value.
     pub fn parse(s: &str) -> Result<HumanChoice, String> {
         if let Some(path) = s.strip_prefix("profile:") {
-            return Ok(HumanChoice { kind: HumanKind::Profile, profile: Some(path.into()) });
+            return Ok(HumanChoice { kind: HumanKind::Profile, profile: Some(path.into()), agent: None });
         }
-        <HumanKind as clap::ValueEnum>::from_str(s, false).map(|kind| HumanChoice { kind, profile: None }).map_err(|_| {
+        if let Some(cmd) = s.strip_prefix(super::seats::EXEC) {
+            let agent = Some(cobot::agent::exec::AgentSpec::parse(cmd)?);
+            return Ok(HumanChoice { kind: HumanKind::Exec, profile: None, agent });
+        }
+        <HumanKind as clap::ValueEnum>::from_str(s, false).map(|kind| HumanChoice { kind, profile: None, agent: None }).map_err(|_| {
             let names: Vec<&str> = HumanKind::ALL.iter().map(|h| h.name()).collect();
-            format!("unknown human \"{s}\": one of {}, or profile:FILE", names.join(", "))
+            format!("unknown human \"{s}\": one of {}, profile:FILE, or exec:CMD (an outside agent, see AGENTS.md)", names.join(", "))
         })
     }
 

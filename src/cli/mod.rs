@@ -32,6 +32,7 @@ mod levels;
 mod play;
 mod plot;
 mod replay;
+mod seats;
 mod sim;
 mod solve;
 mod solver_bench;

@@ -33,9 +33,14 @@ use super::{CliError, CliResult};
 pub struct Args {
     /// Level: a shipped level's name (e.g. 01-first-salad) or a level file.
     pub level: Option<PathBuf>,
-    /// The AI partner (default: joint).
-    #[arg(long, value_enum)]
-    pub model: Option<ModelKind>,
+    /// The AI partner (default: joint) [possible values: static, replan,
+    /// goal, joint, bayes, mcts, static-skip], or `exec:CMD`: an outside
+    /// program in the robot's seat (`assets/AGENTS.md`; a failure stops the
+    /// robot and says why).
+    #[arg(long, value_parser = super::seats::ModelChoice::parse)]
+    pub model: Option<super::seats::ModelChoice>,
+    #[command(flatten)]
+    pub agents: super::seats::AgentArgs,
     #[command(flatten)]
     pub collisions: super::CollisionsArg,
     #[command(flatten)]
@@ -143,16 +148,18 @@ fn check_episodes_dir(dir: &Path) -> CliResult {
 
 pub fn run(args: Args) -> CliResult {
     let (mut levels, selected) = picker_levels(args.level.as_deref(), args.collisions)?;
-    let model = args.model.unwrap_or(ModelKind::Joint);
+    let model = args.model.as_ref().map_or(ModelKind::Joint, |m| m.kind);
     let mut params = cobot::ai::ModelParams::default();
     args.deadline.apply(&mut params);
+    let agent = args.model.as_ref().and_then(|m| m.agent.as_ref());
+    args.agents.apply(agent, None, &mut params, &mut cobot::human::HumanParams::default());
     let budget = args.budget;
     let solve: SolveFn = Arc::new(move |solver: &Solver, stop: &dyn Fn() -> bool| budget.solve_until(solver, stop));
     if args.bench_render {
         let entry = &levels[selected.unwrap_or(0)];
         let _worker = ParWorker::spawn(vec![(entry.solver.clone(), entry.par.clone())], 0, solve, ParCache::platform());
         entry.par.wait(false);
-        return run_bench(entry, args.model, args.bench_keys, params);
+        return run_bench(entry, args.model.map(|m| m.kind), args.bench_keys, params);
     }
     let episodes = if args.no_record {
         None

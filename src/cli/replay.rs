@@ -70,6 +70,15 @@ fn human_name(h: &HumanSpec) -> String {
     match h {
         HumanSpec::Person => "a person".into(),
         HumanSpec::Simulated { params, .. } => format!("simulated {} (beta {})", h.name(), params.beta),
+        HumanSpec::Agent(a) => format!("outside agent {}", a.describe()),
+    }
+}
+
+/// The header's model: its name, or the outside agent that played it.
+fn model_name(h: &cobot::episode::Header) -> String {
+    match &h.model_params.agent {
+        Some(a) if h.model == cobot::ai::ModelKind::Exec => format!("outside agent {}", a.describe()),
+        _ => h.model.name().to_string(),
     }
 }
 
@@ -81,7 +90,7 @@ fn check_episode(ep: &Episode, budget: &super::args::BudgetArgs) -> CliResult {
     println!(
         "level \"{}\", model {}, human: {}, seed {}, collisions {}",
         ep.level.name,
-        ep.header.model.name(),
+        model_name(&ep.header),
         human_name(&ep.header.human),
         ep.header.seed,
         ep.level.collisions
@@ -142,6 +151,7 @@ fn event_line(e: &EventRecord) -> String {
         EventRecord::Restart { .. } => "-- restart".into(),
         EventRecord::Pause { .. } => "-- pause".into(),
         EventRecord::Resume { .. } => "-- resume".into(),
+        EventRecord::Stopped { reason, .. } => format!("-- stopped: {reason}"),
     }
 }
 
@@ -157,7 +167,7 @@ fn describe(ep: &Episode) -> String {
         level.height,
         level.n_items(),
         ep.header.start_time,
-        ep.header.model.name(),
+        model_name(&ep.header),
         human_name(&ep.header.human),
         ep.header.seed,
         level.collisions

@@ -15,7 +15,12 @@ use cobot::stats::percentile;
 use cobot::world::JointAction;
 
 use super::args::{finish_recording, record_error};
+use super::seats::{AgentArgs, ModelChoice, agent_error, human_spec, start_agents};
 use super::{CliError, CliResult, load_level};
+use cobot::agent::exec::AgentSpec;
+use cobot::ai::AiModel;
+use cobot::human::SimHuman;
+use cobot::sim::StepError;
 
 /// Play one episode headless: an AI model (`--model`) with a simulated
 /// human (`--human`), and print the timestep table, T, T* and C = T*/T.
@@ -25,19 +30,32 @@ use super::{CliError, CliResult, load_level};
 /// past the solve budget (`--solve-timeout`, `--solve-memory`) is refused
 /// with status 2, naming the bounds: C would mean nothing.
 ///
+/// Either seat may be an outside program: `--model exec:CMD` or `--human
+/// exec:CMD` starts CMD (split like a shell command line, no shell) and
+/// plays it over the agent protocol on its stdin and stdout
+/// (`assets/AGENTS.md`). An agent that is late (`--agent-timeout-ms`),
+/// exits, or replies with anything but an action stops the episode with a
+/// message naming it and its last lines of stderr, status 1; a recorded
+/// episode stays a valid incomplete one that says why.
+///
 /// Example: cobot sim levels/02-thesis-example.toml --model goal --human goal
+///
+/// Example: cobot sim 06-narrow-corridor --human exec:"python3 assets/example_agent.py" --record=ep.jsonl
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Level file (or the name of a shipped level).
     pub level: PathBuf,
     #[command(flatten)]
     pub collisions: super::CollisionsArg,
-    /// The AI model.
-    #[arg(long, value_enum, default_value_t = ModelKind::Goal)]
-    pub model: ModelKind,
-    /// The simulated human (`none`: the robot alone), or `profile:FILE`: the
-    /// human fitted by `cobot fit` [possible values: none, static, greedy,
-    /// goal, joint, boltzmann, random, fickle, static-skip, profile:FILE].
+    /// The AI model, or `exec:CMD`: an outside program in the robot's seat
+    /// [possible values: static, replan, goal, joint, bayes, mcts,
+    /// static-skip, exec:CMD].
+    #[arg(long, default_value = "goal", value_parser = ModelChoice::parse)]
+    pub model: ModelChoice,
+    /// The simulated human (`none`: the robot alone), `profile:FILE`: the
+    /// human fitted by `cobot fit`, or `exec:CMD`: an outside program in the
+    /// human's seat [possible values: none, static, greedy, goal, joint,
+    /// boltzmann, random, fickle, static-skip, profile:FILE, exec:CMD].
     #[arg(long, default_value = "goal", value_parser = super::beyond::HumanChoice::parse)]
     pub human: super::beyond::HumanChoice,
     /// Seed of every random choice of the episode.
@@ -62,6 +80,8 @@ pub struct Args {
     #[command(flatten)]
     pub clock: super::args::ClockArg,
     #[command(flatten)]
+    pub agents: AgentArgs,
+    #[command(flatten)]
     pub beyond: super::beyond::BeyondArgs,
     #[command(flatten)]
     pub budget: super::args::BudgetArgs,
@@ -79,6 +99,11 @@ struct SimJson<'a> {
     level: &'a str,
     model: ModelKind,
     human: HumanKind,
+    /// The outside agents of the seats, with the names they gave.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    robot_agent: Option<&'a AgentSpec>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    human_agent: Option<&'a AgentSpec>,
     seed: u64,
     collisions: cobot::world::Collisions,
     #[serde(flatten)]
@@ -126,23 +151,78 @@ pub fn run(args: Args) -> CliResult {
     args.deadline.apply(&mut model_params);
     let timer = args.clock.apply(&mut model_params);
     args.human.apply(&mut human_params)?;
-    let recording = args.record.start_sim(&args.level, &solver, args.model, &model_params, args.human.kind, &human_params, args.seed)?;
-    let (ai, human, seed) = (args.model, args.human.kind, args.seed);
+    args.agents.apply_headless(args.model.agent.as_ref(), args.human.agent.as_ref(), &mut model_params, &mut human_params);
+    let (ai, human, seed) = (args.model.kind, args.human.kind, args.seed);
+    let (mut model, mut sim_human) = cobot::sim::players(&solver, ai, human, &model_params, &human_params, seed);
+    // Outside agents start before the recording, which names them.
+    let started = start_agents(&level, &mut *model, sim_human.as_mut());
+    model_params.agent = model.exec().map(|a| a.spec().clone());
+    let header_human = human_spec(sim_human.as_mut(), human, &human_params);
+    let header_human_agent = match &header_human {
+        cobot::episode::HumanSpec::Agent(a) => Some(a.clone()),
+        _ => None,
+    };
+    let recording = args.record.start_sim(&args.level, &solver, (ai, &model_params), header_human, seed)?;
+    if let Err(f) = started {
+        return Err(stopped(recording, f));
+    }
+    let named = Named { robot: model_params.agent.clone(), human: header_human_agent };
+    let seats = Seats { model, human: sim_human };
     match recording {
         None => {
             let session = Session::new(solver, human.present());
-            let (_, text) =
-                play_out(&args, &level, Sim::build_on(session, ai, human, &model_params, &human_params, seed), joint_optimum, timer)?;
+            let (_, text) = play_out(&args, &level, &named, seats.on(session), joint_optimum, timer).map_err(|stop| match stop {
+                Stop::Error(e) => e,
+                Stop::Agent(_, f) => agent_error(f),
+            })?;
             print!("{text}");
             Ok(())
         }
-        Some(rec) => {
-            let (sim, text) =
-                play_out(&args, &level, Sim::build_on(rec, ai, human, &model_params, &human_params, seed), joint_optimum, timer)?;
-            finish_recording(sim.into_inner(), joint_optimum)?;
-            print!("{text}");
-            Ok(())
-        }
+        Some(rec) => match play_out(&args, &level, &named, seats.on(rec), joint_optimum, timer) {
+            Ok((sim, text)) => {
+                finish_recording(sim.into_inner(), joint_optimum)?;
+                print!("{text}");
+                Ok(())
+            }
+            Err(Stop::Error(e)) => Err(e),
+            Err(Stop::Agent(sim, f)) => Err(stopped(Some(sim.into_inner()), f)),
+        },
+    }
+}
+
+/// Both players, built and (outside agents) started.
+struct Seats {
+    model: Box<dyn AiModel>,
+    human: Option<Box<dyn SimHuman>>,
+}
+
+impl Seats {
+    fn on<S: Stepper>(self, session: S) -> Sim<S> {
+        Sim::on(session, self.model, self.human)
+    }
+}
+
+/// The outside agents of the seats, with the names they gave.
+struct Named {
+    robot: Option<AgentSpec>,
+    human: Option<AgentSpec>,
+}
+
+/// Why [`play_out`] stopped short: an error, or an outside agent's failure
+/// (with the sim, whose recording is then closed).
+enum Stop<S: Stepper> {
+    Error(CliError),
+    Agent(Sim<S>, cobot::agent::exec::AgentFailure),
+}
+
+/// The error of an outside agent's failure, after the recording (if any)
+/// is closed as a valid incomplete episode that says why.
+fn stopped(recording: Option<cobot::episode::RecordingSession>, f: cobot::agent::exec::AgentFailure) -> CliError {
+    let Some(rec) = recording else { return agent_error(f) };
+    let (path, t) = (rec.path().to_path_buf(), rec.t());
+    match rec.stop_with(&f.summary()) {
+        Ok(()) => CliError::Other(format!("{f}\nthe episode up to t={t} is recorded, incomplete, in {}", path.display())),
+        Err(e) => CliError::Other(format!("{f}\n{}", record_error(e))),
     }
 }
 
@@ -152,15 +232,21 @@ pub fn run(args: Args) -> CliResult {
 fn play_out<S: Stepper>(
     args: &Args,
     level: &Level,
+    seats: &Named,
     mut sim: Sim<S>,
     joint_optimum: u32,
     mut timer: super::args::DecisionTimer,
-) -> Result<(Sim<S>, String), CliError> {
+) -> Result<(Sim<S>, String), Stop<S>> {
     use std::fmt::Write;
     let mut text = String::new();
     let mut rows = Vec::new();
-    while let Some(played) = sim.try_step(&mut timer).map_err(record_error)? {
-        rows.push(row(level, &played, args.human.kind.present()));
+    loop {
+        match sim.try_step(&mut timer) {
+            Ok(Some(played)) => rows.push(row(level, &played, args.human.kind.present())),
+            Ok(None) => break,
+            Err(StepError::Record(e)) => return Err(Stop::Error(record_error(e))),
+            Err(StepError::Agent(f)) => return Err(Stop::Agent(sim, f)),
+        }
     }
     let summary = sim.summary(joint_optimum);
     let mut times = sim.decide_ns().to_vec();
@@ -173,8 +259,10 @@ fn play_out<S: Stepper>(
     if args.json {
         let out = SimJson {
             level: &level.name,
-            model: args.model,
+            model: args.model.kind,
             human: args.human.kind,
+            robot_agent: seats.robot.as_ref(),
+            human_agent: seats.human.as_ref(),
             seed: args.seed,
             collisions: level.collisions,
             summary: &summary,
@@ -192,9 +280,9 @@ fn play_out<S: Stepper>(
         level.width,
         level.height,
         level.n_items(),
-        args.model.name(),
-        args.model.thesis_name(),
-        args.human.kind.name(),
+        seats.robot.as_ref().map_or(args.model.kind.name().to_string(), |a| a.describe()),
+        args.model.kind.thesis_name(),
+        seats.human.as_ref().map_or(args.human.kind.name().to_string(), |a| format!("exec {}", a.describe())),
         args.seed,
         level.collisions
     );

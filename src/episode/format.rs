@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::agent::exec::AgentSpec;
 use crate::ai::{Explanation, ModelKind, ModelParams};
 use crate::human::{HumanKind, HumanParams};
 use crate::level::Level;
@@ -21,6 +22,9 @@ pub enum HumanSpec {
     Person,
     /// A simulated human (`HumanKind::None`: no human on the grid).
     Simulated { model: HumanKind, params: HumanParams },
+    /// An outside program (`--human exec:CMD`): its command and the name it
+    /// gave. Its actions are taken as given, like a person's.
+    Agent(AgentSpec),
 }
 
 impl HumanSpec {
@@ -34,6 +38,7 @@ impl HumanSpec {
         match self {
             HumanSpec::Person => "person".into(),
             HumanSpec::Simulated { model, .. } => model.name().into(),
+            HumanSpec::Agent(_) => HumanKind::Exec.name().into(),
         }
     }
 }
@@ -181,12 +186,23 @@ pub enum EventRecord {
     Resume {
         t: u32,
     },
+    /// The episode stopped before its end because a player failed (an
+    /// outside agent: late, gone, garbled); nothing follows, and the file
+    /// is a valid incomplete episode that says why.
+    Stopped {
+        t: u32,
+        reason: String,
+    },
 }
 
 impl EventRecord {
     pub fn t(&self) -> u32 {
         match *self {
-            EventRecord::ModelChange { t, .. } | EventRecord::Restart { t } | EventRecord::Pause { t } | EventRecord::Resume { t } => t,
+            EventRecord::ModelChange { t, .. }
+            | EventRecord::Restart { t }
+            | EventRecord::Pause { t }
+            | EventRecord::Resume { t }
+            | EventRecord::Stopped { t, .. } => t,
         }
     }
 }

@@ -266,6 +266,7 @@ fn parse_from(reader: impl std::io::BufRead, file: &str) -> Result<Episode, Epis
     };
     let completeness = match (&r.footer, torn) {
         (_, Some(n)) => Completeness::Incomplete(format!("the last line (line {n}) is cut off")),
+        (None, None) if r.stopped.is_some() => Completeness::Incomplete(r.stopped.clone().expect("checked")),
         (None, None) => Completeness::Incomplete("no footer: the episode was not finished".into()),
         (Some(_), None) => Completeness::Complete,
     };
@@ -282,6 +283,8 @@ struct Replayer {
     model: ModelKind,
     footer: Option<Footer>,
     footer_line: Option<usize>,
+    /// Why the episode stopped early, from its `stopped` event.
+    stopped: Option<String>,
 }
 
 impl Replayer {
@@ -298,13 +301,16 @@ impl Replayer {
         let level = embedded_level(&header)?;
         let start = if header.human.present() { JointState::start(&level) } else { JointState::start_solo(&level, Agent::Robot) };
         let model = header.model;
-        Ok(Replayer { header, level, start, attempts: vec![Attempt::new(start)], model, footer: None, footer_line: None })
+        Ok(Replayer { header, level, start, attempts: vec![Attempt::new(start)], model, footer: None, footer_line: None, stopped: None })
     }
 
     /// One line after the header: checked against the rules and kept.
     fn line(&mut self, number: usize, value: serde_json::Value) -> Result<(), String> {
         if self.footer.is_some() {
             return Err("more lines after the footer".into());
+        }
+        if self.stopped.is_some() {
+            return Err("more lines after the episode stopped (its \"stopped\" event)".into());
         }
         let kind = kind_of(&value).map(str::to_string);
         let record: Record = serde_json::from_value(value).map_err(|e| match &kind {
@@ -346,6 +352,9 @@ impl Replayer {
                         return Err(format!("model change from {} but the model in use is {}", from.name(), model.name()));
                     }
                     *model = to;
+                }
+                if let EventRecord::Stopped { t, reason } = &e {
+                    self.stopped = Some(format!("stopped at t={t}: {}", printable(reason)));
                 }
                 let restart = matches!(e, EventRecord::Restart { .. });
                 attempt.events.push(e);

@@ -180,7 +180,8 @@ impl RecordingSession {
         io::Error::new(e.kind(), message)
     }
 
-    fn t(&self) -> u32 {
+    /// Steps taken so far in the current attempt.
+    pub fn t(&self) -> u32 {
         self.session.t() as u32
     }
 
@@ -250,6 +251,16 @@ impl RecordingSession {
         self.write(&Record::Event(EventRecord::Restart { t: self.t() }))?;
         self.session = Session::new(self.session.solver().clone(), self.human_present);
         Ok(())
+    }
+
+    /// Ends the recording of an episode that stopped before its end because
+    /// a player failed (`reason`, e.g. an outside agent's failure): a
+    /// `stopped` event and no footer, so that the file loads as a valid
+    /// incomplete episode that says why.
+    pub fn stop_with(mut self, reason: &str) -> io::Result<()> {
+        let event = EventRecord::Stopped { t: self.t(), reason: reason.to_string() };
+        self.write(&Record::Event(event))?;
+        self.file.sync().map_err(|e| with_path(&self.path, e))
     }
 
     /// Ends the episode (as quit if it is not over) and writes the footer,

@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 use crate::agent::Context;
+use crate::agent::exec::{AgentFailure, AgentSpec, ExecAgent};
 use crate::solver::Solver;
 use crate::world::Action;
 
@@ -20,6 +21,16 @@ pub mod yielding;
 pub trait SimHuman: Send {
     fn kind(&self) -> HumanKind;
     fn act(&mut self, ctx: &Context) -> Action;
+    /// [`SimHuman::act`] for a player that can fail: an outside agent
+    /// ([`crate::agent::exec`]); the simulated humans never do.
+    fn try_act(&mut self, ctx: &Context) -> Result<Action, AgentFailure> {
+        Ok(self.act(ctx))
+    }
+    /// The outside agent playing the seat (`--human exec:CMD`), to start
+    /// it, name it and tell it the end.
+    fn exec(&mut self) -> Option<&mut ExecAgent> {
+        None
+    }
 }
 
 /// Parameters of the simulated humans that have them.
@@ -37,11 +48,15 @@ pub struct HumanParams {
     pub conflict: HumanConflict,
     /// `profile`: probability per step that it idles (waits).
     pub idle: f64,
+    /// `exec`: the outside agent in the human's seat (`--human exec:CMD`).
+    /// Episode headers record it in [`crate::episode::HumanSpec::Agent`].
+    #[serde(skip)]
+    pub agent: Option<AgentSpec>,
 }
 
 impl Default for HumanParams {
     fn default() -> Self {
-        HumanParams { beta: 2.0, switch: fickle::DEFAULT_SWITCH, conflict: HumanConflict::Push, idle: 0.0 }
+        HumanParams { beta: 2.0, switch: fickle::DEFAULT_SWITCH, conflict: HumanConflict::Push, idle: 0.0, agent: None }
     }
 }
 
@@ -92,6 +107,11 @@ pub enum HumanKind {
     StaticSkip,
     /// Fitted from people's play (`cobot fit`, `--human profile:FILE`): the human model of bayes/mcts with an idle probability.
     Profile,
+    /// An outside program in the human's seat (`--human exec:CMD`, the
+    /// agent protocol of `assets/AGENTS.md`); its command is in
+    /// [`HumanParams::agent`].
+    #[value(skip)]
+    Exec,
 }
 
 impl HumanKind {
@@ -116,7 +136,7 @@ impl HumanKind {
     /// Whether this human plans its way (every one on the grid but `random`):
     /// the ones `--human-conflict` applies to.
     pub fn plans(self) -> bool {
-        !matches!(self, HumanKind::None | HumanKind::Random | HumanKind::Profile)
+        !matches!(self, HumanKind::None | HumanKind::Random | HumanKind::Profile | HumanKind::Exec)
     }
 
     /// Whether this human is on the grid.
@@ -139,6 +159,10 @@ impl HumanKind {
             HumanKind::Fickle => Box::new(fickle::Fickle::new(solver, params.switch, seed)),
             HumanKind::StaticSkip => Box::new(planning::SkippingHuman::new()),
             HumanKind::Profile => Box::new(profile::Profile::new(params, seed)),
+            HumanKind::Exec => {
+                let spec = params.agent.clone().expect("the exec human is built with its command (HumanParams::agent)");
+                return Some(Box::new(ExecAgent::new(spec, crate::world::Agent::Human, seed)));
+            }
         };
         Some(match params.conflict {
             HumanConflict::Yield if self.plans() => Box::new(yielding::Yielding::new(human)),

@@ -134,7 +134,10 @@ fn worker(solver: Arc<Solver>, factory: ModelFactory, jobs: Receiver<Job>, answe
                 let result = match built {
                     Ok(m) => {
                         let ctx = Context { solver: &solver, states: &states, actions: &actions };
-                        catch_unwind(AssertUnwindSafe(|| m.decide(&ctx))).map_err(|p| panic_message(&*p))
+                        // An outside agent (`exec:`) can fail: its failure stops the robot like a panic.
+                        catch_unwind(AssertUnwindSafe(|| m.try_decide(&ctx).map_err(|f| f.to_string())))
+                            .map_err(|p| panic_message(&*p))
+                            .and_then(|r| r)
                     }
                     Err(e) => Err(e.clone()),
                 };
