@@ -119,7 +119,8 @@ pub struct ModelParams {
     /// `exec`: the outside agent in the robot's seat (`--model exec:CMD`),
     /// with the name it gave; episode headers record it here.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub agent: Option<AgentSpec>,
+    /// (Boxed: it is rare, and the header holds these parameters.)
+    pub agent: Option<Box<AgentSpec>>,
 }
 
 impl Default for ModelParams {
@@ -264,7 +265,7 @@ impl ModelKind {
             ModelKind::Mcts => Box::new(mcts::Mcts::new(solver, params.mcts(), params.clock.clone(), seed)),
             ModelKind::StaticSkip => return Box::new(static_plan::SkippingPlan::new(Agent::Robot)),
             ModelKind::Exec => {
-                let spec = params.agent.clone().expect("the exec model is built with its command (ModelParams::agent)");
+                let spec = *params.agent.clone().expect("the exec model is built with its command (ModelParams::agent)");
                 return Box::new(ExecAgent::new(spec, Agent::Robot, seed));
             }
         };

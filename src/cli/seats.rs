@@ -59,7 +59,7 @@ impl AgentArgs {
     /// parameters, with the timeout.
     pub fn apply(&self, model: Option<&AgentSpec>, human: Option<&AgentSpec>, mp: &mut ModelParams, hp: &mut HumanParams) {
         let with_timeout = |a: &AgentSpec| AgentSpec { timeout_ms: self.agent_timeout_ms, ..a.clone() };
-        mp.agent = model.map(with_timeout);
+        mp.agent = model.map(with_timeout).map(Box::new);
         hp.agent = human.map(with_timeout);
     }
 

@@ -55,7 +55,8 @@ pub struct Args {
     /// The simulated human (`none`: the robot alone), `profile:FILE`: the
     /// human fitted by `cobot fit`, or `exec:CMD`: an outside program in the
     /// human's seat [possible values: none, static, greedy, goal, joint,
-    /// boltzmann, random, fickle, static-skip, profile:FILE, exec:CMD].
+    /// boltzmann, random, fickle, static-skip, hesitant, stubborn,
+    /// greedy-unstuck, lingering, racer, farthest, profile:FILE, exec:CMD].
     #[arg(long, default_value = "goal", value_parser = super::beyond::HumanChoice::parse)]
     pub human: super::beyond::HumanChoice,
     /// Seed of every random choice of the episode.
@@ -156,7 +157,7 @@ pub fn run(args: Args) -> CliResult {
     let (mut model, mut sim_human) = cobot::sim::players(&solver, ai, human, &model_params, &human_params, seed);
     // Outside agents start before the recording, which names them.
     let started = start_agents(&level, &mut *model, sim_human.as_mut());
-    model_params.agent = model.exec().map(|a| a.spec().clone());
+    model_params.agent = model.exec().map(|a| Box::new(a.spec().clone()));
     let header_human = human_spec(sim_human.as_mut(), human, &human_params);
     let header_human_agent = match &header_human {
         cobot::episode::HumanSpec::Agent(a) => Some(a.clone()),
@@ -166,14 +167,14 @@ pub fn run(args: Args) -> CliResult {
     if let Err(f) = started {
         return Err(stopped(recording, f));
     }
-    let named = Named { robot: model_params.agent.clone(), human: header_human_agent };
+    let named = Named { robot: model_params.agent.as_deref().cloned(), human: header_human_agent };
     let seats = Seats { model, human: sim_human };
     match recording {
         None => {
             let session = Session::new(solver, human.present());
             let (_, text) = play_out(&args, &level, &named, seats.on(session), joint_optimum, timer).map_err(|stop| match stop {
                 Stop::Error(e) => e,
-                Stop::Agent(_, f) => agent_error(f),
+                Stop::Agent(stopped) => agent_error(stopped.1),
             })?;
             print!("{text}");
             Ok(())
@@ -185,7 +186,10 @@ pub fn run(args: Args) -> CliResult {
                 Ok(())
             }
             Err(Stop::Error(e)) => Err(e),
-            Err(Stop::Agent(sim, f)) => Err(stopped(Some(sim.into_inner()), f)),
+            Err(Stop::Agent(s)) => {
+                let (sim, f) = *s;
+                Err(stopped(Some(sim.into_inner()), f))
+            }
         },
     }
 }
@@ -212,7 +216,7 @@ struct Named {
 /// (with the sim, whose recording is then closed).
 enum Stop<S: Stepper> {
     Error(CliError),
-    Agent(Sim<S>, cobot::agent::exec::AgentFailure),
+    Agent(Box<(Sim<S>, cobot::agent::exec::AgentFailure)>),
 }
 
 /// The error of an outside agent's failure, after the recording (if any)
@@ -245,7 +249,7 @@ fn play_out<S: Stepper>(
             Ok(Some(played)) => rows.push(row(level, &played, args.human.kind.present())),
             Ok(None) => break,
             Err(StepError::Record(e)) => return Err(Stop::Error(record_error(e))),
-            Err(StepError::Agent(f)) => return Err(Stop::Agent(sim, f)),
+            Err(StepError::Agent(f)) => return Err(Stop::Agent(Box::new((sim, f)))),
         }
     }
     let summary = sim.summary(joint_optimum);
