@@ -57,10 +57,11 @@ fn levels_of(set: LevelSet) -> Result<Vec<Problem>, CliError> {
 
 /// The human of a `--human` value with the matrix's parameters (`yield`
 /// planning humans), or why it cannot be played here.
-fn seat(spec: &'static str, base: &cobot::human::HumanParams) -> Result<Seat, String> {
+fn seat(spec: &'static str, base: &cobot::human::HumanParams, agents: &super::seats::AgentArgs) -> Result<Seat, String> {
     let choice = HumanChoice::parse(spec)?;
     let mut params = base.clone();
     choice.apply(&mut params).map_err(|e| format!("{e:?}"))?;
+    agents.apply_headless(None, choice.agent.as_ref(), &mut cobot::ai::ModelParams::default(), &mut params);
     Ok(Seat { spec, kind: choice.kind, params })
 }
 
@@ -109,13 +110,14 @@ fn play_part(
     sets: &BTreeMap<String, Vec<(Problem, u32)>>,
     base: &cobot::human::HumanParams,
     model_params: &cobot::ai::ModelParams,
+    agents: &super::seats::AgentArgs,
     pool: &rayon::ThreadPool,
 ) -> Vec<Line> {
     let mut seats: Vec<Seat> = Vec::new();
     let plays = part.plays();
     for (_, humans) in &plays {
         for &spec in *humans {
-            match seat(spec, base) {
+            match seat(spec, base, agents) {
                 Ok(s) => seats.push(s),
                 Err(why) => eprintln!("cobot bench --targets: {} part: not played: {spec}: {why}", part.name()),
             }
@@ -136,7 +138,10 @@ fn play_part(
                 let seat = &seats[*i];
                 let pairings: Vec<_> = MODELS.iter().map(|&m| (m, seat.kind)).collect();
                 let figures = run_level(p, *t, &pairings, STOCHASTIC_EPISODES, (model_params, &seat.params), &mut cobot::sim::untimed);
-                (*i, figures.episodes)
+                // An outside agent that fails stops its level: said on
+                // stderr, and the level is left out of that human's rows.
+                let figures = figures.map_err(|f| eprintln!("cobot bench --targets: {} on {}: {}", seat.spec, p.level.name, f.summary()));
+                (*i, figures.map(|f| f.episodes).unwrap_or_default())
             })
             .collect()
     });
@@ -166,7 +171,7 @@ pub fn run(args: &Args) -> CliResult {
     let baseline = read_baseline(&baseline_path)?;
     let sets = solved_sets(args, &pool)?;
     let parts: Vec<Part> = args.part.map_or_else(|| vec![Part::Tuning, Part::HeldOut], |p| vec![p]);
-    let lines: Vec<Line> = parts.iter().flat_map(|&part| play_part(part, &sets, &base, &model_params, &pool)).collect();
+    let lines: Vec<Line> = parts.iter().flat_map(|&part| play_part(part, &sets, &base, &model_params, &args.agents, &pool)).collect();
     let wall_s = started.elapsed().as_secs_f64();
     let base_c = |l: &Line| baseline.get(&(l.part.name().to_string(), l.ai.name().to_string(), l.human.to_string())).copied();
     if args.format == Format::Csv {
