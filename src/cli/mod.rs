@@ -26,6 +26,7 @@ mod bench_reading;
 mod bench_times;
 mod beyond;
 mod episodes;
+mod export;
 mod fit;
 mod generate;
 mod levels;
@@ -148,6 +149,7 @@ pub enum Command {
     Analyze(analyze::Args),
     Replay(replay::Args),
     Episodes(episodes::Args),
+    Export(export::Args),
     Levels(levels::Args),
     Gen(generate::Args),
     SolverBench(solver_bench::Args),
@@ -163,6 +165,7 @@ pub fn run(cli: Cli) -> CliResult {
         Some(Command::SolverBench(a)) => solver_bench::run(a),
         Some(Command::Replay(a)) => replay::run(a),
         Some(Command::Episodes(a)) => episodes::run(a),
+        Some(Command::Export(a)) => export::run(a),
         Some(Command::Sim(a)) => sim::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::Analyze(a)) => analyze::run(a),
