@@ -6,12 +6,13 @@
 use serde::Serialize;
 use std::sync::Arc;
 
+use crate::agent::exec::AgentFailure;
 use crate::ai::{ModelKind, ModelParams};
 use crate::generate::{SetStyle, problem_seed, set_level};
 use crate::human::{HumanKind, HumanParams};
 use crate::level::{Level, LevelError};
 use crate::metrics::{Collisions, Measures, Trace};
-use crate::sim::{Sim, Timer, untimed};
+use crate::sim::{Sim, StepError, Timer, untimed};
 use crate::solver::Solver;
 use crate::stats::{PairedTest, ci95, holm, mean, median, percentile};
 
@@ -175,7 +176,7 @@ pub fn episodes_of(human: HumanKind, per_level: usize) -> usize {
 /// (solved by the caller, within its budget), each [`episodes_of`] times
 /// (`per_level` with a stochastic human), timing the model with `time`,
 /// plus the untimed `joint` episodes that C_bsr needs and the pairings
-/// lack.
+/// lack. An outside agent's failure (`exec:` seats) ends the level.
 pub fn run_level(
     problem: &Problem,
     joint_optimum: u32,
@@ -183,43 +184,45 @@ pub fn run_level(
     per_level: usize,
     (model_params, human_params): (&ModelParams, &HumanParams),
     time: Timer,
-) -> LevelFigures {
+) -> Result<LevelFigures, AgentFailure> {
     let solver = Arc::new(Solver::new(&problem.level));
     let play = |ai, human, k, time: Timer| {
         let mut sim = Sim::build(solver.clone(), ai, human, model_params, human_params, episode_seed(problem.seed, k));
-        sim.run(time);
+        sim.try_run(time).map_err(|e| match e {
+            StepError::Agent(f) => f,
+            StepError::Record(_) => unreachable!("a session without a file cannot fail to step"),
+        })?;
         let summary = sim.summary(joint_optimum);
-        (summary.steps, summary.success, sim.decide_ns().to_vec(), episode_measures(&sim))
+        Ok((summary.steps, summary.success, sim.decide_ns().to_vec(), episode_measures(&sim)))
     };
     let runs: Vec<(Pairing, usize)> =
         pairings.iter().flat_map(|&(a, h)| (0..episodes_of(h, per_level)).map(move |k| ((a, h), k))).collect();
-    let played: Vec<_> = runs.iter().map(|&((a, h), k)| play(a, h, k, &mut *time)).collect();
-    let ideal = |human: HumanKind, k: usize| -> usize {
+    let played: Vec<_> = runs.iter().map(|&((a, h), k)| play(a, h, k, &mut *time)).collect::<Result<_, AgentFailure>>()?;
+    let ideal = |human: HumanKind, k: usize| -> Result<usize, AgentFailure> {
         if !human.present() {
-            return joint_optimum as usize;
+            return Ok(joint_optimum as usize);
         }
         match runs.iter().position(|&r| r == ((ModelKind::Joint, human), k)) {
-            Some(i) => played[i].0,
-            None => play(ModelKind::Joint, human, k, &mut untimed).0,
+            Some(i) => Ok(played[i].0),
+            None => Ok(play(ModelKind::Joint, human, k, &mut untimed)?.0),
         }
     };
-    let episodes = runs
-        .iter()
-        .zip(&played)
-        .map(|(&((ai, human), episode), (steps, success, decide_ns, (collisions, measures)))| EpisodeFigures {
+    let mut episodes = Vec::with_capacity(runs.len());
+    for (&((ai, human), episode), (steps, success, decide_ns, (collisions, measures))) in runs.iter().zip(&played) {
+        episodes.push(EpisodeFigures {
             ai,
             human,
             episode,
             steps: *steps,
             success: *success,
             c: crate::session::score(joint_optimum, *steps),
-            c_bsr: if *steps == 0 { 1.0 } else { ideal(human, episode) as f64 / *steps as f64 },
+            c_bsr: if *steps == 0 { 1.0 } else { ideal(human, episode)? as f64 / *steps as f64 },
             decide_ns: decide_ns.clone(),
             collisions: *collisions,
             measures: *measures,
-        })
-        .collect();
-    LevelFigures { n: problem.n, joint_optimum, episodes }
+        });
+    }
+    Ok(LevelFigures { n: problem.n, joint_optimum, episodes })
 }
 
 /// The collision and the fluency measures of a played episode.
