@@ -731,3 +731,65 @@ fn concurrent_first_starts_in_one_directory_are_safe() {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
+
+/// A synthetic within-subject study: 12 participants x 2 conditions x 2
+/// levels, played by the fickle human (its seed is the trial's), rated with
+/// a participant effect. The report's paired CIs match an independent
+/// computation from the exported per-participant means
+/// (`tests/paired_ci.py`, Python's standard library only), and the
+/// per-condition CI of C over participants' means is printed beside the
+/// one over trials it replaced.
+#[test]
+fn a_synthetic_12_participant_study_matches_an_independent_computation() {
+    let dir = tempdir();
+    let p = parse(BASE).unwrap();
+    for n in 1..=12u64 {
+        let mut s = ParticipantSession::open(&dir, p.clone(), &format!("P{n:02}"), T0).unwrap();
+        for i in 0..s.trials.len() {
+            play_trial(&mut s, i, HumanKind::Fickle);
+            let cond = s.trials[i].condition as i64;
+            for q in &p.questions {
+                let v = (2 + (n as i64 * 7 + i as i64 * 3) % 4 + cond * (n as i64 % 3)).clamp(1, 7);
+                s.answer(Some(i), &q.id, v, T0).unwrap();
+            }
+        }
+    }
+    let data = StudyData::read(&dir).unwrap();
+    assert!(data.problems.is_empty() && data.rows.len() == 48, "{:?}", data.problems);
+    let means = dir.with_extension("means.csv");
+    let out = cobot(&["study", "report", dir.to_str().unwrap(), "--means", means.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let py = std::process::Command::new("python3").arg("tests/paired_ci.py").arg(&means).output().expect("python3 runs");
+    assert!(py.status.success(), "{}", String::from_utf8_lossy(&py.stderr));
+    let summary = summarise(&data);
+    let independent: Vec<serde_json::Value> =
+        String::from_utf8(py.stdout).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(independent.len(), summary.paired.len());
+    for (want, got) in independent.iter().zip(&summary.paired) {
+        assert_eq!(
+            (want["a"].as_str(), want["b"].as_str(), want["measure"].as_str()),
+            (Some(got.a.as_str()), Some(got.b.as_str()), Some(got.measure.as_str()))
+        );
+        assert_eq!(want["n"].as_u64(), Some(12));
+        let d = &got.test.diff;
+        for (w, g) in [("mean", d.mean), ("low", d.ci_low), ("high", d.ci_high)] {
+            let w = want[w].as_f64().unwrap();
+            assert!((w - g.unwrap()).abs() < 1e-6, "{}: {w} vs {g:?}", got.measure);
+        }
+    }
+    for c in &summary.conditions {
+        let trials: Vec<f64> = data.valid_rows().filter(|r| r.condition == c.condition).filter_map(|r| r.c).collect();
+        let naive = cobot::stats::Estimate::of(&trials);
+        let width = |e: &cobot::stats::Estimate| e.ci_high.unwrap() - e.ci_low.unwrap();
+        eprintln!(
+            "{}: C {:.4}, 95% CI width over 12 participants' means {:.4}, over 24 trials as if independent {:.4}",
+            c.condition,
+            c.c.mean.unwrap(),
+            width(&c.c),
+            width(&naive)
+        );
+        assert_eq!((c.participants, c.n, c.c.n), (12, 24, 12));
+    }
+    std::fs::remove_file(&means).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+}
