@@ -27,6 +27,7 @@ mod bench_targets;
 mod bench_times;
 mod beyond;
 mod episodes;
+mod export;
 mod fit;
 mod generate;
 mod levels;
@@ -150,6 +151,7 @@ pub enum Command {
     Analyze(analyze::Args),
     Replay(replay::Args),
     Episodes(episodes::Args),
+    Export(export::Args),
     Levels(levels::Args),
     Gen(generate::Args),
     SolverBench(solver_bench::Args),
@@ -165,6 +167,7 @@ pub fn run(cli: Cli) -> CliResult {
         Some(Command::SolverBench(a)) => solver_bench::run(a),
         Some(Command::Replay(a)) => replay::run(a),
         Some(Command::Episodes(a)) => episodes::run(a),
+        Some(Command::Export(a)) => export::run(a),
         Some(Command::Sim(a)) => sim::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::Analyze(a)) => analyze::run(a),
