@@ -24,6 +24,8 @@ pub mod solver;
 pub mod stats;
 pub mod study;
 pub mod targets;
+#[cfg(feature = "serve")]
+pub mod serve;
 #[cfg(feature = "tui")]
 pub mod tui;
 pub mod world;

@@ -32,6 +32,8 @@ mod levels;
 mod play;
 mod plot;
 mod replay;
+#[cfg(feature = "serve")]
+mod serve;
 mod sim;
 mod solve;
 mod solver_bench;
@@ -152,6 +154,8 @@ pub enum Command {
     SolverBench(solver_bench::Args),
     Study(study::Args),
     Fit(fit::Args),
+    #[cfg(feature = "serve")]
+    Serve(serve::Args),
 }
 
 pub fn run(cli: Cli) -> CliResult {
@@ -167,6 +171,8 @@ pub fn run(cli: Cli) -> CliResult {
         Some(Command::Analyze(a)) => analyze::run(a),
         Some(Command::Study(a)) => study::run(a),
         Some(Command::Fit(a)) => fit::run(a),
+        #[cfg(feature = "serve")]
+        Some(Command::Serve(a)) => serve::run(a),
         #[cfg(feature = "tui")]
         Some(Command::Play(a)) => play::run(a),
         #[cfg(feature = "tui")]

@@ -76,7 +76,7 @@ pub struct Args {
 
 /// The picker's levels: every shipped level, and the level given on the
 /// command line (selected) when it is not one of them.
-fn picker_levels(arg: Option<&Path>, collisions: super::CollisionsArg) -> Result<(Vec<LevelEntry>, Option<usize>), CliError> {
+pub(super) fn picker_levels(arg: Option<&Path>, collisions: super::CollisionsArg) -> Result<(Vec<LevelEntry>, Option<usize>), CliError> {
     let mut levels: Vec<(Level, Option<String>)> = Vec::new();
     for s in shipped::LEVELS {
         levels.push((shipped::load(s)?, Some(format!("levels/{}", s.file))));
@@ -117,14 +117,14 @@ fn best_scores(levels: &mut [LevelEntry], dir: &Path, budget: &BudgetArgs) {
     }
 }
 
-fn clock_seed() -> u64 {
+pub(super) fn clock_seed() -> u64 {
     std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
 }
 
 /// Checks before the terminal is taken (where a message would be cut) that
 /// episodes can be recorded in `dir`: it is a directory, or can be made one,
 /// and a file can be created in it.
-fn check_episodes_dir(dir: &Path) -> CliResult {
+pub(super) fn check_episodes_dir(dir: &Path) -> CliResult {
     let fail = |why: String| {
         CliError::Input(format!(
             "cannot record episodes in {}: {why}; give --episodes DIR elsewhere or play with --no-record",

@@ -34,7 +34,7 @@ pub struct Args {
 }
 
 /// The default study directory: `study-<name>` with the name made file-safe.
-fn default_dir(p: &Protocol) -> PathBuf {
+pub(super) fn default_dir(p: &Protocol) -> PathBuf {
     let slug: String = p.name.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' }).collect();
     let slug: Vec<&str> = slug.split('-').filter(|s| !s.is_empty()).collect();
     PathBuf::from(format!("study-{}", slug.join("-")))

@@ -108,6 +108,13 @@ pub struct Protocol {
     /// The panel shows par and the steps over it during a trial (`show_score
     /// = true`); by default nothing tells the participant how well they do.
     pub show_score: bool,
+    /// The code shown at the end of a session (`completion_code`), e.g. the
+    /// one a recruiting platform such as Prolific gives; letters, digits,
+    /// '_' and '-'.
+    pub completion_code: Option<String>,
+    /// Where `cobot serve` sends the participant's browser after the last
+    /// page (`completion_url`, http or https), e.g. Prolific's completion link.
+    pub completion_url: Option<String>,
     /// Every trial's seed derives from it, the participant and the trial.
     pub seed: u64,
     /// The file's text, whole (a study directory keeps a copy).
@@ -157,6 +164,8 @@ struct RawProtocol {
     free_text: Option<RawFreeText>,
     #[serde(default)]
     show_score: bool,
+    completion_code: Option<Spanned<String>>,
+    completion_url: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -188,6 +197,14 @@ struct RawQuestion {
 struct RawFreeText {
     id: String,
     text: String,
+}
+
+/// An address a browser may be sent to: http(s), printable ASCII, nothing
+/// that could leave a quoted attribute or a JSON string.
+fn valid_url(u: &str) -> bool {
+    (u.starts_with("https://") || u.starts_with("http://"))
+        && u.len() <= 2000
+        && u.chars().all(|c| c.is_ascii_graphic() && !matches!(c, '"' | '\\' | '<' | '>' | '\'' | '`'))
 }
 
 /// Where errors point: the file's name and text.
@@ -264,6 +281,20 @@ impl Protocol {
         {
             return Err(src.nowhere(format!("the free-text question's id \"{}\" is empty or already taken", f.id)));
         }
+        let completion_code = match raw.completion_code {
+            Some(c) if !(1..=64).contains(&c.get_ref().len())
+                || !c.get_ref().chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-') =>
+            {
+                return Err(src.at(c.span(), "completion_code must be 1 to 64 letters, digits, '_' or '-'"));
+            }
+            c => c.map(Spanned::into_inner),
+        };
+        let completion_url = match raw.completion_url {
+            Some(u) if !valid_url(u.get_ref()) => {
+                return Err(src.at(u.span(), "completion_url must be an http:// or https:// address without spaces or quotes"));
+            }
+            u => u.map(Spanned::into_inner),
+        };
         Ok(Protocol {
             name: raw.name.into_inner(),
             version: raw.version.into_inner(),
@@ -277,6 +308,8 @@ impl Protocol {
             end_questions,
             free_text,
             show_score: raw.show_score,
+            completion_code,
+            completion_url,
             seed: raw.seed,
             source: text.to_string(),
         })

@@ -285,14 +285,18 @@ impl StudyScreen {
                 ];
                 (self.title(None), body)
             }
-            Phase::Thanks => (
-                "Thank you".into(),
-                vec![
-                    Line::raw("Thank you for taking part! Your session is complete."),
-                    Line::raw(""),
-                    Line::raw("Please tell the researcher that you are done."),
-                ],
-            ),
+            Phase::Thanks => {
+                let mut body = vec![Line::raw("Thank you for taking part! Your session is complete."), Line::raw("")];
+                if let Some(code) = &p.completion_code {
+                    body.extend([Line::raw("Your completion code:"), Line::styled(code.clone(), theme.title()), Line::raw("")]);
+                }
+                body.push(Line::raw(match &p.completion_url {
+                    // `cobot serve` sends the browser there when the session ends.
+                    Some(_) => "Press Enter to finish: your browser is sent back to the study's site.",
+                    None => "Please tell the researcher that you are done.",
+                }));
+                ("Thank you".into(), body)
+            }
             Phase::Failed(e) => (
                 "The session stopped".into(),
                 vec![
