@@ -17,6 +17,8 @@ pub mod human;
 pub mod level;
 pub mod metrics;
 pub mod printable;
+#[cfg(feature = "serve")]
+pub mod serve;
 pub mod session;
 pub mod shipped;
 pub mod sim;
@@ -24,8 +26,6 @@ pub mod solver;
 pub mod stats;
 pub mod study;
 pub mod targets;
-#[cfg(feature = "serve")]
-pub mod serve;
 #[cfg(feature = "tui")]
 pub mod tui;
 pub mod world;

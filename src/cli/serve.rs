@@ -15,6 +15,9 @@ use cobot::tui::par::{ParWorker, SolveFn};
 use cobot::tui::{Pace, Settings, Theme};
 
 use super::args::BudgetArgs;
+
+#[path = "serve_bench.rs"]
+mod bench;
 use super::{CliError, CliResult};
 
 /// Serve the game, or a study, to web browsers: one game per visitor.
@@ -31,7 +34,7 @@ use super::{CliError, CliResult};
 ///
 /// Examples: cobot serve --bind 127.0.0.1:8080;
 /// cobot serve --study assets/study-example.toml --dir study-data
-#[derive(clap::Args, Debug)]
+#[derive(clap::Args, Clone, Debug)]
 pub struct Args {
     /// The address to listen on.
     #[arg(long, value_name = "ADDR:PORT", default_value = "127.0.0.1:8080")]
@@ -86,12 +89,22 @@ pub struct Args {
     /// X-Forwarded-For header (for --per-address).
     #[arg(long)]
     pub behind_proxy: bool,
+    /// Instead of serving: the load benchmark. N clients on the loopback
+    /// at once, each playing the first level to its end (the human's half
+    /// of the joint optimum) at --bench-rate keys a second; prints the
+    /// key-to-frame latency, the memory per session, and checks every
+    /// episode as `replay --check` does.
+    #[arg(long, value_name = "N", value_parser = super::args::count(200), conflicts_with = "study")]
+    pub bench_clients: Option<usize>,
+    /// Keys a second of each benchmark client.
+    #[arg(long, value_name = "N", default_value_t = 10, requires = "bench_clients", value_parser = clap::value_parser!(u32).range(1..=100))]
+    pub bench_rate: u32,
     /// Log file (default: $XDG_STATE_HOME/cobot/cobot.log); levels from RUST_LOG.
     #[arg(long, value_name = "FILE")]
     pub log: Option<PathBuf>,
 }
 
-fn free_play(args: &Args) -> Result<(FreePlay, ParWorker), CliError> {
+pub(super) fn free_play(args: &Args) -> Result<(FreePlay, ParWorker), CliError> {
     let (levels, _) = super::play::picker_levels(None, args.collisions)?;
     let episodes = if args.no_record {
         None
@@ -122,6 +135,9 @@ pub fn run(args: Args) -> CliResult {
         return Ok(());
     }
     super::terminal::start_logging(args.log.as_deref())?;
+    if let Some(n) = args.bench_clients {
+        return bench::run(&args, n);
+    }
     let limits = Limits {
         sessions: args.max_sessions,
         per_address: args.per_address,
@@ -150,9 +166,8 @@ pub fn run(args: Args) -> CliResult {
         .build()
         .map_err(|e| CliError::Other(format!("cannot start the server's runtime: {e}")))?;
     runtime.block_on(async {
-        let listener = tokio::net::TcpListener::bind(args.bind)
-            .await
-            .map_err(|e| CliError::Input(format!("cannot listen on {}: {e}", args.bind)))?;
+        let listener =
+            tokio::net::TcpListener::bind(args.bind).await.map_err(|e| CliError::Input(format!("cannot listen on {}: {e}", args.bind)))?;
         let at = listener.local_addr().map_or(args.bind, |a| a);
         eprintln!("cobot serve: {what} at http://{at}/ (Ctrl-C stops it)");
         tracing::info!(%at, what, "serving");

@@ -83,7 +83,9 @@ mod tests {
     fn only_keys_and_sizes_are_messages() {
         assert_eq!(parse(r#"{"t":"size","cols":80,"rows":24}"#), Ok(Incoming::Size { cols: 80, rows: 24 }));
         assert!(matches!(parse(r#"{"t":"key","key":"a"}"#), Ok(Incoming::Key { .. })));
-        for junk in [r#"{"t":"file","path":"/etc/passwd"}"#, r#"{"t":"size","cols":-1,"rows":2}"#, "not json", r#"{"t":"key","key":"a","x":1}"#] {
+        for junk in
+            [r#"{"t":"file","path":"/etc/passwd"}"#, r#"{"t":"size","cols":-1,"rows":2}"#, "not json", r#"{"t":"key","key":"a","x":1}"#]
+        {
             assert!(parse(junk).is_err(), "{junk}");
         }
     }

@@ -12,6 +12,7 @@
 
 pub mod free;
 pub mod keys;
+pub mod load;
 pub mod study;
 pub mod token;
 
@@ -142,7 +143,14 @@ pub struct Server {
 
 impl Server {
     pub fn new(mode: Arc<dyn Mode>, limits: Limits) -> Arc<Server> {
-        Arc::new(Server { mode, limits, sessions: AtomicUsize::new(0), per_address: Mutex::default(), live: Mutex::default(), next_id: AtomicU64::new(0) })
+        Arc::new(Server {
+            mode,
+            limits,
+            sessions: AtomicUsize::new(0),
+            per_address: Mutex::default(),
+            live: Mutex::default(),
+            next_id: AtomicU64::new(0),
+        })
     }
 
     /// Sessions open now.
@@ -166,11 +174,7 @@ impl Server {
 
     /// The routes: the page, its assets and the WebSocket.
     pub fn router(self: &Arc<Self>) -> axum::Router {
-        axum::Router::new()
-            .route("/", get(page))
-            .route("/assets/{name}", get(asset))
-            .route("/ws", get(upgrade))
-            .with_state(self.clone())
+        axum::Router::new().route("/", get(page)).route("/assets/{name}", get(asset)).route("/ws", get(upgrade)).with_state(self.clone())
     }
 }
 
@@ -360,7 +364,8 @@ async fn session(server: Arc<Server>, slot: Slot, query: HashMap<String, String>
         let controls = out_tx.clone();
         let run = catch_unwind(AssertUnwindSafe(|| -> Result<Vec<Control>, String> {
             let mut app = mode.open(&thread_admission)?;
-            let backend = RemoteBackend::new(backend_size, move |bytes| out_tx.blocking_send(Out::Frame(bytes)).map_err(std::io::Error::other));
+            let backend =
+                RemoteBackend::new(backend_size, move |bytes| out_tx.blocking_send(Out::Frame(bytes)).map_err(std::io::Error::other));
             let mut terminal = Terminal::new(backend).map_err(|e| e.to_string())?;
             let _ = terminal.hide_cursor();
             let r = drive(&mut terminal, &mut app, events);

@@ -282,8 +282,9 @@ impl Protocol {
             return Err(src.nowhere(format!("the free-text question's id \"{}\" is empty or already taken", f.id)));
         }
         let completion_code = match raw.completion_code {
-            Some(c) if !(1..=64).contains(&c.get_ref().len())
-                || !c.get_ref().chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-') =>
+            Some(c)
+                if !(1..=64).contains(&c.get_ref().len())
+                    || !c.get_ref().chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-') =>
             {
                 return Err(src.at(c.span(), "completion_code must be 1 to 64 letters, digits, '_' or '-'"));
             }

@@ -72,8 +72,11 @@ impl<F: FnMut(Vec<u8>) -> io::Result<()>> Backend for RemoteBackend<F> {
     fn hide_cursor(&mut self) -> io::Result<()> {
         self.inner.hide_cursor()
     }
+    // Called when the terminal is dropped, often after the far side has
+    // gone: nothing to show it on then, and ratatui would print the error.
     fn show_cursor(&mut self) -> io::Result<()> {
-        self.inner.show_cursor()
+        let _ = self.inner.show_cursor();
+        Ok(())
     }
     // The crossterm backend would ask this process's terminal.
     fn get_cursor_position(&mut self) -> io::Result<Position> {
