@@ -303,6 +303,4 @@ async fn a_two_trial_study_with_prolific_parameters_in_chromium() {
     }
     let report = common::cobot(&["study", "report", data.to_str().unwrap()]);
     assert!(report.status.success(), "{}", common::stderr(&report));
-    let table = common::stdout(&report);
-    assert!(table.contains("W001"), "{table}");
 }

@@ -249,7 +249,7 @@ fn client_address(limits: &Limits, socket: SocketAddr, headers: &HeaderMap) -> I
             .filter_map(|v| v.to_str().ok())
             .flat_map(|v| v.split(','))
             .filter_map(|s| s.trim().parse::<IpAddr>().ok())
-            .last()
+            .next_back()
     {
         return ip;
     }
@@ -355,10 +355,11 @@ async fn session(server: Arc<Server>, slot: Slot, query: HashMap<String, String>
     let (done_tx, done_rx) = watch::channel(false);
     let id = server.next_id.fetch_add(1, Ordering::SeqCst);
     let superseded = Arc::new(AtomicBool::new(false));
-    if let Some(key) = &admission.key {
-        let live = Live { id, stop: input.clone(), done: done_rx, superseded: superseded.clone() };
-        server.live.lock().unwrap_or_else(|e| e.into_inner()).insert(key.clone(), live);
-    }
+    // Every session is listed (a participant's under their id), so that a
+    // shutdown can leave each one and wait for its files to be closed.
+    let live_key = admission.key.clone().unwrap_or_else(|| format!("\0session-{id}"));
+    let live = Live { id, stop: input.clone(), done: done_rx, superseded: superseded.clone() };
+    server.live.lock().unwrap_or_else(|e| e.into_inner()).insert(live_key.clone(), live);
     let (mode, backend_size, thread_admission) = (server.mode.clone(), size.clone(), admission.clone());
     let spawned = std::thread::Builder::new().name("cobot-web".into()).spawn(move || {
         let controls = out_tx.clone();
@@ -402,10 +403,10 @@ async fn session(server: Arc<Server>, slot: Slot, query: HashMap<String, String>
     let _ = socket.send(Message::Close(None)).await;
     // The page is gone or misbehaved: the session leaves as on q.
     let _ = input.send(Wake::Stop);
-    if let Some(key) = &admission.key {
+    {
         let mut live = server.live.lock().unwrap_or_else(|e| e.into_inner());
-        if live.get(key).is_some_and(|l| l.id == id) {
-            live.remove(key);
+        if live.get(&live_key).is_some_and(|l| l.id == id) {
+            live.remove(&live_key);
         }
     }
     drop(slot);
