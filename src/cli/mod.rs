@@ -32,6 +32,8 @@ mod levels;
 mod play;
 mod plot;
 mod replay;
+mod results;
+mod results_glance;
 mod sim;
 mod solve;
 mod solver_bench;
@@ -152,6 +154,7 @@ pub enum Command {
     SolverBench(solver_bench::Args),
     Study(study::Args),
     Fit(fit::Args),
+    Results(results::Args),
 }
 
 pub fn run(cli: Cli) -> CliResult {
@@ -167,6 +170,7 @@ pub fn run(cli: Cli) -> CliResult {
         Some(Command::Analyze(a)) => analyze::run(a),
         Some(Command::Study(a)) => study::run(a),
         Some(Command::Fit(a)) => fit::run(a),
+        Some(Command::Results(a)) => results::run(a),
         #[cfg(feature = "tui")]
         Some(Command::Play(a)) => play::run(a),
         #[cfg(feature = "tui")]
