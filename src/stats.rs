@@ -5,7 +5,7 @@
 //! family of p-values (`bench --compare`, the study report).
 //!
 //! Percentiles are not `statrs`'s: it interpolates, a different definition
-//! from the nearest rank the README's tables use.
+//! from the nearest rank the bench's tables use.
 
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};

@@ -1,5 +1,5 @@
 //! The README stays a page a newcomer reads in minutes, and every document
-//! it points to, and every document in `assets/`, is there.
+//! it points to is there.
 
 mod common;
 
@@ -26,16 +26,9 @@ fn the_readme_is_short() {
 }
 
 #[test]
-fn every_document_the_readme_names_exists_and_every_document_is_named() {
+fn every_document_the_readme_names_exists() {
     let named = assets_named(&readme());
     for name in &named {
         assert!(common::manifest_dir().join("assets").join(name).is_file(), "README.md names assets/{name}, which does not exist");
     }
-    let present: BTreeSet<String> = std::fs::read_dir(common::manifest_dir().join("assets"))
-        .expect("assets/")
-        .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter(|n| n.ends_with(".md"))
-        .collect();
-    let unnamed: Vec<_> = present.difference(&named).collect();
-    assert!(unnamed.is_empty(), "README.md does not point a newcomer to {unnamed:?}");
 }

@@ -80,8 +80,8 @@ const NEGLIGIBLE: f64 = 1e-6;
 #[serde(rename_all = "lowercase")]
 pub enum Prior {
     /// Every item on the floor equally likely (the default: on the tuning
-    /// problem set it was as good as `nearest` or slightly better, see the
-    /// README).
+    /// problem set it was as good as `nearest` or slightly better, see
+    /// assets/TUNING.md).
     #[default]
     Uniform,
     /// P(k) ∝ exp(−β · cost to reach and pick up k): nearer items are more
@@ -797,7 +797,7 @@ impl Scale<'_> {
 /// robot (e.g. the `joint` human, which plans around it) is not charged:
 /// charged from the first step, `bayes` lost 0.014 in mean C with the
 /// `joint` human on the open 5x5 set. On the mixed congested set it made
-/// its collision rate 3.2-3.3% instead of 3.6-4.1% (README, Results).
+/// its collision rate 3.2-3.3% instead of 3.6-4.1% (measured when it landed, on the congested set of assets/RESULTS.md).
 pub fn predicted_clash(
     solver: &Solver,
     hypothesis: Hypothesis,

@@ -38,6 +38,13 @@ pub struct Args {
     /// The README whose "Results at a glance" is read from the same tables.
     #[arg(long, default_value = "README.md")]
     pub readme: PathBuf,
+    /// Only these sections (comma-separated, the names in the file's
+    /// markers, e.g. `thesis,compare-none`): written, the others are kept
+    /// from the file (`glance` alone: only the README's glance, from the
+    /// file's tables); checked, the glance is checked when every section it
+    /// reads is.
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub only: Vec<String>,
 }
 
 /// The one command that regenerates the file, which every failed check names.
@@ -106,8 +113,20 @@ const SECTIONS: &[Section] = &[
                 the times is the same on every run. `collide` is the share of steps in which a cook's move failed because \
                 of the partner; `standoffs` the runs of 3 or more such steps per episode (assets/METRICS.md).",
         args: &[
-            "bench", "--levels", "levels", "--matrix", "--models", ADAPTIVE, "--humans", HUMANS6, "--rollouts", "100",
-            "--deadline-ms", "60000", "--format", "md",
+            "bench",
+            "--levels",
+            "levels",
+            "--matrix",
+            "--models",
+            ADAPTIVE,
+            "--humans",
+            HUMANS6,
+            "--rollouts",
+            "100",
+            "--deadline-ms",
+            "60000",
+            "--format",
+            "md",
         ],
         timing: false,
     },
@@ -118,8 +137,24 @@ const SECTIONS: &[Section] = &[
                 n = 2..8, 20 per n, seed 2026), `yield` humans. `--solve-timeout 600` keeps a loaded machine from \
                 skipping a level whose T* takes long (the default budget is 10 s of wall clock).",
         args: &[
-            "bench", "--style", "mixed", "--per-n", "20", "--matrix", "--models", ADAPTIVE, "--humans", HUMANS6,
-            "--rollouts", "100", "--deadline-ms", "60000", "--solve-timeout", "600", "--format", "md",
+            "bench",
+            "--style",
+            "mixed",
+            "--per-n",
+            "20",
+            "--matrix",
+            "--models",
+            ADAPTIVE,
+            "--humans",
+            HUMANS6,
+            "--rollouts",
+            "100",
+            "--deadline-ms",
+            "60000",
+            "--solve-timeout",
+            "600",
+            "--format",
+            "md",
         ],
         timing: false,
     },
@@ -129,8 +164,25 @@ const SECTIONS: &[Section] = &[
         about: "The same kitchens with `push` humans, who never give way (the thesis's humans): a robot that has gone \
                 into a one-cell passage first stays stuck there with any human but the ideal `joint` one.",
         args: &[
-            "bench", "--style", "mixed", "--per-n", "20", "--matrix", "--models", ADAPTIVE, "--humans", HUMANS6,
-            "--human-conflict", "push", "--rollouts", "100", "--deadline-ms", "60000", "--solve-timeout", "600", "--format",
+            "bench",
+            "--style",
+            "mixed",
+            "--per-n",
+            "20",
+            "--matrix",
+            "--models",
+            ADAPTIVE,
+            "--humans",
+            HUMANS6,
+            "--human-conflict",
+            "push",
+            "--rollouts",
+            "100",
+            "--deadline-ms",
+            "60000",
+            "--solve-timeout",
+            "600",
+            "--format",
             "md",
         ],
         timing: false,
@@ -142,7 +194,19 @@ const SECTIONS: &[Section] = &[
                 10 ms budget, as the game plays them: median, p99 and maximum on the wall clock and on the deciding \
                 thread's processor time, and the decisions past the deadline (for `mcts`, past its budget + 1 ms). \
                 They depend on the machine and its load; the processor-time columns show the models' own work.",
-        args: &["bench", "--levels", "levels", "--matrix", "--models", "static,replan,goal,joint,bayes,mcts", "--humans", HUMANS6, "--times", "--format", "md"],
+        args: &[
+            "bench",
+            "--levels",
+            "levels",
+            "--matrix",
+            "--models",
+            "static,replan,goal,joint,bayes,mcts",
+            "--humans",
+            HUMANS6,
+            "--times",
+            "--format",
+            "md",
+        ],
         timing: true,
     },
 ];
@@ -176,20 +240,24 @@ struct Took {
 
 /// Runs `cobot ARGS` with this binary: the block the file holds for it (the
 /// command line, then its output) and what it took.
-fn run_section(s: &Section) -> Result<(String, Took), CliError> {
+fn run_section(s: &Section) -> Result<String, CliError> {
     let exe = std::env::current_exe().map_err(|e| CliError::Other(format!("cannot find the cobot binary: {e}")))?;
     let (started, cpu) = (Instant::now(), children_cpu_s());
-    let out = Command::new(&exe)
-        .args(s.args)
-        .output()
-        .map_err(|e| CliError::Other(format!("cannot run {}: {e}", exe.display())))?;
+    let out = Command::new(&exe).args(s.args).output().map_err(|e| CliError::Other(format!("cannot run {}: {e}", exe.display())))?;
     let took = Took { wall_s: started.elapsed().as_secs_f64(), cpu_s: children_cpu_s() - cpu };
     let stderr = String::from_utf8_lossy(&out.stderr);
     if !out.status.success() {
         return Err(CliError::Other(format!("`cobot {}` failed ({}):\n{stderr}", s.args.join(" "), out.status)));
     }
     let stdout = String::from_utf8_lossy(&out.stdout);
-    let mut block = format!("```sh\n$ cobot {}\n```\n\n", s.args.join(" "));
+    let mut block = format!(
+        "cobot {}; {:.1} s of processor time, {:.1} s of wall clock{}.\n\n```sh\n$ cobot {}\n```\n\n",
+        cobot::VERSION,
+        took.cpu_s,
+        took.wall_s,
+        if s.timing { "; timing: not checked" } else { "" },
+        s.args.join(" ")
+    );
     block += stdout.trim_end();
     block += "\n";
     if let Some(reading) = comparison_reading(&stdout) {
@@ -200,43 +268,47 @@ fn run_section(s: &Section) -> Result<(String, Took), CliError> {
         block += stderr.trim_end();
         block += "\n```\n";
     }
-    Ok((block, took))
+    Ok(block)
+}
+
+/// What a block says its command took, from its first line.
+fn took_of(block: &str) -> Took {
+    let line = block.lines().next().unwrap_or_default();
+    let before = |what: &str| -> f64 { line.find(what).and_then(|at| line[..at].rsplit(' ').next()?.parse().ok()).unwrap_or(0.0) };
+    Took { cpu_s: before(" s of processor time"), wall_s: before(" s of wall clock") }
 }
 
 /// The whole file from the sections' blocks.
-fn document(blocks: &[(String, Took)]) -> String {
-    let checked = SECTIONS.iter().zip(blocks).filter(|(s, _)| !s.timing).fold(Took::default(), |sum, (_, (_, t))| Took {
-        wall_s: sum.wall_s + t.wall_s,
-        cpu_s: sum.cpu_s + t.cpu_s,
-    });
+fn document(blocks: &[String]) -> String {
+    let checked = SECTIONS
+        .iter()
+        .zip(blocks)
+        .filter(|(s, _)| !s.timing)
+        .map(|(_, b)| took_of(b))
+        .fold(Took::default(), |sum, t| Took { wall_s: sum.wall_s + t.wall_s, cpu_s: sum.cpu_s + t.cpu_s });
     let mut doc = String::from("# Results\n\n");
     doc += &format!(
-        "Generated by `cobot results` ({}); do not edit it by hand. Every table below is the output of the `cobot bench` \
-         command shown above it, run by that build, with the version and the time it took. To regenerate the file after \
-         a change to a model, a human, a level or the bench, run\n\n```sh\n{REGENERATE}\n```\n\nand commit it. \
-         `cobot results --check` (run by `cargo test --release --test results`, so by CI) runs the deterministic \
-         sections again and fails, naming that command, when a figure differs. Figures in ms, µs or s, thread counts \
+        "Generated by `cobot results`; do not edit it by hand. Every table below is the output of the `cobot bench` \
+         command shown above it, run by the build named above it, with the time it took. To regenerate the file after \
+         a change to a model, a human, a level or the bench, run\n\n```sh\n{REGENERATE}\n```\n\nand commit it \
+         (`-- results --only NAMES` runs only the sections named, by the names in the file's markers, and keeps the \
+         others). `cobot results --check` (run by `cargo test --release --test results`, so by CI) runs the \
+         deterministic sections again and fails, naming that command, when a figure differs; it also checks the \
+         README's \"Results at a glance\", which is read from these tables. Figures in ms, µs or s, thread counts \
          and the version are masked, and the timing section is not run. The deterministic sections are seeded and \
-         play without a deadline (`mcts` on a fixed number of simulations), so they are the same on every machine; \
-         they took {:.0} s of processor time in this run ({:.0} s of wall clock on the 2 cores of the development \
-         machine, shared with other work).\n\n",
-        cobot::VERSION,
+         play without a deadline (`mcts` on a fixed number of simulations), so they are the same on every machine. \
+         They took {:.0} s of processor time (so about {:.0} s on 2 idle cores) and {:.0} s of wall clock on the \
+         2 cores of the development machine, shared with other work.\n\n",
         checked.cpu_s,
+        checked.cpu_s / 2.0,
         checked.wall_s,
     );
     doc += "Sections:\n\n";
     for s in SECTIONS {
         doc += &format!("- [{}](#{})\n", s.title, anchor(s.title));
     }
-    for (s, (block, took)) in SECTIONS.iter().zip(blocks) {
+    for (s, block) in SECTIONS.iter().zip(blocks) {
         doc += &format!("\n## {}\n\n{}\n\n", s.title, s.about);
-        doc += &format!(
-            "cobot {}; {:.1} s of processor time, {:.1} s of wall clock{}.\n\n",
-            cobot::VERSION,
-            took.cpu_s,
-            took.wall_s,
-            if s.timing { "; timing: not checked" } else { "" }
-        );
         doc += &begin_marker(s.name);
         doc += "\n";
         doc += block;
@@ -329,7 +401,8 @@ fn mask(block: &str) -> Vec<String> {
         let line = line.trim_end();
         if line.starts_with('|') && !in_table {
             // A table's header: the columns whose name is in a time unit.
-            timing_columns = line.trim_matches('|').split('|').enumerate().filter(|(_, h)| words(h).any(is_time_unit)).map(|(i, _)| i).collect();
+            timing_columns =
+                line.trim_matches('|').split('|').enumerate().filter(|(_, h)| words(h).any(is_time_unit)).map(|(i, _)| i).collect();
             in_table = true;
             out.push(line.to_string());
             continue;
@@ -366,20 +439,21 @@ fn differences(committed: &str, now: &str, limit: usize) -> Vec<String> {
 /// The README's glance block, from the sections' blocks by name.
 fn glance_of(blocks: &[(&Section, String)]) -> Result<String, CliError> {
     let output = |name: &str| blocks.iter().find(|(s, _)| s.name == name).map(|(_, b)| b.clone());
-    glance(output).ok_or_else(|| CliError::Other("a table the README's \"Results at a glance\" reads is missing from the bench's output".into()))
+    glance(output)
+        .ok_or_else(|| CliError::Other("a table the README's \"Results at a glance\" reads is missing from the bench's output".into()))
 }
 
 fn read(path: &Path) -> Result<String, CliError> {
     std::fs::read_to_string(path).map_err(|e| CliError::Input(format!("{}: {e}", path.display())))
 }
 
-fn check(file: &Path, readme: &Path) -> CliResult {
+fn check(file: &Path, readme: &Path, only: &[String]) -> CliResult {
     let doc = read(file).map_err(|e| CliError::Input(format!("{e}; write it with `{REGENERATE}`")))?;
     let mut stale = Vec::new();
     let started = Instant::now();
     let mut blocks = Vec::new();
-    for s in SECTIONS.iter().filter(|s| !s.timing) {
-        let (now, _) = run_section(s)?;
+    for s in SECTIONS.iter().filter(|s| !s.timing && (only.is_empty() || only.iter().any(|n| n == s.name))) {
+        let now = run_section(s)?;
         match block_in(&doc, s.name) {
             None => stale.push(format!("section `{}` ({}) is missing", s.name, s.title)),
             Some(committed) => {
@@ -391,20 +465,26 @@ fn check(file: &Path, readme: &Path) -> CliResult {
         }
         blocks.push((s, now));
     }
-    let glance_now = glance_of(&blocks)?;
-    let text = read(readme)?;
-    match block_in(&text, GLANCE) {
-        Some(committed) if committed.trim_end() == glance_now.trim_end() => {}
-        Some(committed) => stale.push(format!(
-            "{}'s \"Results at a glance\" says other figures than the tables:\n{}",
-            readme.display(),
-            differences(committed, &glance_now, 12).join("\n")
-        )),
-        None => stale.push(format!("{} has no \"Results at a glance\" block ({})", readme.display(), begin_marker(GLANCE))),
+    if GLANCE_READS.iter().all(|name| blocks.iter().any(|(s, _)| s.name == *name)) {
+        let glance_now = glance_of(&blocks)?;
+        let text = read(readme)?;
+        match block_in(&text, GLANCE) {
+            Some(committed) if committed.trim_end() == glance_now.trim_end() => {}
+            Some(committed) => stale.push(format!(
+                "{}'s \"Results at a glance\" says other figures than the tables:\n{}",
+                readme.display(),
+                differences(committed, &glance_now, 12).join("\n")
+            )),
+            None => stale.push(format!("{} has no \"Results at a glance\" block ({})", readme.display(), begin_marker(GLANCE))),
+        }
     }
     let (wall_s, cpu_s) = (started.elapsed().as_secs_f64(), children_cpu_s());
     if stale.is_empty() {
-        println!("{} and {}: every deterministic table is up to date ({wall_s:.1} s, {cpu_s:.1} s of processor time)", file.display(), readme.display());
+        println!(
+            "{} and {}: every deterministic table is up to date ({wall_s:.1} s, {cpu_s:.1} s of processor time)",
+            file.display(),
+            readme.display()
+        );
         return Ok(());
     }
     Err(CliError::Other(format!(
@@ -417,6 +497,9 @@ fn check(file: &Path, readme: &Path) -> CliResult {
 /// The marker name of the README's glance block.
 const GLANCE: &str = "glance";
 
+/// The sections the glance reads.
+const GLANCE_READS: [&str; 4] = ["thesis", "compare-block", "compare-none", "matrix"];
+
 /// `text` with the block between `name`'s markers replaced by `block`.
 fn replace_block(text: &str, name: &str, block: &str) -> Option<String> {
     let begin = begin_marker(name);
@@ -425,20 +508,41 @@ fn replace_block(text: &str, name: &str, block: &str) -> Option<String> {
     Some(format!("{}\n{}\n{}", &text[..start], block.trim_end(), &text[end..]))
 }
 
+/// `--only`'s names, each a section's or `glance`.
+fn check_names(only: &[String]) -> CliResult {
+    match only.iter().find(|n| n.as_str() != GLANCE && !SECTIONS.iter().any(|s| s.name == n.as_str())) {
+        None => Ok(()),
+        Some(unknown) => {
+            let names: Vec<&str> = SECTIONS.iter().map(|s| s.name).collect();
+            Err(CliError::Input(format!("--only: no section `{unknown}`; the sections are {} (and `{GLANCE}`)", names.join(", "))))
+        }
+    }
+}
+
 pub fn run(args: Args) -> CliResult {
+    check_names(&args.only)?;
     if args.check {
-        return check(&args.file, &args.readme);
+        return check(&args.file, &args.readme, &args.only);
     }
     let readme = read(&args.readme)?;
+    let kept = if args.only.is_empty() { String::new() } else { read(&args.file)? };
     let started = Instant::now();
     let mut blocks = Vec::new();
     for s in SECTIONS {
-        eprintln!("cobot results: cobot {}", s.args.join(" "));
-        blocks.push(run_section(s)?);
+        if args.only.is_empty() || args.only.iter().any(|n| n == s.name) {
+            eprintln!("cobot results: cobot {}", s.args.join(" "));
+            blocks.push(run_section(s)?);
+        } else {
+            let block = block_in(&kept, s.name).ok_or_else(|| {
+                CliError::Input(format!("{} has no section `{}` to keep; regenerate it all with `{REGENERATE}`", args.file.display(), s.name))
+            })?;
+            blocks.push(block.to_string());
+        }
     }
-    let named: Vec<(&Section, String)> = SECTIONS.iter().zip(&blocks).map(|(s, (b, _))| (s, b.clone())).collect();
-    let readme = replace_block(&readme, GLANCE, &glance_of(&named)?)
-        .ok_or_else(|| CliError::Input(format!("{} has no block {} … {END_MARKER} to write the glance into", args.readme.display(), begin_marker(GLANCE))))?;
+    let named: Vec<(&Section, String)> = SECTIONS.iter().zip(&blocks).map(|(s, b)| (s, b.clone())).collect();
+    let readme = replace_block(&readme, GLANCE, &glance_of(&named)?).ok_or_else(|| {
+        CliError::Input(format!("{} has no block {} … {END_MARKER} to write the glance into", args.readme.display(), begin_marker(GLANCE)))
+    })?;
     let write = |path: &Path, text: &str| std::fs::write(path, text).map_err(|e| CliError::Other(format!("cannot write {}: {e}", path.display())));
     write(&args.file, &document(&blocks))?;
     write(&args.readme, &readme)?;
@@ -464,7 +568,11 @@ mod tests {
         assert!(masked.contains("| n=2 | … |"), "{masked}");
         assert_eq!(mask_line("cobot 0.1.0+g1ad15b8e0f1a, 12.3 s.", &[]), "cobot 0.1.0+g…, … s.");
         // Another machine, another load: the same.
-        let slower = OUTPUT.replace("12.6 s", "88.0 s").replace("13.7", "40.2").replace("0.63 s) 4/34", "0.63 s) 9/80").replace("2 threads", "8 threads");
+        let slower = OUTPUT
+            .replace("12.6 s", "88.0 s")
+            .replace("13.7", "40.2")
+            .replace("0.63 s) 4/34", "0.63 s) 9/80")
+            .replace("2 threads", "8 threads");
         assert!(differences(OUTPUT, &slower, 10).is_empty());
     }
 
@@ -488,13 +596,19 @@ mod tests {
 
     #[test]
     fn a_block_is_read_back_between_its_markers() {
-        let blocks: Vec<(String, Took)> =
-            SECTIONS.iter().map(|s| (format!("```sh\n$ cobot {}\n```\n\nrow of {}\n", s.args.join(" "), s.name), Took::default())).collect();
+        let blocks: Vec<String> = SECTIONS
+            .iter()
+            .map(|s| format!("cobot 0.1.0; 2.5 s of processor time, 9.0 s of wall clock.\n\n```sh\n$ cobot {}\n```\n\nrow of {}\n", s.args.join(" "), s.name))
+            .collect();
         let doc = document(&blocks);
-        for (s, (block, _)) in SECTIONS.iter().zip(&blocks) {
+        let took = took_of(&blocks[0]);
+        assert_eq!((took.cpu_s, took.wall_s), (2.5, 9.0));
+        assert!(doc.contains(&format!("They took {:.0} s of processor time", 2.5 * SECTIONS.iter().filter(|s| !s.timing).count() as f64)), "{doc}");
+        for (s, block) in SECTIONS.iter().zip(&blocks) {
             assert_eq!(block_in(&doc, s.name), Some(block.as_str()), "{}", s.name);
         }
         let names: std::collections::HashSet<_> = SECTIONS.iter().map(|s| s.name).collect();
         assert_eq!(names.len(), SECTIONS.len(), "section names are unique");
+        assert!(GLANCE_READS.iter().all(|n| names.contains(n)), "the glance reads sections that exist");
     }
 }

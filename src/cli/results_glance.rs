@@ -10,12 +10,13 @@ pub struct Table<'a> {
 }
 
 impl Table<'_> {
-    /// The cell of `column` in the first row whose cells include every one
-    /// of `keys` (each in some column).
-    pub fn cell(&self, keys: &[&str], column: &str) -> Option<&str> {
-        let at = self.header.iter().position(|h| *h == column)?;
-        let row = self.rows.iter().find(|r| keys.iter().all(|k| r.contains(k)))?;
-        row.get(at).copied()
+    /// The cell of `column` in the first row that has each `(column, value)`
+    /// of `keys`.
+    pub fn cell(&self, keys: &[(&str, &str)], column: &str) -> Option<&str> {
+        let at = |name: &str| self.header.iter().position(|h| *h == name);
+        let keys: Vec<(usize, &str)> = keys.iter().map(|&(c, v)| Some((at(c)?, v))).collect::<Option<_>>()?;
+        let row = self.rows.iter().find(|r| keys.iter().all(|&(i, v)| r.get(i) == Some(&v)))?;
+        row.get(at(column)?).copied()
     }
 }
 
@@ -91,7 +92,7 @@ pub fn comparison_reading(output: &str) -> Option<String> {
 /// `A − B = d [lo, hi]` with `human`, and which model that favours.
 fn paired(output: &str, human: &str) -> Option<String> {
     let (a, b, table, column) = comparison(output)?;
-    let (d, ci) = (table.cell(&[human], &column)?, table.cell(&[human], "95% CI")?);
+    let (d, ci) = (table.cell(&[("human", human)], &column)?, table.cell(&[("human", human)], "95% CI")?);
     let (lo, hi) = interval(ci)?;
     let verdict = if hi < 0.0 {
         format!("`{b}` is ahead")
@@ -107,7 +108,7 @@ fn paired(output: &str, human: &str) -> Option<String> {
 /// `block`, 1 under `none`).
 fn thesis_all(output: &str, which: usize, columns: [&str; 2]) -> Option<[String; 2]> {
     let t = tables(output).into_iter().filter(|t| t.caption.starts_with("Table 6.1")).nth(which)?;
-    let c = |col: &str| t.cell(&["all"], col).and_then(|cell| cell.split(' ').next()).map(str::to_string);
+    let c = |col: &str| t.cell(&[("n", "all")], col).and_then(|cell| cell.split(' ').next()).map(str::to_string);
     Some([c(columns[0])?, c(columns[1])?])
 }
 
@@ -119,7 +120,7 @@ pub fn glance(output: impl Fn(&str) -> Option<String>) -> Option<String> {
     let [rb, gb] = thesis_all(&thesis, 0, cols)?;
     let [rn, gn] = thesis_all(&thesis, 1, cols)?;
     let m = tables(&matrix).into_iter().find(|t| t.header.contains(&"ai") && t.header.contains(&"C"))?;
-    let c = |ai: &str, human: &str| m.cell(&["all", ai, human], "C").map(str::to_string);
+    let c = |ai: &str, human: &str| m.cell(&[("n", "all"), ("ai", ai), ("human", human)], "C").map(str::to_string);
     let lines = [
         format!(
             "- **The thesis's table 6.1, all 350 levels**: Replanning C = {rb} and Goal-Predicting {gb} under our \
@@ -160,7 +161,10 @@ mod tests {
         assert!(reading.contains("`replan` is ahead of `goal` (the 95% interval above 0) with the humans `none`;"), "{reading}");
         assert!(reading.contains("`goal` is ahead (the interval below 0) with the humans `goal`;"), "{reading}");
         assert!(reading.contains("neither clearly (the interval holds 0) with the humans `joint`."), "{reading}");
-        assert_eq!(paired(COMPARE, "goal").as_deref(), Some("with the `goal` human, C of `replan` − `goal` = -0.046 [-0.062, -0.031]: `goal` is ahead"));
+        assert_eq!(
+            paired(COMPARE, "goal").as_deref(),
+            Some("with the `goal` human, C of `replan` − `goal` = -0.046 [-0.062, -0.031]: `goal` is ahead")
+        );
         assert_eq!(comparison_reading("| n | C |\n|---|---|\n| all | 0.5 |\n"), None);
     }
 
@@ -170,6 +174,8 @@ mod tests {
         let t = tables(out);
         assert_eq!(t.len(), 2);
         assert_eq!(t[1].caption, "Table 6.2: time");
+        let m = tables("| n | ai | human | C |\n|---|---|---|---|\n| all | static | joint | 0.457 |\n| all | joint | joint | 1.000 |\n");
+        assert_eq!(m[0].cell(&[("n", "all"), ("ai", "joint"), ("human", "joint")], "C"), Some("1.000"));
         assert_eq!(thesis_all(out, 0, ["Replanning", "Replanning"]), Some(["0.89±0.01".to_string(), "0.89±0.01".to_string()]));
     }
 }
