@@ -355,8 +355,9 @@ fn words(text: &str) -> impl Iterator<Item = &str> {
 /// unit, and the version's commit.
 fn mask_line(line: &str, timing_columns: &[usize]) -> String {
     if line.starts_with('|') {
+        // Column widths follow the widest cell, a time among them.
         if line.chars().all(|c| matches!(c, '|' | '-' | ':' | ' ')) {
-            return line.to_string();
+            return "|---|".to_string();
         }
         let cells: Vec<String> = line
             .trim_matches('|')
@@ -377,7 +378,8 @@ fn mask_line(line: &str, timing_columns: &[usize]) -> String {
         let masked = if unit_after && token.chars().any(|c| c.is_ascii_digit()) {
             "…".to_string()
         } else if let Some(at) = token.find("+g") {
-            format!("{}+g…", &token[..at])
+            let rest = token[at + 2..].trim_start_matches(|c: char| c.is_ascii_hexdigit());
+            format!("{}+g…{rest}", &token[..at])
         } else {
             token.to_string()
         };
@@ -404,7 +406,7 @@ fn mask(block: &str) -> Vec<String> {
             timing_columns =
                 line.trim_matches('|').split('|').enumerate().filter(|(_, h)| words(h).any(is_time_unit)).map(|(i, _)| i).collect();
             in_table = true;
-            out.push(line.to_string());
+            out.push(mask_line(line, &[]));
             continue;
         }
         in_table = line.starts_with('|');
@@ -534,7 +536,11 @@ pub fn run(args: Args) -> CliResult {
             blocks.push(run_section(s)?);
         } else {
             let block = block_in(&kept, s.name).ok_or_else(|| {
-                CliError::Input(format!("{} has no section `{}` to keep; regenerate it all with `{REGENERATE}`", args.file.display(), s.name))
+                CliError::Input(format!(
+                    "{} has no section `{}` to keep; regenerate it all with `{REGENERATE}`",
+                    args.file.display(),
+                    s.name
+                ))
             })?;
             blocks.push(block.to_string());
         }
@@ -543,7 +549,8 @@ pub fn run(args: Args) -> CliResult {
     let readme = replace_block(&readme, GLANCE, &glance_of(&named)?).ok_or_else(|| {
         CliError::Input(format!("{} has no block {} … {END_MARKER} to write the glance into", args.readme.display(), begin_marker(GLANCE)))
     })?;
-    let write = |path: &Path, text: &str| std::fs::write(path, text).map_err(|e| CliError::Other(format!("cannot write {}: {e}", path.display())));
+    let write =
+        |path: &Path, text: &str| std::fs::write(path, text).map_err(|e| CliError::Other(format!("cannot write {}: {e}", path.display())));
     write(&args.file, &document(&blocks))?;
     write(&args.readme, &readme)?;
     println!("{} and {}: written in {:.1} s", args.file.display(), args.readme.display(), started.elapsed().as_secs_f64());
@@ -574,6 +581,12 @@ mod tests {
             .replace("0.63 s) 4/34", "0.63 s) 9/80")
             .replace("2 threads", "8 threads");
         assert!(differences(OUTPUT, &slower, 10).is_empty());
+        // A longer time widens its column, and with it the header and the rule.
+        let wider = OUTPUT
+            .replace("| n=2 | 0.93 ms (0.63 s) 4/34 µs |", "| n=2 | 10.93 ms (0.63 s) 40/340 µs |")
+            .replace("|---|---|\n| n=2", "|-----|------|\n| n=2")
+            .replace("| n | Replanning |", "| n   | Replanning     |");
+        assert!(differences(OUTPUT, &wider, 10).is_empty(), "{:?}", differences(OUTPUT, &wider, 10));
     }
 
     #[test]
@@ -598,12 +611,21 @@ mod tests {
     fn a_block_is_read_back_between_its_markers() {
         let blocks: Vec<String> = SECTIONS
             .iter()
-            .map(|s| format!("cobot 0.1.0; 2.5 s of processor time, 9.0 s of wall clock.\n\n```sh\n$ cobot {}\n```\n\nrow of {}\n", s.args.join(" "), s.name))
+            .map(|s| {
+                format!(
+                    "cobot 0.1.0; 2.5 s of processor time, 9.0 s of wall clock.\n\n```sh\n$ cobot {}\n```\n\nrow of {}\n",
+                    s.args.join(" "),
+                    s.name
+                )
+            })
             .collect();
         let doc = document(&blocks);
         let took = took_of(&blocks[0]);
         assert_eq!((took.cpu_s, took.wall_s), (2.5, 9.0));
-        assert!(doc.contains(&format!("They took {:.0} s of processor time", 2.5 * SECTIONS.iter().filter(|s| !s.timing).count() as f64)), "{doc}");
+        assert!(
+            doc.contains(&format!("They took {:.0} s of processor time", 2.5 * SECTIONS.iter().filter(|s| !s.timing).count() as f64)),
+            "{doc}"
+        );
         for (s, block) in SECTIONS.iter().zip(&blocks) {
             assert_eq!(block_in(&doc, s.name), Some(block.as_str()), "{}", s.name);
         }
