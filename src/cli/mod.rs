@@ -21,6 +21,7 @@ macro_rules! print {
 mod analyze;
 mod args;
 mod bench;
+mod bench_raw;
 mod bench_reading;
 mod bench_times;
 mod beyond;
@@ -34,6 +35,7 @@ mod plot;
 mod replay;
 mod results;
 mod results_glance;
+mod seats;
 mod sim;
 mod solve;
 mod solver_bench;

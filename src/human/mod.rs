@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 use crate::agent::Context;
+use crate::agent::exec::{AgentFailure, AgentSpec, ExecAgent};
 use crate::solver::Solver;
 use crate::world::Action;
 
@@ -27,6 +28,16 @@ pub mod yielding;
 pub trait SimHuman: Send {
     fn kind(&self) -> HumanKind;
     fn act(&mut self, ctx: &Context) -> Action;
+    /// [`SimHuman::act`] for a player that can fail: an outside agent
+    /// ([`crate::agent::exec`]); the simulated humans never do.
+    fn try_act(&mut self, ctx: &Context) -> Result<Action, AgentFailure> {
+        Ok(self.act(ctx))
+    }
+    /// The outside agent playing the seat (`--human exec:CMD`), to start
+    /// it, name it and tell it the end.
+    fn exec(&mut self) -> Option<&mut ExecAgent> {
+        None
+    }
 }
 
 /// Parameters of the simulated humans that have them.
@@ -44,11 +55,15 @@ pub struct HumanParams {
     pub conflict: HumanConflict,
     /// `profile`: probability per step that it idles (waits).
     pub idle: f64,
+    /// `exec`: the outside agent in the human's seat (`--human exec:CMD`).
+    /// Episode headers record it in [`crate::episode::HumanSpec::Agent`].
+    #[serde(skip)]
+    pub agent: Option<AgentSpec>,
 }
 
 impl Default for HumanParams {
     fn default() -> Self {
-        HumanParams { beta: 2.0, switch: fickle::DEFAULT_SWITCH, conflict: HumanConflict::Push, idle: 0.0 }
+        HumanParams { beta: 2.0, switch: fickle::DEFAULT_SWITCH, conflict: HumanConflict::Push, idle: 0.0, agent: None }
     }
 }
 
@@ -112,6 +127,11 @@ pub enum HumanKind {
     Racer,
     /// The item farthest from it first.
     Farthest,
+    /// An outside program in the human's seat (`--human exec:CMD`, the
+    /// agent protocol of `assets/AGENTS.md`); its command is in
+    /// [`HumanParams::agent`].
+    #[value(skip)]
+    Exec,
 }
 
 impl HumanKind {
@@ -155,6 +175,32 @@ impl HumanKind {
         )
     }
 
+    /// Whether this human draws on its seed (so one episode per level
+    /// mixes the level with its luck, and `bench --episodes-per-level`
+    /// plays several). Every human is listed: a new one must say.
+    pub fn stochastic(self) -> bool {
+        match self {
+            HumanKind::Boltzmann
+            | HumanKind::Random
+            | HumanKind::Fickle
+            | HumanKind::Profile
+            | HumanKind::Hesitant
+            | HumanKind::GreedyUnstuck
+            | HumanKind::Lingering
+            // An outside agent may draw on its seed: it is given it.
+            | HumanKind::Exec => true,
+            HumanKind::None
+            | HumanKind::Static
+            | HumanKind::Greedy
+            | HumanKind::Goal
+            | HumanKind::Joint
+            | HumanKind::StaticSkip
+            | HumanKind::Stubborn
+            | HumanKind::Racer
+            | HumanKind::Farthest => false,
+        }
+    }
+
     /// Whether this human is on the grid.
     pub fn present(self) -> bool {
         self != HumanKind::None
@@ -181,6 +227,10 @@ impl HumanKind {
             HumanKind::Lingering => Box::new(lingering::Lingering::new(seed)),
             HumanKind::Racer => Box::new(racer::new()),
             HumanKind::Farthest => Box::new(farthest::new()),
+            HumanKind::Exec => {
+                let spec = params.agent.clone().expect("the exec human is built with its command (HumanParams::agent)");
+                return Some(Box::new(ExecAgent::new(spec, crate::world::Agent::Human, seed)));
+            }
         };
         Some(match params.conflict {
             HumanConflict::Yield if self.plans() => Box::new(yielding::Yielding::new(human)),
