@@ -85,14 +85,14 @@ const SECTIONS: &[Section] = &[
         about: "C of `replan` minus C of `goal` on the same level with the same simulated human (`yield` humans, the \
                 conflict rules on), with a 95% interval and a paired t-test. The thesis's headline is that predicting \
                 the partner's sub-goal (`goal`) beats predicting its next move (`replan`).",
-        args: &["bench", "--compare", "replan,goal", "--format", "md"],
+        args: &["bench", "--compare", "replan,goal", "--episodes-per-level", "1", "--format", "md"],
         timing: false,
     },
     Section {
         name: "compare-none",
         title: "Replanning against Goal-Predicting, paired by level, in the thesis's world",
         about: "The same comparison under `collisions = \"none\"`, the world the thesis measured in.",
-        args: &["bench", "--compare", "replan,goal", "--collisions", "none", "--format", "md"],
+        args: &["bench", "--compare", "replan,goal", "--collisions", "none", "--episodes-per-level", "1", "--format", "md"],
         timing: false,
     },
     Section {
@@ -102,7 +102,18 @@ const SECTIONS: &[Section] = &[
                 every simulated human, `yield` humans and the conflict rules on, without a deadline \
                 (`--deadline-ms 60000`) so that `joint` and `bayes` always decide exactly. Overall first, then per n. \
                 The p50/p99 µs and AI ms/episode columns are timing and are not checked.",
-        args: &["bench", "--matrix", "--models", "static,replan,goal,joint,bayes", "--deadline-ms", "60000", "--format", "md"],
+        args: &[
+            "bench",
+            "--matrix",
+            "--models",
+            "static,replan,goal,joint,bayes",
+            "--deadline-ms",
+            "60000",
+            "--episodes-per-level",
+            "1",
+            "--format",
+            "md",
+        ],
         timing: false,
     },
     Section {
@@ -125,6 +136,8 @@ const SECTIONS: &[Section] = &[
             "100",
             "--deadline-ms",
             "60000",
+            "--episodes-per-level",
+            "1",
             "--format",
             "md",
         ],
@@ -133,15 +146,15 @@ const SECTIONS: &[Section] = &[
     Section {
         name: "conflicts-congested",
         title: "Conflicts: congested kitchens, humans who give way",
-        about: "140 congested kitchens (`--style mixed`: corridor, doorway and pantry kitchens in turn, 7x4 to 9x5, \
-                n = 2..8, 20 per n, seed 2026), `yield` humans. `--solve-timeout 600` keeps a loaded machine from \
+        about: "70 congested kitchens (`--style mixed`: corridor, doorway and pantry kitchens in turn, 7x4 to 9x5, \
+                n = 2..8, 10 per n, seed 2026), `yield` humans. `--solve-timeout 600` keeps a loaded machine from \
                 skipping a level whose T* takes long (the default budget is 10 s of wall clock).",
         args: &[
             "bench",
             "--style",
             "mixed",
             "--per-n",
-            "20",
+            "10",
             "--matrix",
             "--models",
             ADAPTIVE,
@@ -153,6 +166,8 @@ const SECTIONS: &[Section] = &[
             "60000",
             "--solve-timeout",
             "600",
+            "--episodes-per-level",
+            "1",
             "--format",
             "md",
         ],
@@ -168,7 +183,7 @@ const SECTIONS: &[Section] = &[
             "--style",
             "mixed",
             "--per-n",
-            "20",
+            "10",
             "--matrix",
             "--models",
             ADAPTIVE,
@@ -182,6 +197,8 @@ const SECTIONS: &[Section] = &[
             "60000",
             "--solve-timeout",
             "600",
+            "--episodes-per-level",
+            "1",
             "--format",
             "md",
         ],
@@ -297,6 +314,9 @@ fn document(blocks: &[String]) -> String {
          README's \"Results at a glance\", which is read from these tables. Figures in ms, µs or s, thread counts \
          and the version are masked, and the timing section is not run. The deterministic sections are seeded and \
          play without a deadline (`mcts` on a fixed number of simulations), so they are the same on every machine. \
+         To keep the check within about two minutes of CI time, the comparison, matrix and conflict sections play \
+         each level once per pairing (`--episodes-per-level 1`: the bench's default plays the humans who draw at \
+         random 5 times per level) and the congested sets have 10 kitchens per n. \
          They took {:.0} s of processor time (so about {:.0} s on 2 idle cores) and {:.0} s of wall clock on the \
          2 cores of the development machine, shared with other work.\n\n",
         checked.cpu_s,
