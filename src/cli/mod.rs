@@ -34,6 +34,8 @@ mod levels;
 mod play;
 mod plot;
 mod replay;
+mod results;
+mod results_glance;
 mod seats;
 #[cfg(feature = "serve")]
 mod serve;
@@ -158,6 +160,7 @@ pub enum Command {
     SolverBench(solver_bench::Args),
     Study(study::Args),
     Fit(fit::Args),
+    Results(results::Args),
     #[cfg(feature = "serve")]
     Serve(serve::Args),
 }
@@ -176,6 +179,7 @@ pub fn run(cli: Cli) -> CliResult {
         Some(Command::Analyze(a)) => analyze::run(a),
         Some(Command::Study(a)) => study::run(a),
         Some(Command::Fit(a)) => fit::run(a),
+        Some(Command::Results(a)) => results::run(a),
         #[cfg(feature = "serve")]
         Some(Command::Serve(a)) => serve::run(a),
         #[cfg(feature = "tui")]
