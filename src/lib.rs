@@ -17,6 +17,8 @@ pub mod human;
 pub mod level;
 pub mod metrics;
 pub mod printable;
+#[cfg(feature = "serve")]
+pub mod serve;
 pub mod session;
 pub mod shipped;
 pub mod sim;

@@ -35,7 +35,11 @@ mod levels;
 mod play;
 mod plot;
 mod replay;
+mod results;
+mod results_glance;
 mod seats;
+#[cfg(feature = "serve")]
+mod serve;
 mod sim;
 mod solve;
 mod solver_bench;
@@ -157,6 +161,9 @@ pub enum Command {
     SolverBench(solver_bench::Args),
     Study(study::Args),
     Fit(fit::Args),
+    Results(results::Args),
+    #[cfg(feature = "serve")]
+    Serve(serve::Args),
 }
 
 pub fn run(cli: Cli) -> CliResult {
@@ -173,6 +180,9 @@ pub fn run(cli: Cli) -> CliResult {
         Some(Command::Analyze(a)) => analyze::run(a),
         Some(Command::Study(a)) => study::run(a),
         Some(Command::Fit(a)) => fit::run(a),
+        Some(Command::Results(a)) => results::run(a),
+        #[cfg(feature = "serve")]
+        Some(Command::Serve(a)) => serve::run(a),
         #[cfg(feature = "tui")]
         Some(Command::Play(a)) => play::run(a),
         #[cfg(feature = "tui")]
