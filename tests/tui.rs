@@ -418,7 +418,7 @@ fn realtime_counts_down_then_plays_a_queue_of_keys_one_per_tick() {
     count_down(&mut app);
     assert_eq!(app.tick_period(), Some(Duration::from_millis(100)));
     assert_eq!(app.game().unwrap().session().t(), 0, "keys alone do not step in realtime");
-    assert!(screen(&app, 100, 32).contains("next: Down, Right"), "{}", screen(&app, 100, 32));
+    assert!(screen(&app, 100, 32).contains("next: 2 keys ↓ →"), "{}", screen(&app, 100, 32));
     app.tick();
     settle(&mut app);
     app.tick();
@@ -430,14 +430,29 @@ fn realtime_counts_down_then_plays_a_queue_of_keys_one_per_tick() {
     assert_eq!(human, vec![Action::Down, Action::Right, Action::Wait], "two quick keys are two steps; then no key: Wait");
 }
 
+/// Fast typing ahead of the clock keeps every key, in order (it once kept
+/// three and let a fourth overwrite the last); past the queue's end a key
+/// is dropped, never one already kept, and the screen says so.
 #[test]
-fn realtime_keeps_three_keys_and_the_newest_replaces_the_last() {
+fn realtime_keeps_every_key_in_order_and_says_when_one_is_dropped() {
+    use cobot::tui::game::REALTIME_KEYS;
     let mut app = realtime_app("07-garden-salad", None);
-    for k in [KeyCode::Left, KeyCode::Left, KeyCode::Up, KeyCode::Down] {
+    for k in [KeyCode::Left, KeyCode::Left, KeyCode::Left, KeyCode::Left, KeyCode::Up] {
         press(&mut app, key(k));
     }
     let queued: Vec<Action> = app.game().unwrap().queued_keys().collect();
-    assert_eq!(queued, vec![Action::Left, Action::Left, Action::Down]);
+    assert_eq!(queued, vec![Action::Left, Action::Left, Action::Left, Action::Left, Action::Up]);
+    assert!(screen(&app, 100, 32).contains("next: 5 keys ← ← ← ← ↑"), "{}", screen(&app, 100, 32));
+    for _ in queued.len()..REALTIME_KEYS {
+        press(&mut app, key(KeyCode::Char('.')));
+    }
+    press(&mut app, key(KeyCode::Down));
+    let g = app.game().unwrap();
+    assert_eq!(g.queued(), REALTIME_KEYS);
+    assert_eq!(g.queued_keys().take(5).collect::<Vec<_>>(), queued, "the first keys are kept");
+    assert_eq!(g.queued_keys().last(), Some(Action::Wait), "the key past the end is dropped, not put in the last's place");
+    let s = screen(&app, 100, 32);
+    assert!(s.contains("(full: 1 dropped)"), "the screen says a key was dropped:\n{s}");
 }
 
 #[test]
@@ -968,4 +983,43 @@ fn the_replay_of_a_simulated_human_speaks_of_the_human_not_you() {
     person.handle_key(&key(KeyCode::Right));
     let s = screen(&person, 120, 40);
     assert!(s.contains("You moved") || s.contains("You picked up"), "{s}");
+}
+
+/// A game whose par no worker ever fills in (or whose solve does not stop)
+/// still ends at once and writes a valid footer with the level's lower
+/// bound: the end of a game, from `quit` or from `Drop` (a signal's way
+/// out), once waited for par with no timeout and froze the screen forever.
+#[test]
+fn the_end_of_a_game_never_waits_forever_for_par() {
+    use cobot::tui::game::{Game, RecordTo};
+    use cobot::tui::par::ParCell;
+    let dir = temp_dir("par-never");
+    for (name, play_out) in [("left", false), ("done", true)] {
+        let episodes = dir.join(name);
+        let e = entry("01-first-salad");
+        let (tx, rx) = std::sync::mpsc::channel();
+        let to = episodes.clone();
+        std::thread::spawn(move || {
+            let record = RecordTo { dir: to, level_path: e.path.clone(), model_params: Default::default() };
+            let mut g = Game::new(e.solver.clone(), ParCell::pending(), ModelKind::Joint, factory(None), 1, Pace::TurnBased, Some(&record), None)
+                .unwrap();
+            let human: Vec<Action> =
+                if play_out { plan_of("01-first-salad").steps.iter().map(|ja| ja.human).collect() } else { vec![Action::Right] };
+            for a in human {
+                assert!(g.wait_for_robot(Duration::from_secs(30)), "the robot decides");
+                g.human_key(a);
+            }
+            assert_eq!(g.outcome().is_some(), play_out);
+            drop(g);
+            let _ = tx.send(());
+        });
+        assert!(rx.recv_timeout(Duration::from_secs(60)).is_ok(), "{name}: the game's end waited forever for a par no one solves");
+        let file = std::fs::read_dir(&episodes).unwrap().next().unwrap().unwrap().path();
+        let text = std::fs::read_to_string(&file).unwrap();
+        let footer = text.lines().last().unwrap();
+        assert!(footer.contains("\"kind\":\"footer\"") && footer.contains("\"T*_bounds\""), "{name}: a footer with bounds: {footer}");
+        let check = std::process::Command::new(env!("CARGO_BIN_EXE_cobot")).arg("replay").arg(&file).arg("--check").output().unwrap();
+        assert!(check.status.success(), "{name}: replay --check: {}", String::from_utf8_lossy(&check.stderr));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -201,43 +201,121 @@ fn play_a_level_to_the_end_in_tmux() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// SIGTERM (and SIGHUP, handled alike) mid-game: the terminal is given back
-/// (cooked mode with echo, the main screen, the cursor shown) and the
-/// episode gets its footer, as on q.
+/// Every signal that ends a process and can be caught, sent mid-game:
+/// the terminal is given back (cooked mode with echo, the main screen, the
+/// cursor shown) and the episode gets its footer, as on q, so that
+/// `cobot replay --check` passes. (SIGINT, SIGQUIT, SIGUSR1, SIGALRM and
+/// SIGPIPE once killed the game at once, leaving the terminal raw.)
 #[test]
-fn sigterm_restores_the_terminal_and_records_a_quit() {
-    let Some(tmux) = shell("sigterm") else { return };
-    let dir = temp_dir("sigterm");
-    let episodes = dir.join("episodes");
+fn every_signal_restores_the_terminal_and_records_a_quit() {
+    let Some(tmux) = shell("signals") else { return };
+    let dir = temp_dir("signals");
     let pid_file = dir.join("pid");
     let t = Duration::from_secs(30);
-    let line = format!(
-        "sh -c 'echo $$ > {}; exec {BIN} play {LEVEL} --model joint --episodes {} --log {}'; echo COBOT-EXIT=$?; echo MODES: $(stty -a | tr ' ;' '\\n\\n' | grep -xE -- '-?(icanon|echo)')",
-        pid_file.display(),
-        episodes.display(),
-        dir.join("cobot.log").display()
-    );
-    tmux.send(&["-l", &line]);
+    let signals = [
+        ("TERM", libc::SIGTERM),
+        ("HUP", libc::SIGHUP),
+        ("INT", libc::SIGINT),
+        ("QUIT", libc::SIGQUIT),
+        ("USR1", libc::SIGUSR1),
+        ("ALRM", libc::SIGALRM),
+        ("PIPE", libc::SIGPIPE),
+    ];
+    for (name, sig) in signals {
+        let episodes = dir.join(name);
+        let _ = std::fs::remove_file(&pid_file);
+        tmux.respawn(&format!(
+            "sh -c 'echo $$ > {}; exec {BIN} play {LEVEL} --model joint --episodes {} --log {}'; echo COBOT-EXIT=$?; echo MODES: $(stty -a | tr ' ;' '\\n\\n' | grep -xE -- '-?(icanon|echo)'); sleep 600",
+            pid_file.display(),
+            episodes.display(),
+            dir.join("cobot.log").display()
+        ));
+        tmux.wait_for("the play screen", t, |s| s.contains("steps 0 ·"));
+        tmux.send(&["Right"]);
+        tmux.wait_for("one step", t, |s| s.contains("steps 1 ·"));
+        let pid: i32 = std::fs::read_to_string(&pid_file).unwrap().trim().parse().unwrap();
+        // SAFETY: a plain kill(2) of the game we started.
+        assert_eq!(unsafe { libc::kill(pid, sig) }, 0);
+        let back = tmux.wait_for(&format!("the shell after SIG{name}"), t, |s| s.lines().any(|l| l.starts_with("MODES:")));
+        let modes = back.lines().find(|l| l.starts_with("MODES:")).unwrap();
+        assert_eq!(modes.split_whitespace().collect::<Vec<_>>(), ["MODES:", "icanon", "echo"], "SIG{name}: cooked mode with echo:\n{back}");
+        assert!(!back.contains("kitchen"), "SIG{name}: the game's screen is gone:\n{back}");
+        let flags = tmux.cmd(&["display-message", "-p", "-t", "game", "#{alternate_on} #{cursor_flag}"]);
+        assert_eq!(String::from_utf8_lossy(&flags.stdout).trim(), "0 1", "SIG{name}: the main screen, the cursor shown");
+
+        let files = episode_files(&episodes);
+        assert_eq!(files.len(), 1, "SIG{name}: {files:?}");
+        let text = std::fs::read_to_string(&files[0]).unwrap();
+        let footer = text.lines().last().unwrap();
+        assert!(footer.contains("\"kind\":\"footer\"") && footer.contains("\"outcome\":\"quit\""), "SIG{name}: {footer}");
+        let check = Command::new(BIN).arg("replay").arg(&files[0]).arg("--check").output().unwrap();
+        assert!(check.status.success(), "SIG{name}: replay --check: {}", String::from_utf8_lossy(&check.stderr));
+    }
+    drop(tmux);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Ctrl-Z suspends as terminal programs do (the shell's prompt, the main
+/// screen, the cursor shown) and `fg` resumes with the whole screen drawn
+/// again and the game going on. It once did nothing.
+#[test]
+fn ctrl_z_suspends_and_fg_resumes_with_the_screen_redrawn() {
+    let Some(tmux) = shell_sized("suspend", 80, 24) else { return };
+    let dir = temp_dir("suspend");
+    let t = Duration::from_secs(30);
+    tmux.send(&["-l", &format!("{BIN} play {LEVEL} --model joint --no-record --log {}", dir.join("cobot.log").display())]);
     tmux.send(&["Enter"]);
     tmux.wait_for("the play screen", t, |s| s.contains("steps 0 ·"));
     tmux.send(&["Right"]);
     tmux.wait_for("one step", t, |s| s.contains("steps 1 ·"));
-
-    let pid: i32 = std::fs::read_to_string(&pid_file).unwrap().trim().parse().unwrap();
-    // SAFETY: a plain kill(2) of the game we started.
-    assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
-    let back = tmux.wait_for("the shell after SIGTERM", t, |s| s.lines().any(|l| l.starts_with("MODES:")));
-    let modes = back.lines().find(|l| l.starts_with("MODES:")).unwrap();
-    assert_eq!(modes.split_whitespace().collect::<Vec<_>>(), ["MODES:", "icanon", "echo"], "cooked mode with echo:\n{back}");
-    assert!(!back.contains("kitchen"), "the game's screen is gone:\n{back}");
+    tmux.send(&["C-z"]);
+    let s = tmux.wait_for("the shell after Ctrl-Z", t, |s| s.contains("Stopped") && !s.contains("kitchen"));
     let flags = tmux.cmd(&["display-message", "-p", "-t", "game", "#{alternate_on} #{cursor_flag}"]);
-    assert_eq!(String::from_utf8_lossy(&flags.stdout).trim(), "0 1", "the main screen, the cursor shown");
+    assert_eq!(String::from_utf8_lossy(&flags.stdout).trim(), "0 1", "the main screen, the cursor shown:\n{s}");
+    // The screen is cleared first, so the redraw must be whole to show the kitchen.
+    tmux.send(&["-l", "clear; fg"]);
+    tmux.send(&["Enter"]);
+    let s = tmux.wait_for("the game again", t, |s| s.contains("kitchen") && s.contains("steps 1 ·") && s.contains("q quit"));
+    assert!(!s.contains(PROMPT), "the whole screen is the game's:\n{s}");
+    tmux.send(&["Right"]);
+    tmux.wait_for("a step after fg", t, |s| s.contains("steps 2 ·"));
+    tmux.send(&["q"]);
+    tmux.wait_for("the shell", t, |s| s.lines().rev().find(|l| !l.trim().is_empty()).is_some_and(|l| l.starts_with(PROMPT)));
+    drop(tmux);
+    let _ = std::fs::remove_dir_all(&dir);
+}
 
-    let files = episode_files(&episodes);
-    assert_eq!(files.len(), 1, "{files:?}");
-    let text = std::fs::read_to_string(&files[0]).unwrap();
-    let footer = text.lines().last().unwrap();
-    assert!(footer.contains("\"kind\":\"footer\"") && footer.contains("\"outcome\":\"quit\""), "{footer}");
+/// Realtime: five keys typed at once during the countdown are five steps,
+/// in order, and the panel lists them while they wait. The queue once held
+/// three and a fourth key overwrote the last: `Left Left Left Left Up` ran
+/// as `Left, Left, Up`.
+#[test]
+fn realtime_keeps_five_fast_keys_in_order() {
+    let Some(tmux) = shell("realtime") else { return };
+    let dir = temp_dir("realtime");
+    let t = Duration::from_secs(30);
+    tmux.respawn(&format!("{BIN} play {LEVEL} --model static --realtime 200 --no-record --log {}; sleep 600", dir.join("cobot.log").display()));
+    tmux.wait_for("the countdown", t, |s| s.contains("get ready"));
+    tmux.send(&["Left", "Left", "Left", "Left", "Up"]);
+    let s = tmux.wait_for("the keys waiting", t, |s| s.contains("next: 5 keys ← ← ← ← ↑") || s.contains("steps 1 ·"));
+    assert!(s.contains("next: 5 keys ← ← ← ← ↑"), "the panel lists the five keys:\n{s}");
+    let steps = |s: &str| s.split("steps ").nth(1).and_then(|r| r.split_whitespace().next()?.parse::<usize>().ok());
+    let s = tmux.wait_for("six steps", t, |s| steps(s).is_some_and(|n| n >= 6));
+    let human: Vec<(usize, String)> = s
+        .lines()
+        .filter_map(|l| {
+            // The log is the panel's, the last box on the line.
+            let l = l.split('│').rev().find(|p| !p.trim().is_empty())?;
+            let mut w = l.split_whitespace();
+            let t: usize = w.next()?.parse().ok()?;
+            let rest: Vec<&str> = w.collect();
+            let h = rest.iter().position(|x| *x == "H")?;
+            Some((t, rest.get(h + 1)?.to_string()))
+        })
+        .collect();
+    for (t, want) in [(1, "Left"), (2, "Left"), (3, "Left"), (4, "Left"), (5, "Up"), (6, "Wait")] {
+        assert!(human.contains(&(t, want.to_string())), "step {t} is the human's {want}: {human:?}\n{s}");
+    }
     drop(tmux);
     let _ = std::fs::remove_dir_all(&dir);
 }

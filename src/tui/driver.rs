@@ -23,25 +23,38 @@ pub enum Wake {
     Redraw,
     /// The robot has answered, or a par is known.
     Robot,
-    /// Leave as on q (the episode is recorded as quit): SIGTERM or SIGHUP
-    /// in the terminal, a closed connection in the browser.
+    /// Leave as on q (the episode is recorded as quit): a signal such as
+    /// SIGTERM or SIGHUP in the terminal, a closed connection in the browser.
     Stop,
+    /// Ctrl-Z or SIGTSTP: give the terminal back and stop until continued
+    /// ([`Events::with_suspend`]); nothing where there is no terminal.
+    Suspend,
+    /// Draw every cell again: the screen may hold anything (after SIGCONT).
+    Repaint,
 }
 
 /// The channel the app loop reads; clone [`Events::sender`] for each source.
 pub struct Events {
     tx: Sender<Wake>,
     rx: Receiver<Wake>,
+    /// What [`Wake::Suspend`] does; it returns once the program goes on.
+    suspend: Option<fn()>,
 }
 
 impl Default for Events {
     fn default() -> Self {
         let (tx, rx) = channel();
-        Events { tx, rx }
+        Events { tx, rx, suspend: None }
     }
 }
 
 impl Events {
+    /// Suspends with `f` on [`Wake::Suspend`] (a real terminal's job control).
+    pub fn with_suspend(mut self, f: fn()) -> Events {
+        self.suspend = Some(f);
+        self
+    }
+
     pub fn sender(&self) -> Sender<Wake> {
         self.tx.clone()
     }
@@ -65,10 +78,15 @@ pub fn drive<B: Backend>(terminal: &mut Terminal<B>, app: &mut App, events: Even
     if app.shared().waker().is_none() {
         events.attach(app);
     }
-    event_loop(terminal, app, &events.rx)
+    event_loop(terminal, app, &events.rx, events.suspend)
 }
 
-fn event_loop<B: Backend>(terminal: &mut Terminal<B>, app: &mut App, rx: &Receiver<Wake>) -> Result<(), B::Error> {
+fn event_loop<B: Backend>(
+    terminal: &mut Terminal<B>,
+    app: &mut App,
+    rx: &Receiver<Wake>,
+    suspend: Option<fn()>,
+) -> Result<(), B::Error> {
     let mut next_tick: Option<Instant> = None;
     loop {
         terminal.draw(|f| f.render_widget(&*app, f.area()))?;
@@ -104,10 +122,29 @@ fn event_loop<B: Backend>(terminal: &mut Terminal<B>, app: &mut App, rx: &Receiv
                     app.on_robot();
                 }
                 Wake::Redraw => terminal.autoresize()?,
+                Wake::Suspend => {
+                    if let Some(f) = suspend {
+                        f();
+                        terminal.autoresize()?;
+                        repaint(terminal)?;
+                    }
+                }
+                Wake::Repaint => repaint(terminal)?,
             }
             if app.should_quit() {
                 break;
             }
         }
     }
+}
+
+/// Makes the next frame draw every cell: the screen is cleared and both
+/// frames forgotten. Not `Terminal::clear`, which asks the terminal for its
+/// cursor, an answer the input thread may read first.
+fn repaint<B: Backend>(terminal: &mut Terminal<B>) -> Result<(), B::Error> {
+    terminal.backend_mut().clear_region(ratatui::backend::ClearType::All)?;
+    // Resets the frame last drawn, the one the next is compared with (the
+    // buffer drawn into next is empty already).
+    terminal.swap_buffers();
+    Ok(())
 }

@@ -18,8 +18,10 @@ use crate::world::{Action, JointAction, JointState};
 use super::par::ParCell;
 use super::robot::{Answer, ModelFactory, Robot, Waker};
 
-/// Realtime: how many keys wait for the coming ticks.
-pub const REALTIME_KEYS: usize = 3;
+/// Realtime: how many keys wait for the coming ticks. Enough for a person
+/// typing a run of moves ahead of the clock (about two seconds of fast
+/// typing); past it a key is dropped and the screen says so.
+pub const REALTIME_KEYS: usize = 16;
 
 /// What the robot had in mind at one step of the episode.
 #[derive(Clone, Debug, PartialEq)]
@@ -153,9 +155,9 @@ impl Play {
 
     /// Ends the episode (as quit when it is not over) and writes its footer;
     /// returns the file it is in.
-    /// The footer's T* waits for par (the level being played is solved
-    /// first, within its budget; a game left early stops the solve at the
-    /// bounds it has). Bounds are marked as such (`T*_bounds`) and C is
+    /// The footer's T* waits for par, never long ([`ParCell::for_footer`]:
+    /// the level being played is solved first, within its budget; a game
+    /// left early stops the solve at the bounds it has). Bounds are marked as such (`T*_bounds`) and C is
     /// scored against the lower one: a C never above the true one.
     fn finish(&mut self, par: &ParCell) -> Result<Option<String>, String> {
         let mut session = self.session().clone();
@@ -165,8 +167,9 @@ impl Play {
             Play::Recorded(r, _) => {
                 let path = r.path().display().to_string();
                 let left_early = session.outcome() == Some(Outcome::Quit);
+                let par = par.for_footer(session.solver(), left_early);
                 *self = Play::Finished { session, path: path.clone() };
-                r.finish_with(par.wait(left_early)).map(|_| Some(path)).map_err(io_err)
+                r.finish_with(par).map(|_| Some(path)).map_err(io_err)
             }
             Play::Finished { session, path } => {
                 *self = Play::Finished { session, path: path.clone() };
@@ -201,6 +204,8 @@ pub struct Game {
     /// Turn-based: the keys typed while the robot thinks. Realtime: the
     /// keys for the coming ticks, one each, at most [`REALTIME_KEYS`].
     queued: VecDeque<Action>,
+    /// Realtime: keys dropped because the queue was full, since it last had room.
+    dropped: u32,
     pace: Pace,
     steps: Vec<StepInfo>,
     recorded: Option<String>,
@@ -279,6 +284,7 @@ impl Game {
             waiting,
             status: RobotStatus::Thinking,
             queued: VecDeque::new(),
+            dropped: 0,
             pace,
             steps: Vec::new(),
             recorded: None,
@@ -327,6 +333,10 @@ impl Game {
     /// The human's actions for the coming steps, in order (realtime: one per tick).
     pub fn queued_keys(&self) -> impl Iterator<Item = Action> + '_ {
         self.queued.iter().copied()
+    }
+    /// Realtime: the keys dropped because the queue was full (shown until it has room again).
+    pub fn dropped_keys(&self) -> u32 {
+        self.dropped
     }
     /// The file the episode is recorded to.
     pub fn recorded(&self) -> Option<&str> {
@@ -416,14 +426,14 @@ impl Game {
                 self.queued.push_back(action);
                 self.advance();
             }
-            // A key a tick: quick keys are kept for the next ticks, not lost; past
-            // the queue's end the newest replaces the last, so a change of mind counts.
-            Pace::Realtime(_) if self.queued.len() >= REALTIME_KEYS => {
-                if let Some(last) = self.queued.back_mut() {
-                    *last = action;
-                }
+            // A key a tick: quick keys are kept for the next ticks, in order. A
+            // key past the queue's end is dropped (never one already kept),
+            // and counted so the screen says so.
+            Pace::Realtime(_) if self.queued.len() >= REALTIME_KEYS => self.dropped += 1,
+            Pace::Realtime(_) => {
+                self.dropped = 0;
+                self.queued.push_back(action);
             }
-            Pace::Realtime(_) => self.queued.push_back(action),
         }
     }
 
@@ -519,6 +529,7 @@ impl Game {
         self.notes = vec![(0, Note::Restart(self.restarts + 1))];
         self.steps.clear();
         self.queued.clear();
+        self.dropped = 0;
         // A fresh model: one with memory must not carry the old attempt over.
         self.robot.use_model(self.model, self.seed);
         self.ask();

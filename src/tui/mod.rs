@@ -72,20 +72,65 @@ pub fn init_logging(path: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// Turns SIGTERM and SIGHUP into a [`Wake::Stop`]: without this the
-/// process dies at once, leaving the terminal raw, in the alternate screen
-/// with the cursor hidden, and the episode without its footer.
+/// The signals that end the game as q does: the terminal is given back and
+/// the episode gets its footer. Without this each would kill the process at
+/// once, leaving the terminal raw, in the alternate screen with the cursor
+/// hidden, and the episode without its footer. (Raw mode turns Ctrl-C and
+/// Ctrl-\\ into keys; these come from `kill`, a closed terminal or a pipe.)
+#[cfg(unix)]
+pub const STOP_SIGNALS: [i32; 8] = {
+    use signal_hook::consts::{SIGALRM, SIGHUP, SIGINT, SIGPIPE, SIGQUIT, SIGTERM, SIGUSR1, SIGUSR2};
+    [SIGINT, SIGQUIT, SIGTERM, SIGHUP, SIGUSR1, SIGUSR2, SIGALRM, SIGPIPE]
+};
+
+/// Turns the [`STOP_SIGNALS`] into a [`Wake::Stop`], SIGTSTP (`kill -TSTP`;
+/// Ctrl-Z is a key in raw mode) into [`Wake::Suspend`], and SIGCONT (after
+/// a stop from outside) into [`Wake::Repaint`].
 #[cfg(unix)]
 fn forward_signals(tx: std::sync::mpsc::Sender<Wake>) -> std::io::Result<()> {
-    use signal_hook::consts::{SIGHUP, SIGTERM};
-    let mut signals = signal_hook::iterator::Signals::new([SIGTERM, SIGHUP])?;
+    use signal_hook::consts::{SIGCONT, SIGTSTP};
+    let mut signals = signal_hook::iterator::Signals::new(STOP_SIGNALS.iter().copied().chain([SIGTSTP, SIGCONT]))?;
     std::thread::Builder::new().name("cobot-signals".into()).spawn(move || {
-        if let Some(sig) = signals.forever().next() {
-            tracing::info!(signal = sig, "stopped by a signal");
-            let _ = tx.send(Wake::Stop);
+        for sig in signals.forever() {
+            let wake = match sig {
+                SIGTSTP => Wake::Suspend,
+                SIGCONT => Wake::Repaint,
+                _ => {
+                    tracing::info!(signal = sig, "stopped by a signal");
+                    Wake::Stop
+                }
+            };
+            if tx.send(wake).is_err() {
+                return;
+            }
         }
     })?;
     Ok(())
+}
+
+/// Ctrl-Z as terminal programs do it: the terminal given back (cooked, the
+/// main screen, the cursor shown), the process stopped until the shell's
+/// `fg`, then the terminal taken again (the loop then draws the whole screen).
+#[cfg(unix)]
+fn suspend() {
+    use ratatui::crossterm::{cursor, execute, terminal};
+    tracing::info!("suspended");
+    let _ = ratatui::try_restore();
+    let _ = execute!(std::io::stdout(), cursor::Show);
+    // SAFETY: raise(2) of a stop signal to this process; SIGSTOP cannot be caught, so
+    // no handler of ours runs, and it returns once the process is continued.
+    unsafe {
+        libc::raise(libc::SIGSTOP);
+    }
+    tracing::info!("resumed");
+    let _ = terminal::enable_raw_mode();
+    let _ = execute!(std::io::stdout(), terminal::EnterAlternateScreen, cursor::Hide);
+}
+
+/// Ctrl-Z: suspend (Ctrl chords are never game keys).
+fn is_suspend(k: &event::KeyEvent) -> bool {
+    use event::{KeyCode, KeyEventKind, KeyModifiers};
+    k.kind == KeyEventKind::Press && k.modifiers.contains(KeyModifiers::CONTROL) && k.code == KeyCode::Char('z')
 }
 
 /// Panics of the robot's thread are caught and shown in the panel: they
@@ -111,6 +156,9 @@ pub fn run(mut app: App, start: Option<usize>) -> color_eyre::Result<()> {
     let _ = color_eyre::install();
     let mut terminal = ratatui::try_init()?;
     install_panic_hook();
+    #[cfg(unix)]
+    let events = Events::default().with_suspend(suspend);
+    #[cfg(not(unix))]
     let events = Events::default();
     events.attach(&mut app);
     let tx = events.sender();
@@ -123,6 +171,7 @@ pub fn run(mut app: App, start: Option<usize>) -> color_eyre::Result<()> {
     std::thread::Builder::new().name("cobot-input".into()).spawn(move || {
         loop {
             let wake = match event::read() {
+                Ok(Event::Key(k)) if is_suspend(&k) => Wake::Suspend,
                 Ok(Event::Key(k)) => Wake::Key(k),
                 Ok(Event::Resize(..) | Event::FocusGained) => Wake::Redraw,
                 Ok(_) => continue,

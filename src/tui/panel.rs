@@ -323,7 +323,8 @@ impl Widget for Panel<'_, '_> {
         score.push(vec![Span::raw(format!("{sep} delivered {}/{}", state.delivered.count_ones(), level.n_items()))]);
         lines.extend(flow_tight(score, width));
         if !scene.mode.is_empty() {
-            lines.push(Line::styled(scene.mode.clone(), theme.dim()));
+            // Wrapped, not cut: the realtime line lists every key waiting.
+            lines.extend(para(&scene.mode, width, theme.dim()));
         }
         lines.extend(robot_lines(scene, theme, width));
         lines.extend(legend(scene, theme, width));

@@ -13,7 +13,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use crate::solver::cache::ParCache;
 use crate::solver::{Par, Solve, SolveLimits, Solver};
@@ -93,10 +93,47 @@ impl ParCell {
             status = self.0.known.wait(status).unwrap_or_else(|p| p.into_inner());
         }
     }
+
+    /// [`ParCell::wait`] for at most `timeout`: `None` if the par is still
+    /// not known then (a solve that does not stop, or no worker at all).
+    pub fn wait_for(&self, hurry: bool, timeout: Duration) -> Option<Par> {
+        if hurry {
+            self.0.hurry.store(true, Ordering::Relaxed);
+        }
+        let deadline = Instant::now() + timeout;
+        let mut status = self.lock();
+        loop {
+            if let ParStatus::Ready(par, _) = *status {
+                return Some(par);
+            }
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return None;
+            }
+            status = self.0.known.wait_timeout(status, left).unwrap_or_else(|p| p.into_inner()).0;
+        }
+    }
+
+    /// The par an episode's footer gets without freezing the screen: the
+    /// solve is given [`FOOTER_WAIT`] to finish (an episode played to its
+    /// end wants the exact T*), then told to stop with the bounds it has and
+    /// given [`FOOTER_WAIT`] more; past that, the admissible lower bound of
+    /// the level's start, which is always true.
+    pub fn for_footer(&self, solver: &Solver, left_early: bool) -> Par {
+        let waited = if left_early { None } else { self.wait_for(false, FOOTER_WAIT) };
+        waited.or_else(|| self.wait_for(true, FOOTER_WAIT)).unwrap_or_else(|| {
+            tracing::warn!(level = solver.level().name, "par not known in time for the footer; its lower bound is recorded");
+            Par::Bounds { lower: solver.heuristic(&JointState::start(solver.level())), upper: None }
+        })
+    }
     fn hurried(&self) -> bool {
         self.0.hurry.load(Ordering::Relaxed)
     }
 }
+
+/// How long an episode's end waits for a par still being solved, twice at
+/// most ([`ParCell::for_footer`]): the screen is not redrawn meanwhile.
+pub const FOOTER_WAIT: Duration = Duration::from_millis(1500);
 
 /// A known T* (a test's, or a study's solved at once).
 impl From<u32> for ParCell {

@@ -330,8 +330,16 @@ pub fn render_game(g: &Game, options: &PlayOptions, details: bool, theme: &Theme
         Pace::TurnBased if g.queued() > 0 => format!("({} keys waiting)", g.queued()),
         Pace::TurnBased => String::new(),
         Pace::Realtime(d) => {
-            let next: Vec<&str> = g.queued_keys().map(|a| a.name()).collect();
-            let next = if next.is_empty() { "Wait".to_string() } else { next.join(", ") };
+            // Every key waiting, one mark each, so a run of fast keys reads at a glance.
+            let next: Vec<&str> = g.queued_keys().map(|a| key_mark(a, theme)).collect();
+            let next = match next.len() {
+                0 => "Wait".to_string(),
+                n => format!("{n} key{} {}", if n == 1 { "" } else { "s" }, next.join(" ")),
+            };
+            let next = match g.dropped_keys() {
+                0 => next,
+                d => format!("{next} (full: {d} dropped)"),
+            };
             // The tick: a mark that flips at every step, so the clock is seen to run.
             let beat = match (session.t().is_multiple_of(2), theme.ascii) {
                 (true, false) => "●",
@@ -364,6 +372,22 @@ pub fn render_game(g: &Game, options: &PlayOptions, details: bool, theme: &Theme
         tutorial: tutorial_line(g, options),
     };
     render_scene(&scene, theme, area, buf)
+}
+
+/// One waiting key on the realtime line: the arrow, `!` for interact (as the board draws it), `.` for wait (its key).
+fn key_mark(a: Action, theme: &Theme) -> &'static str {
+    match (a, theme.ascii) {
+        (Action::Up, false) => "↑",
+        (Action::Down, false) => "↓",
+        (Action::Left, false) => "←",
+        (Action::Right, false) => "→",
+        (Action::Up, true) => "^",
+        (Action::Down, true) => "v",
+        (Action::Left, true) => "<",
+        (Action::Right, true) => ">",
+        (Action::Interact, _) => "!",
+        (Action::Wait, _) => ".",
+    }
 }
 
 /// "Tutorial 2/4: …" on the tutorial level while it is played (never blinded).
