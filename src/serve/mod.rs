@@ -315,40 +315,8 @@ impl Bucket {
 const STRIKES: u32 = 200;
 
 async fn session(server: Arc<Server>, slot: Slot, query: HashMap<String, String>, mut socket: WebSocket) {
-    let admission = match server.mode.admit(&query) {
-        Ok(a) => a,
-        Err(text) => {
-            send_control(&mut socket, &Control::End { text }).await;
-            return;
-        }
-    };
-    if let Some(done) = &admission.done {
-        for c in done {
-            send_control(&mut socket, c).await;
-        }
-        return;
-    }
-    // One session per participant: a reload or a second tab takes over.
-    if let Some(key) = &admission.key {
-        let old = server.live.lock().unwrap_or_else(|e| e.into_inner()).remove(key);
-        if let Some(mut old) = old {
-            old.superseded.store(true, Ordering::SeqCst);
-            let _ = old.stop.send(Wake::Stop);
-            let _ = tokio::time::timeout(Duration::from_secs(10), old.done.wait_for(|d| *d)).await;
-        }
-    }
-    for c in &admission.hello {
-        if !send_control(&mut socket, c).await {
-            return;
-        }
-    }
-    // The page's size comes first; a page that does not say is drawn at 80x24.
-    let size = RemoteSize::new(80, 24);
-    if let Ok(Some(Ok(Message::Text(t)))) = tokio::time::timeout(Duration::from_secs(5), socket.recv()).await
-        && let Ok(keys::Incoming::Size { cols, rows }) = keys::parse(&t)
-    {
-        size.set(cols.clamp(1, keys::MAX_SIZE.0), rows.clamp(1, keys::MAX_SIZE.1));
-    }
+    let Some(admission) = admit(&server, &query, &mut socket).await else { return };
+    let size = first_size(&mut socket).await;
     let events = Events::default();
     let input = events.sender();
     let (out_tx, mut out_rx) = mpsc::channel::<Out>(64);
@@ -360,37 +328,8 @@ async fn session(server: Arc<Server>, slot: Slot, query: HashMap<String, String>
     let live_key = admission.key.clone().unwrap_or_else(|| format!("\0session-{id}"));
     let live = Live { id, stop: input.clone(), done: done_rx, superseded: superseded.clone() };
     server.live.lock().unwrap_or_else(|e| e.into_inner()).insert(live_key.clone(), live);
-    let (mode, backend_size, thread_admission) = (server.mode.clone(), size.clone(), admission.clone());
-    let spawned = std::thread::Builder::new().name("cobot-web".into()).spawn(move || {
-        let controls = out_tx.clone();
-        let run = catch_unwind(AssertUnwindSafe(|| -> Result<Vec<Control>, String> {
-            let mut app = mode.open(&thread_admission)?;
-            let backend =
-                RemoteBackend::new(backend_size, move |bytes| out_tx.blocking_send(Out::Frame(bytes)).map_err(std::io::Error::other));
-            let mut terminal = Terminal::new(backend).map_err(|e| e.to_string())?;
-            let _ = terminal.hide_cursor();
-            let r = drive(&mut terminal, &mut app, events);
-            // The app's screens are left (episodes closed) before the page is told.
-            drop(app);
-            if let Err(e) = r {
-                tracing::info!("a session's page is gone: {e}");
-            }
-            Ok(mode.ended(&thread_admission))
-        }));
-        let last = match run {
-            Ok(Ok(c)) => c,
-            Ok(Err(text)) => vec![Control::End { text }],
-            Err(_) => {
-                tracing::error!("a session panicked; it is closed alone");
-                vec![Control::End { text: "The session stopped because of an error on the server.".into() }]
-            }
-        };
-        for c in last {
-            let _ = controls.blocking_send(Out::Control(c));
-        }
-        let _ = done_tx.send(true);
-    });
-    if let Err(e) = spawned {
+    let run = AppRun { mode: server.mode.clone(), admission, size: size.clone(), events, out: out_tx, done: done_tx };
+    if let Err(e) = std::thread::Builder::new().name("cobot-web".into()).spawn(move || run.run()) {
         tracing::error!("cannot start a session: {e}");
         send_control(&mut socket, &Control::End { text: "The server cannot start a session now.".into() }).await;
         return;
@@ -410,6 +349,95 @@ async fn session(server: Arc<Server>, slot: Slot, query: HashMap<String, String>
         }
     }
     drop(slot);
+}
+
+/// Lets a visit in: its admission, once the participant's previous
+/// session (a reload, another tab) has ended and the hello is sent; `None`
+/// when the page was told why not, or that there is nothing to play.
+async fn admit(server: &Arc<Server>, query: &HashMap<String, String>, socket: &mut WebSocket) -> Option<Admission> {
+    let admission = match server.mode.admit(query) {
+        Ok(a) => a,
+        Err(text) => {
+            send_control(socket, &Control::End { text }).await;
+            return None;
+        }
+    };
+    if let Some(done) = &admission.done {
+        for c in done {
+            send_control(socket, c).await;
+        }
+        return None;
+    }
+    // One session per participant: a reload or a second tab takes over.
+    if let Some(key) = &admission.key {
+        let old = server.live.lock().unwrap_or_else(|e| e.into_inner()).remove(key);
+        if let Some(mut old) = old {
+            old.superseded.store(true, Ordering::SeqCst);
+            let _ = old.stop.send(Wake::Stop);
+            let _ = tokio::time::timeout(Duration::from_secs(10), old.done.wait_for(|d| *d)).await;
+        }
+    }
+    for c in &admission.hello {
+        if !send_control(socket, c).await {
+            return None;
+        }
+    }
+    Some(admission)
+}
+
+/// The page's size comes first; a page that does not say is drawn at 80x24.
+async fn first_size(socket: &mut WebSocket) -> RemoteSize {
+    let size = RemoteSize::new(80, 24);
+    if let Ok(Some(Ok(Message::Text(t)))) = tokio::time::timeout(Duration::from_secs(5), socket.recv()).await
+        && let Ok(keys::Incoming::Size { cols, rows }) = keys::parse(&t)
+    {
+        size.set(cols.clamp(1, keys::MAX_SIZE.0), rows.clamp(1, keys::MAX_SIZE.1));
+    }
+    size
+}
+
+/// A session's app, to run on its own thread.
+struct AppRun {
+    mode: Arc<dyn Mode>,
+    admission: Admission,
+    size: RemoteSize,
+    events: Events,
+    out: mpsc::Sender<Out>,
+    done: watch::Sender<bool>,
+}
+
+impl AppRun {
+    /// Runs the app until it ends or is stopped, then tells the page how it
+    /// ended; a panic ends this session alone.
+    fn run(self) {
+        let AppRun { mode, admission, size, events, out, done } = self;
+        let controls = out.clone();
+        let run = catch_unwind(AssertUnwindSafe(|| -> Result<Vec<Control>, String> {
+            let mut app = mode.open(&admission)?;
+            let backend = RemoteBackend::new(size, move |bytes| out.blocking_send(Out::Frame(bytes)).map_err(std::io::Error::other));
+            let mut terminal = Terminal::new(backend).map_err(|e| e.to_string())?;
+            let _ = terminal.hide_cursor();
+            let r = drive(&mut terminal, &mut app, events);
+            // The app's screens are left (episodes closed) before the page is told.
+            drop(app);
+            if let Err(e) = r {
+                tracing::info!("a session's page is gone: {e}");
+            }
+            Ok(mode.ended(&admission))
+        }));
+        let last = match run {
+            Ok(Ok(c)) => c,
+            Ok(Err(text)) => vec![Control::End { text }],
+            Err(_) => {
+                tracing::error!("a session panicked; it is closed alone");
+                vec![Control::End { text: "The session stopped because of an error on the server.".into() }]
+            }
+        };
+        for c in last {
+            let _ = controls.blocking_send(Out::Control(c));
+        }
+        let _ = done.send(true);
+    }
 }
 
 /// Moves frames to the page and the page's keys and size to the session,
