@@ -230,7 +230,7 @@ fn episode_measures(sim: &Sim) -> (Collisions, Measures) {
     let session = sim.session();
     let (level, states, actions) = (session.level(), session.states(), session.actions());
     let explanations: Vec<_> = sim.decisions().iter().map(|d| d.explanation.clone()).collect();
-    let trace = Trace { level, states, actions, explanations: &explanations, ms: None };
+    let trace = Trace { level, states, actions, explanations: &explanations, ms: None, start_ms: 0 };
     (Collisions::of(level, states, actions), Measures::of(&trace))
 }
 

@@ -108,6 +108,9 @@ pub struct Trace<'a> {
     pub explanations: &'a [Explanation],
     /// Wall-clock ms of each step (`StepRecord::ms`), when all steps have one.
     pub ms: Option<&'a [u64]>,
+    /// When the first step started (ms of the step before it, 0 for an
+    /// episode's first attempt): the task time is `ms`'s last minus this.
+    pub start_ms: u64,
 }
 
 /// The measures of one or more traces, pooled.
@@ -117,8 +120,12 @@ pub struct Measures {
     pub h_idle: Ratio,
     pub r_idle: Ratio,
     pub c_act: Ratio,
-    /// Sum and count of the functional delays (ms).
-    pub f_del_ms: Ratio,
+    /// Hoffman's F-DEL: the time one cook waits after completing a
+    /// sub-goal for the other's next active step, as a share of the task
+    /// time (ms over ms; overlapping waits counted once).
+    pub f_del: Ratio,
+    /// Sum and count of those waits (ms): the mean wait per hand-over.
+    pub handover_ms: Ratio,
     pub collision_rate: Ratio,
     pub action_accuracy: Ratio,
     pub goal_accuracy: Ratio,
@@ -156,7 +163,7 @@ pub fn actual_subgoals(states: &[JointState]) -> Vec<Option<SubGoal>> {
 impl Measures {
     /// The measures of one trace.
     pub fn of(trace: &Trace) -> Measures {
-        let Trace { level, states, actions, explanations, ms } = *trace;
+        let Trace { level, states, actions, explanations, ms, start_ms } = *trace;
         let steps = actions.len();
         let mut m = Measures { steps, ..Measures::default() };
         let human_present = states.first().is_some_and(|s| s.human.is_some());
@@ -182,7 +189,7 @@ impl Measures {
             }
         }
         if let Some(ms) = ms.filter(|ms| ms.len() == steps && human_present) {
-            m.f_del_ms = functional_delays(states, ms);
+            (m.f_del, m.handover_ms) = functional_delays(states, ms, start_ms);
         }
         m
     }
@@ -208,12 +215,16 @@ impl Measures {
     /// for an attempt and its joint actions.
     fn of_attempts(ep: &Episode, mut explain: impl FnMut(&Attempt, &[JointAction]) -> Vec<Explanation>) -> Measures {
         let mut total = Measures::default();
+        // `ms` counts from the episode's start, across restarts.
+        let mut start_ms = 0;
         for a in &ep.attempts {
             let actions: Vec<_> = a.steps.iter().map(|s| s.action()).collect();
             let explanations = explain(a, &actions);
             let ms: Option<Vec<u64>> = a.steps.iter().map(|s| s.ms).collect();
-            let trace = Trace { level: &ep.level, states: &a.states, actions: &actions, explanations: &explanations, ms: ms.as_deref() };
+            let trace =
+                Trace { level: &ep.level, states: &a.states, actions: &actions, explanations: &explanations, ms: ms.as_deref(), start_ms };
             total.pool(&Measures::of(&trace));
+            start_ms = a.steps.last().and_then(|s| s.ms).unwrap_or(start_ms);
         }
         total
     }
@@ -225,7 +236,8 @@ impl Measures {
             (&mut self.h_idle, o.h_idle),
             (&mut self.r_idle, o.r_idle),
             (&mut self.c_act, o.c_act),
-            (&mut self.f_del_ms, o.f_del_ms),
+            (&mut self.f_del, o.f_del),
+            (&mut self.handover_ms, o.handover_ms),
             (&mut self.collision_rate, o.collision_rate),
             (&mut self.action_accuracy, o.action_accuracy),
             (&mut self.goal_accuracy, o.goal_accuracy),
@@ -258,11 +270,15 @@ pub fn counterfactual(
         .collect()
 }
 
-/// Functional delay: after a step in which one cook completes a sub-goal
-/// (picks up or delivers), the wall-clock time until the other cook's next
-/// active step starts. Step `t` ends at `ms[t]` and the next starts there.
-fn functional_delays(states: &[JointState], ms: &[u64]) -> Ratio {
-    let mut out = Ratio::default();
+/// Functional delay (Hoffman 2019): after a step in which one cook
+/// completes a sub-goal (picks up or delivers), the wall-clock time until
+/// the other cook's next active step starts (step `t` ends at `ms[t]` and
+/// the next starts there). Returns F-DEL, the union of those waits over the
+/// task time (`start_ms` to the last step's end), and the waits' sum and
+/// count (the mean per hand-over).
+fn functional_delays(states: &[JointState], ms: &[u64], start_ms: u64) -> (Ratio, Ratio) {
+    let mut per_handover = Ratio::default();
+    let mut waits: Vec<(u64, u64)> = Vec::new();
     let completes = |agent: Agent, t: usize| {
         let (b, a) = (states[t].agent(agent), states[t + 1].agent(agent));
         b.zip(a).is_some_and(|(b, a)| b.holding != a.holding)
@@ -274,11 +290,25 @@ fn functional_delays(states: &[JointState], ms: &[u64]) -> Ratio {
             }
             let other = agent.other();
             if let Some(t2) = (t + 1..ms.len()).find(|&u| active(states, other, u)) {
-                out.add(ms[t2 - 1].saturating_sub(ms[t]) as f64, 1.0);
+                let (from, to) = (ms[t], ms[t2 - 1].max(ms[t]));
+                per_handover.add((to - from) as f64, 1.0);
+                waits.push((from, to));
             }
         }
     }
-    out
+    // Both cooks may wait at once: a share of time counts that time once.
+    waits.sort_unstable();
+    let (mut covered, mut until) = (0u64, 0u64);
+    for (from, to) in waits {
+        let from = from.max(until);
+        if to > from {
+            covered += to - from;
+        }
+        until = until.max(to);
+    }
+    let task = ms.last().map_or(0, |end| end.saturating_sub(start_ms));
+    let f_del = if task > 0 { Ratio { num: covered as f64, den: task as f64 } } else { Ratio::default() };
+    (f_del, per_handover)
 }
 
 #[cfg(test)]
@@ -349,7 +379,7 @@ mod fluency_tests {
     fn every_measure_on_a_hand_made_episode() {
         let (level, states, actions, explanations) = episode();
         let ms = [100, 250, 400, 1000];
-        let m = Measures::of(&Trace { level: &level, states: &states, actions: &actions, explanations: &explanations, ms: Some(&ms) });
+        let m = Measures::of(&Trace { level: &level, states: &states, actions: &actions, explanations: &explanations, ms: Some(&ms), start_ms: 0 });
         assert_eq!(m.steps, 4);
         assert_eq!(m.r_idle.value(), Some(0.5), "the robot is idle in the collision and while waiting");
         assert_eq!(m.h_idle.value(), Some(0.25), "the human only in the collision");
@@ -361,7 +391,8 @@ mod fluency_tests {
         // The robot picks up at t=1 (ends at 250 ms); the human's next active
         // step is t=3, which starts when t=2 ends (400 ms). The robot never
         // moves after the human's pick-up.
-        assert_eq!(m.f_del_ms.value(), Some(150.0));
+        assert_eq!(m.handover_ms.value(), Some(150.0));
+        assert_eq!(m.f_del.value(), Some(0.15), "150 ms of waiting in a 1000 ms task");
         assert_eq!(
             actual_subgoals(&states),
             vec![Some(SubGoal::Item(1)), Some(SubGoal::Item(1)), Some(SubGoal::Deliver), Some(SubGoal::Deliver)]
@@ -371,15 +402,16 @@ mod fluency_tests {
     #[test]
     fn no_times_no_functional_delay_and_pooling_adds_steps() {
         let (level, states, actions, explanations) = episode();
-        let m = Measures::of(&Trace { level: &level, states: &states, actions: &actions, explanations: &explanations, ms: None });
-        assert_eq!(m.f_del_ms.value(), None);
+        let m = Measures::of(&Trace { level: &level, states: &states, actions: &actions, explanations: &explanations, ms: None, start_ms: 0 });
+        assert_eq!(m.handover_ms.value(), None);
+        assert_eq!(m.f_del.value(), None);
         let mut both = m;
         both.pool(&m);
         assert_eq!(both.steps, 8);
         assert_eq!(both.collision_rate.value(), Some(0.25), "pooled shares are shares of all steps");
         // Without the partner there is nothing to collide with or to predict.
         let solo = level.clone().with_collisions(crate::world::Collisions::None, "m").unwrap();
-        let m = Measures::of(&Trace { level: &solo, states: &states[..1], actions: &[], explanations: &[], ms: None });
+        let m = Measures::of(&Trace { level: &solo, states: &states[..1], actions: &[], explanations: &[], ms: None, start_ms: 0 });
         assert_eq!((m.steps, m.h_idle.value(), m.action_accuracy.value()), (0, None, None));
     }
 
@@ -423,7 +455,7 @@ mod counterfactual_tests {
         let (solver, states, actions) = history();
         let explanations = counterfactual(&solver, &states, &actions, model, &ModelParams::default(), 7);
         assert_eq!(explanations.len(), actions.len());
-        Measures::of(&Trace { level: solver.level(), states: &states, actions: &actions, explanations: &explanations, ms: None })
+        Measures::of(&Trace { level: solver.level(), states: &states, actions: &actions, explanations: &explanations, ms: None, start_ms: 0 })
     }
 
     #[test]

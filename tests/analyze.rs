@@ -65,10 +65,11 @@ fn predictors_re_run_over_a_hand_made_episode() {
     assert_eq!(row("bayes")["belief_on_actual"].as_f64(), Some(1.0));
     assert!(row("static")["action_accuracy"].is_null() && row("static")["goal_accuracy"].is_null(), "a plan predicts nothing");
     // The fluency figures are the recorded ones, whoever predicts.
-    for key in ["steps", "h_idle", "r_idle", "c_act", "f_del_ms", "collision_rate"] {
+    for key in ["steps", "h_idle", "r_idle", "c_act", "f_del", "handover_ms", "collision_rate"] {
         assert_eq!(row("replan")[key], recorded[key], "{key}");
     }
-    assert!(recorded["f_del_ms"].is_null(), "the robot never moves: no hand-over to time");
+    assert!(recorded["handover_ms"].is_null(), "the robot never moves: no hand-over to time");
+    assert_eq!(recorded["f_del"].as_f64(), Some(0.0), "timed steps and no hand-over: nobody waits, F-DEL 0");
 }
 
 #[test]
@@ -89,7 +90,7 @@ fn predictors_in_the_table_and_the_csv_and_bad_names() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next(),
-        Some("file,group,predictor,steps,h_idle,r_idle,c_act,f_del_ms,collision_rate,action_accuracy,goal_accuracy,belief_on_actual")
+        Some("file,group,predictor,steps,h_idle,r_idle,c_act,f_del,handover_ms,collision_rate,action_accuracy,goal_accuracy,belief_on_actual")
     );
     assert!(lines.next().unwrap().starts_with(&format!("{file},goal + person,bayes,7,")), "{csv}");
     let bad = cobot(&["analyze", file, "--predictor", "oracle"]);

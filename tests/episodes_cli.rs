@@ -232,7 +232,8 @@ fn analyze_prints_the_metrics_of_an_episode_as_json_with_the_issue_keys() {
         "h_idle",
         "r_idle",
         "c_act",
-        "f_del_ms",
+        "f_del",
+        "handover_ms",
         "collision_rate",
         "action_accuracy",
         "goal_accuracy",
@@ -243,7 +244,7 @@ fn analyze_prints_the_metrics_of_an_episode_as_json_with_the_issue_keys() {
     got.sort();
     assert_eq!(got, want);
     assert_eq!(v["steps"], 10);
-    assert!(v["f_del_ms"].is_null(), "a simulated episode has no times");
+    assert!(v["f_del"].is_null() && v["handover_ms"].is_null(), "a simulated episode has no times");
     // Several files: an array; a file that is not an episode: status 2.
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_cobot")).args(["analyze", "assets", "--json"]).output().unwrap();
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();

@@ -101,6 +101,97 @@ fn within_subjects_every_participant_meets_every_condition_on_every_level() {
     assert_eq!(first.values().copied().collect::<Vec<_>>(), [2, 2, 2]);
 }
 
+/// A within-subject protocol of `k` goal partners on the first `l` of
+/// `LEVELS`.
+fn grid_protocol(k: usize, l: usize, design: &str) -> Protocol {
+    const LEVELS: [&str; 4] = ["01-first-salad", "02-thesis-example", "03-split-the-work", "04-human-corner"];
+    let levels: Vec<String> = LEVELS[..l].iter().map(|n| format!("\"{n}\"")).collect();
+    let mut text = format!("name = \"t\"\nversion = \"1\"\ndesign = \"{design}\"\nlevels = [{}]\n", levels.join(", "));
+    for c in 0..k {
+        text.push_str(&format!("[[condition]]\nlabel = \"Partner {c}\"\nmodel = \"goal\"\n"));
+    }
+    parse(&text).unwrap()
+}
+
+/// Counts of `key` over the trials of participants `1..=n`.
+fn counts(p: &Protocol, n: u64, key: impl Fn(&cobot::study::Trial) -> Vec<usize>) -> std::collections::BTreeMap<Vec<usize>, u64> {
+    let mut out = std::collections::BTreeMap::new();
+    for who in 1..=n {
+        for t in schedule(p, who) {
+            *out.entry(key(&t)).or_insert(0) += 1;
+        }
+    }
+    out
+}
+
+/// Every count equal, and as many cells as `cells` (none missing).
+fn balanced(what: &str, c: &std::collections::BTreeMap<Vec<usize>, u64>, cells: usize) {
+    let values: std::collections::BTreeSet<u64> = c.values().copied().collect();
+    assert_eq!(c.len(), cells, "{what}: cells {c:?}");
+    assert_eq!(values.len(), 1, "{what}: counts {c:?}");
+}
+
+/// Over any multiple of the design's participants ([`cobot::study::cycle`]),
+/// each condition meets each level equally often at every trial position
+/// and at every place of its block, each condition is at every block
+/// position equally often, and each level at every trial position: level
+/// order is no longer confounded with condition. The shipped example (3 x
+/// 3) is balanced over 18 participants, and its level orders per condition
+/// already over 6 (the old rotation gave one condition one level order 4
+/// times in 6).
+#[test]
+fn levels_are_counterbalanced_with_conditions() {
+    let example = Protocol::load(Path::new("assets/study-example.toml")).unwrap();
+    assert_eq!(cobot::study::cycle(&example), 18);
+    let mut protocols = vec![example];
+    for (k, l) in [(2, 2), (2, 3), (3, 2), (4, 3), (2, 4), (5, 2)] {
+        protocols.push(grid_protocol(k, l, "within"));
+    }
+    for p in &protocols {
+        let (k, l) = (p.conditions.len(), p.levels.len());
+        let cycle = cobot::study::cycle(p);
+        let what = |w: &str| format!("{k} conditions x {l} levels, {w}");
+        for n in [cycle, 2 * cycle] {
+            let per = |t: &cobot::study::Trial| (t.trial as usize - 1) % l;
+            balanced(&what("condition x level x trial"), &counts(p, n, |t| vec![t.condition, t.level, t.trial as usize]), k * l * k * l);
+            balanced(&what("condition x level x place in block"), &counts(p, n, |t| vec![t.condition, t.level, per(t)]), k * l * l);
+            balanced(&what("condition x block position"), &counts(p, n, |t| vec![t.condition, t.position as usize]), k * k);
+            balanced(&what("level x trial"), &counts(p, n, |t| vec![t.level, t.trial as usize]), l * k * l);
+            for who in 1..=n {
+                let s = schedule(p, who);
+                let mut cells: Vec<(usize, usize)> = s.iter().map(|t| (t.condition, t.level)).collect();
+                cells.sort_unstable();
+                cells.dedup();
+                assert_eq!(cells.len(), k * l, "participant {who} meets every condition on every level once");
+            }
+        }
+    }
+    // The example's first Williams pass (6 participants): each condition
+    // plays each of the 3 level orders twice.
+    let p = &protocols[0];
+    let orders = |n: u64| {
+        let mut out = std::collections::BTreeMap::new();
+        for who in 1..=n {
+            let s = schedule(p, who);
+            for c in 0..3 {
+                let order: Vec<usize> = s.iter().filter(|t| t.condition == c).map(|t| t.level).collect();
+                *out.entry((c, order)).or_insert(0u64) += 1;
+            }
+        }
+        out
+    };
+    let six = orders(6);
+    assert_eq!(six.len(), 9, "{six:?}");
+    assert!(six.values().all(|&x| x == 2), "{six:?}");
+    // Between subjects: each condition with each level order once per k x l.
+    for (k, l) in [(2, 3), (3, 2)] {
+        let p = grid_protocol(k, l, "between");
+        let cycle = cobot::study::cycle(&p);
+        assert_eq!(cycle, (k * l) as u64);
+        balanced("between: condition x level x trial", &counts(&p, 2 * cycle, |t| vec![t.condition, t.level, t.trial as usize]), k * l * l);
+    }
+}
+
 #[test]
 fn between_subjects_each_participant_meets_one_condition() {
     let p = parse(&format!("design = \"between\"\n{BASE}")).unwrap();
@@ -289,7 +380,7 @@ fn the_report_of_a_hand_made_study_has_the_known_answers() {
     assert_eq!(lines.len(), 17);
     assert_eq!(
         lines[0],
-        "study,version,cobot,participant,trial,position,condition,model,level,outcome,valid,T,T*,C,h_idle,r_idle,c_act,f_del_ms,collision_rate,fluent,contributed,trust,understood,committed,smooth,fun"
+        "study,version,cobot,participant,trial,position,condition,model,level,outcome,valid,T,T*,C,h_idle,r_idle,c_act,f_del,handover_ms,collision_rate,fluent,contributed,trust,understood,committed,smooth,fun"
     );
     assert!(lines.iter().all(|l| !l.split(',').any(str::is_empty)), "{csv}");
     assert!(lines[1].starts_with(&format!("t,1,{},P1,1,1,Partner A,goal,", cobot::VERSION)), "{}", lines[1]);
@@ -666,7 +757,7 @@ fn protocols_are_validated_like_levels_and_cli_parameters() {
     let question = |id: &str, scale: &str| {
         format!("{BASE}\n[[question]]\nid = \"{id}\"\ntext = \"Q?\"\nscale = {scale}\nanchors = [\"lo\", \"hi\"]\n")
     };
-    for id in ["C", "participant", "t*", "T", "f_del_ms", "Valid"] {
+    for id in ["C", "participant", "t*", "T", "F_DEL", "handover_ms", "Valid"] {
         let err = parse(&question(id, "[1, 7]")).unwrap_err();
         assert!(err.contains("is the name of the report's column") || err.contains("must be letters"), "{id}: {err}");
     }

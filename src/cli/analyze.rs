@@ -17,9 +17,11 @@ use super::{CliError, CliResult};
 /// group's steps.
 ///
 /// H-IDLE / R-IDLE: share of steps the human / robot is idle (neither its
-/// cell nor what it holds changes); C-ACT: share both are active; F-DEL:
-/// mean ms from one cook completing a sub-goal to the other's next active
-/// step (played episodes only); collision rate: share of steps with a move
+/// cell nor what it holds changes); C-ACT: share both are active; F-DEL
+/// (`f_del`, Hoffman's): the time one cook waits, from completing a
+/// sub-goal to the other's next active step, as a share of the task time;
+/// `handover_ms`: the mean of those waits in ms (both from played episodes
+/// only: they need the steps' times); collision rate: share of steps with a move
 /// toward a free cell that failed; action / goal accuracy of the robot's
 /// recorded predictions; belief on actual: mean probability the robot's
 /// belief gave the human's actual next sub-goal.
@@ -63,7 +65,8 @@ struct Row {
     h_idle: Option<f64>,
     r_idle: Option<f64>,
     c_act: Option<f64>,
-    f_del_ms: Option<f64>,
+    f_del: Option<f64>,
+    handover_ms: Option<f64>,
     collision_rate: Option<f64>,
     action_accuracy: Option<f64>,
     goal_accuracy: Option<f64>,
@@ -79,7 +82,8 @@ impl Row {
             h_idle: m.h_idle.value(),
             r_idle: m.r_idle.value(),
             c_act: m.c_act.value(),
-            f_del_ms: m.f_del_ms.value(),
+            f_del: m.f_del.value(),
+            handover_ms: m.handover_ms.value(),
             collision_rate: m.collision_rate.value(),
             action_accuracy: m.action_accuracy.value(),
             goal_accuracy: m.goal_accuracy.value(),
@@ -87,8 +91,8 @@ impl Row {
         }
     }
 
-    fn fluency(&self) -> [Option<f64>; 5] {
-        [self.h_idle, self.r_idle, self.c_act, self.f_del_ms, self.collision_rate]
+    fn fluency(&self) -> [Option<f64>; 6] {
+        [self.h_idle, self.r_idle, self.c_act, self.f_del, self.handover_ms, self.collision_rate]
     }
 
     fn prediction(&self) -> [Option<f64>; 3] {
@@ -110,8 +114,18 @@ fn show(v: Option<f64>) -> String {
     v.map_or_else(|| "-".to_string(), |v| format!("{v:.3}"))
 }
 
-const COLUMNS: [&str; 9] =
-    ["steps", "h_idle", "r_idle", "c_act", "f_del_ms", "collision_rate", "action_accuracy", "goal_accuracy", "belief_on_actual"];
+const COLUMNS: [&str; 10] = [
+    "steps",
+    "h_idle",
+    "r_idle",
+    "c_act",
+    "f_del",
+    "handover_ms",
+    "collision_rate",
+    "action_accuracy",
+    "goal_accuracy",
+    "belief_on_actual",
+];
 const PREDICTION_COLUMNS: [&str; 4] = ["steps", "action_accuracy", "goal_accuracy", "belief_on_actual"];
 
 /// The episode files of the arguments: files as given, directories' `*.jsonl` sorted.

@@ -143,9 +143,10 @@ pub struct Args {
     /// greedy-unstuck, lingering, profile), each with its own seed
     /// (1 to 1000). A level's C is the mean of its episodes, and the means,
     /// intervals and paired tests are over levels: the episodes are nested
-    /// in them. Deterministic humans play once per level.
-    #[arg(long, default_value_t = 5, value_parser = super::args::count(1000), value_name = "K")]
-    pub episodes_per_level: usize,
+    /// in them. Deterministic humans play once per level. [default: 5;
+    /// with --targets 2, the episodes the targets' baseline was measured with]
+    #[arg(long, value_parser = super::args::count(1000), value_name = "K")]
+    pub episodes_per_level: Option<usize>,
     /// Play only shard I of N (1-based): the levels at positions I, I + N,
     /// I + 2N, ... of the problem set, the same on every machine. Give each
     /// shard `--raw FILE`, then print the tables with `--merge`
@@ -603,7 +604,7 @@ pub fn run(args: Args) -> CliResult {
     }
     let threads = pool.current_num_threads();
     let params = (&plan.model_params, &plan.human_params);
-    let play = |problems: &[Solved]| play_levels(&pool, problems, &plan.pairings, args.episodes_per_level, params, plan.timer);
+    let play = |problems: &[Solved]| play_levels(&pool, problems, &plan.pairings, args.episodes_per_level.unwrap_or(5), params, plan.timer);
     let (figures, work, wall_s) = play(&problems)?;
     // The second rule's tables are printed in the table formats only, and
     // kept in the raw file for a merge that prints them.

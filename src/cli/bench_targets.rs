@@ -112,6 +112,7 @@ fn play_part(
     model_params: &cobot::ai::ModelParams,
     agents: &super::seats::AgentArgs,
     pool: &rayon::ThreadPool,
+    per_level: usize,
 ) -> Vec<Line> {
     let mut seats: Vec<Seat> = Vec::new();
     let plays = part.plays();
@@ -137,7 +138,7 @@ fn play_part(
             .map(|(i, p, t)| {
                 let seat = &seats[*i];
                 let pairings: Vec<_> = MODELS.iter().map(|&m| (m, seat.kind)).collect();
-                let figures = run_level(p, *t, &pairings, STOCHASTIC_EPISODES, (model_params, &seat.params), &mut cobot::sim::untimed);
+                let figures = run_level(p, *t, &pairings, per_level, (model_params, &seat.params), &mut cobot::sim::untimed);
                 // An outside agent that fails stops its level: said on
                 // stderr, and the level is left out of that human's rows.
                 let figures = figures.map_err(|f| eprintln!("cobot bench --targets: {} on {}: {}", seat.spec, p.level.name, f.summary()));
@@ -171,7 +172,16 @@ pub fn run(args: &Args) -> CliResult {
     let baseline = read_baseline(&baseline_path)?;
     let sets = solved_sets(args, &pool)?;
     let parts: Vec<Part> = args.part.map_or_else(|| vec![Part::Tuning, Part::HeldOut], |p| vec![p]);
-    let lines: Vec<Line> = parts.iter().flat_map(|&part| play_part(part, &sets, &base, &model_params, &args.agents, &pool)).collect();
+    // The baseline was measured with STOCHASTIC_EPISODES a level; another
+    // count is honoured (the spread of a stochastic human's C) and said.
+    let per_level = args.episodes_per_level.unwrap_or(STOCHASTIC_EPISODES);
+    if per_level != STOCHASTIC_EPISODES {
+        eprintln!(
+            "cobot bench --targets: {per_level} episodes per level with a stochastic human (the baseline's C was measured with {STOCHASTIC_EPISODES})"
+        );
+    }
+    let lines: Vec<Line> =
+        parts.iter().flat_map(|&part| play_part(part, &sets, &base, &model_params, &args.agents, &pool, per_level)).collect();
     let wall_s = started.elapsed().as_secs_f64();
     let base_c = |l: &Line| baseline.get(&(l.part.name().to_string(), l.ai.name().to_string(), l.human.to_string())).copied();
     if args.format == Format::Csv {

@@ -13,9 +13,11 @@ use super::{CliError, CliResult};
 /// `--human profile:FILE` (sim) and `--human-model FILE` (bayes, mcts).
 ///
 /// Directories are searched for `*.jsonl` episodes (study directories
-/// too, one level down). Each value is printed with a 95% interval from the
-/// likelihood curve, and the log-likelihood per step beside the unfitted
-/// defaults.
+/// too, one level down). Each value is printed with its 95%
+/// profile-likelihood interval (the other two parameters maximised at
+/// every point of it), a warning for a parameter the data identify only
+/// weakly (flat likelihood: the interval reaches an end of the searched
+/// range), and the log-likelihood per step beside the unfitted defaults.
 ///
 /// Example: cobot fit study-data --participant P07 --out me.toml
 #[derive(clap::Args, Debug)]
@@ -90,7 +92,7 @@ fn fit_into(args: &Args, mut file: std::fs::File) -> CliResult {
     let text = profile_toml(&f);
     std::io::Write::write_all(&mut file, text.as_bytes()).map_err(|e| CliError::Other(format!("{}: {e}", args.out.display())))?;
     println!("fitted on {} human actions in {} episodes ({:.2} s)", f.steps, f.episodes, started.elapsed().as_secs_f64());
-    println!("{:<8} {:>8}  {:<20} {:>8}", "", "value", "95% CI", "default");
+    println!("{:<8} {:>8}  {:<20} {:>8}", "", "value", "95% CI (profile)", "default");
     let d = cobot::human::HumanParams::default();
     let row = |name: &str, x: &Fitted, def: f64| {
         println!("{name:<8} {:>8.4}  [{:.4}, {:.4}]{:>w$}{def:>8}", x.value, x.ci_low, x.ci_high, "", w = 1)
@@ -98,8 +100,8 @@ fn fit_into(args: &Args, mut file: std::fs::File) -> CliResult {
     row("beta", &f.beta, d.beta);
     row("switch", &f.switch, d.switch);
     row("idle", &f.idle, d.idle);
-    if let Some(note) = f.beta_note() {
-        println!("{note}");
+    for w in f.warnings() {
+        println!("{w}");
     }
     println!("log-likelihood per step: {:.4} fitted, {:.4} with the defaults", f.ll_per_step, f.ll_per_step_default);
     println!("profile written to {}", args.out.display());

@@ -65,34 +65,63 @@ pub struct Trial {
     pub level: usize,
 }
 
+/// The rows of a Latin square over `l` levels: the first `l` rows of
+/// [`williams`] (every level once per row and once at each place; for an
+/// even `l` also every ordered pair of levels adjacent once).
+fn level_orders(l: usize) -> Vec<Vec<usize>> {
+    let mut rows = williams(l);
+    rows.truncate(l);
+    rows
+}
+
+/// How many participants complete the design, every count of the
+/// balance it promises equal ([`schedule`]): within subjects the rows of
+/// [`williams`] times the levels, between subjects the conditions times
+/// the levels. (Within, 3 conditions on 3 levels: 18.)
+pub fn cycle(protocol: &Protocol) -> u64 {
+    let (k, l) = (protocol.conditions.len(), protocol.levels.len().max(1));
+    match protocol.design {
+        Design::Within => (williams(k).len() * l) as u64,
+        Design::Between => (k * l) as u64,
+    }
+}
+
 /// The trials of participant number `n` in play order.
 ///
-/// Within: the conditions in row `(n - 1) mod rows` of [`williams`], each
-/// a block of every level; block `j` plays the levels rotated by
-/// `n - 1 + j`, so each level is played at each place of a block equally
-/// often across blocks and participants. Between: condition `(n - 1) mod k`
-/// for every level, the levels rotated by `(n - 1) / k`.
+/// Within: the conditions in row `r = (n - 1) mod R` of [`williams`] (R
+/// rows), each a block of every level; condition `c`'s block plays the
+/// levels in row `(s + c) mod L` of a Latin square over the `L` levels,
+/// where `s = (r + m) mod L` and `m = ((n - 1) div R) mod L` is the pass
+/// through the Williams rows. Over [`cycle`] = R·L participants every
+/// (Williams row, level square row) pair comes once, so each condition
+/// meets each level equally often at every trial position and at every
+/// place of its block; over the first R (when L divides R) each condition
+/// already plays each order of the levels equally often. Between:
+/// condition `(n - 1) mod k` on every level, the levels in row
+/// `((n - 1) div k) mod L` of the square.
 pub fn schedule(protocol: &Protocol, n: u64) -> Vec<Trial> {
     let k = protocol.conditions.len();
     let l = protocol.levels.len();
+    let orders = level_orders(l);
     let i = n.saturating_sub(1) as usize;
     let mut out = Vec::new();
-    let mut push = |position: u32, condition: usize, rotation: usize| {
-        for j in 0..l {
+    let mut push = |position: u32, condition: usize, order: usize| {
+        for &level in &orders[order % l] {
             let trial = out.len() as u32 + 1;
             let position = if protocol.design == Design::Within { position } else { trial };
-            out.push(Trial { trial, position, condition, level: (j + rotation) % l });
+            out.push(Trial { trial, position, condition, level });
         }
     };
     match protocol.design {
         Design::Within => {
             let rows = williams(k);
-            let row = &rows[i % rows.len()];
-            for (j, &c) in row.iter().enumerate() {
-                push(j as u32 + 1, c, i + j);
+            let r = i % rows.len();
+            let s = r + (i / rows.len()) % l;
+            for (j, &c) in rows[r].iter().enumerate() {
+                push(j as u32 + 1, c, s + c);
             }
         }
-        Design::Between => push(1, i % k, i / k),
+        Design::Between => push(1, i % k, (i / k) % l),
     }
     out
 }

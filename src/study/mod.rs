@@ -10,6 +10,6 @@ pub mod participant;
 pub mod protocol;
 pub mod report;
 
-pub use design::{Trial, schedule, williams};
+pub use design::{Trial, cycle, schedule, williams};
 pub use participant::{LogRecord, Next, ParticipantSession, Progress};
 pub use protocol::{Condition, Design, FreeText, Protocol, ProtocolError, Question, StudyLevel};

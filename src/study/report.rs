@@ -68,7 +68,7 @@ pub struct Row {
     /// `cobot analyze` computes them ([`Measures::of_episode`]), in
     /// [`FLUENCY_COLUMNS`] order; `None` where undefined (e.g. no functional
     /// delay when no sub-goal was followed by the partner's activity).
-    pub fluency: [Option<f64>; 5],
+    pub fluency: [Option<f64>; 6],
     /// Per-trial questions, then end-of-session questions, by id; `None`
     /// when not given, or refused (outside the scale, given twice).
     pub answers: BTreeMap<String, Option<i64>>,
@@ -81,15 +81,15 @@ pub const BASE_COLUMNS: [&str; 14] =
     ["study", "version", "cobot", "participant", "trial", "position", "condition", "model", "level", "outcome", "valid", "T", "T*", "C"];
 
 /// The fluency columns of the tidy table (definitions in assets/METRICS.md).
-pub const FLUENCY_COLUMNS: [&str; 5] = ["h_idle", "r_idle", "c_act", "f_del_ms", "collision_rate"];
+pub const FLUENCY_COLUMNS: [&str; 6] = ["h_idle", "r_idle", "c_act", "f_del", "handover_ms", "collision_rate"];
 
 /// Every column that is not a question's: no question id may take one.
 pub fn fixed_columns() -> impl Iterator<Item = &'static str> {
     BASE_COLUMNS.into_iter().chain(FLUENCY_COLUMNS)
 }
 
-fn fluency(m: &Measures) -> [Option<f64>; 5] {
-    [m.h_idle, m.r_idle, m.c_act, m.f_del_ms, m.collision_rate].map(|r| r.value())
+fn fluency(m: &Measures) -> [Option<f64>; 6] {
+    [m.h_idle, m.r_idle, m.c_act, m.f_del, m.handover_ms, m.collision_rate].map(|r| r.value())
 }
 
 /// A study directory, read and checked.
@@ -257,7 +257,7 @@ impl Reader<'_> {
                 t: None,
                 t_star: None,
                 c: None,
-                fluency: [None; 5],
+                fluency: [None; 6],
                 answers: BTreeMap::new(),
                 text: progress.text.clone(),
             };
