@@ -205,7 +205,9 @@ impl Fit {
                 (true, true) => format!("the likelihood is flat over the whole range {lo}-{hi}"),
                 (false, true) => format!("the likelihood is flat from {:.4} up to the end of the range, {hi}", x.ci_low),
                 (true, false) => format!("the likelihood is flat from the start of the range, {lo}, up to {:.4}", x.ci_high),
-                (false, false) => format!("the likelihood is flat over [{:.4}, {:.4}], more than half the range {lo}-{hi}", x.ci_low, x.ci_high),
+                (false, false) => {
+                    format!("the likelihood is flat over [{:.4}, {:.4}], more than half the range {lo}-{hi}", x.ci_low, x.ci_high)
+                }
             };
             out.push(format!("warning: {name} is weakly identified: {why}"));
         }
@@ -382,7 +384,8 @@ pub fn fit(data: &Data) -> Fit {
 /// A profile file: top-level `beta`, `switch` and `idle`, with the fit in
 /// comments.
 pub fn profile_toml(f: &Fit) -> String {
-    let line = |name: &str, x: &Fitted| format!("# {name}: {:.4}, 95% profile-likelihood CI [{:.4}, {:.4}]\n", x.value, x.ci_low, x.ci_high);
+    let line =
+        |name: &str, x: &Fitted| format!("# {name}: {:.4}, 95% profile-likelihood CI [{:.4}, {:.4}]\n", x.value, x.ci_low, x.ci_high);
     let warnings: String = f.warnings().iter().map(|w| format!("# {w}\n")).collect();
     format!(
         "# A human profile fitted by `cobot fit` from {} human actions in {} episodes.\n{}{}{}{}# log-likelihood per step {:.4} (unfitted defaults: {:.4})\nbeta = {}\nswitch = {}\nidle = {}\n",
@@ -591,7 +594,10 @@ abcd............
         };
         let text = profile_toml(&f);
         assert_eq!(read_profile(&text, "me.toml").unwrap(), p);
-        assert!(text.contains("# warning: switch is weakly identified: the likelihood is flat from 0.1000 up to the end of the range, 1"), "{text}");
+        assert!(
+            text.contains("# warning: switch is weakly identified: the likelihood is flat from 0.1000 up to the end of the range, 1"),
+            "{text}"
+        );
         assert!(!text.contains("warning: beta") && !text.contains("warning: idle"), "{text}");
         let e = read_profile("beta = 2\nbeat = 3\n", "me.toml").unwrap_err();
         assert!(e.starts_with("me.toml:2:1: unknown field `beat`"), "{e}");

@@ -379,7 +379,14 @@ mod fluency_tests {
     fn every_measure_on_a_hand_made_episode() {
         let (level, states, actions, explanations) = episode();
         let ms = [100, 250, 400, 1000];
-        let m = Measures::of(&Trace { level: &level, states: &states, actions: &actions, explanations: &explanations, ms: Some(&ms), start_ms: 0 });
+        let m = Measures::of(&Trace {
+            level: &level,
+            states: &states,
+            actions: &actions,
+            explanations: &explanations,
+            ms: Some(&ms),
+            start_ms: 0,
+        });
         assert_eq!(m.steps, 4);
         assert_eq!(m.r_idle.value(), Some(0.5), "the robot is idle in the collision and while waiting");
         assert_eq!(m.h_idle.value(), Some(0.25), "the human only in the collision");
@@ -402,7 +409,8 @@ mod fluency_tests {
     #[test]
     fn no_times_no_functional_delay_and_pooling_adds_steps() {
         let (level, states, actions, explanations) = episode();
-        let m = Measures::of(&Trace { level: &level, states: &states, actions: &actions, explanations: &explanations, ms: None, start_ms: 0 });
+        let m =
+            Measures::of(&Trace { level: &level, states: &states, actions: &actions, explanations: &explanations, ms: None, start_ms: 0 });
         assert_eq!(m.handover_ms.value(), None);
         assert_eq!(m.f_del.value(), None);
         let mut both = m;
@@ -455,7 +463,14 @@ mod counterfactual_tests {
         let (solver, states, actions) = history();
         let explanations = counterfactual(&solver, &states, &actions, model, &ModelParams::default(), 7);
         assert_eq!(explanations.len(), actions.len());
-        Measures::of(&Trace { level: solver.level(), states: &states, actions: &actions, explanations: &explanations, ms: None, start_ms: 0 })
+        Measures::of(&Trace {
+            level: solver.level(),
+            states: &states,
+            actions: &actions,
+            explanations: &explanations,
+            ms: None,
+            start_ms: 0,
+        })
     }
 
     #[test]

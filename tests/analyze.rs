@@ -90,7 +90,9 @@ fn predictors_in_the_table_and_the_csv_and_bad_names() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next(),
-        Some("file,group,predictor,steps,h_idle,r_idle,c_act,f_del,handover_ms,collision_rate,action_accuracy,goal_accuracy,belief_on_actual")
+        Some(
+            "file,group,predictor,steps,h_idle,r_idle,c_act,f_del,handover_ms,collision_rate,action_accuracy,goal_accuracy,belief_on_actual"
+        )
     );
     assert!(lines.next().unwrap().starts_with(&format!("{file},goal + person,bayes,7,")), "{csv}");
     let bad = cobot(&["analyze", file, "--predictor", "oracle"]);
