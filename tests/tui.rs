@@ -1001,8 +1001,9 @@ fn the_end_of_a_game_never_waits_forever_for_par() {
         let to = episodes.clone();
         std::thread::spawn(move || {
             let record = RecordTo { dir: to, level_path: e.path.clone(), model_params: Default::default() };
-            let mut g = Game::new(e.solver.clone(), ParCell::pending(), ModelKind::Joint, factory(None), 1, Pace::TurnBased, Some(&record), None)
-                .unwrap();
+            let mut g =
+                Game::new(e.solver.clone(), ParCell::pending(), ModelKind::Joint, factory(None), 1, Pace::TurnBased, Some(&record), None)
+                    .unwrap();
             let human: Vec<Action> =
                 if play_out { plan_of("01-first-salad").steps.iter().map(|ja| ja.human).collect() } else { vec![Action::Right] };
             for a in human {

@@ -294,7 +294,10 @@ fn realtime_keeps_five_fast_keys_in_order() {
     let Some(tmux) = shell("realtime") else { return };
     let dir = temp_dir("realtime");
     let t = Duration::from_secs(30);
-    tmux.respawn(&format!("{BIN} play {LEVEL} --model static --realtime 200 --no-record --log {}; sleep 600", dir.join("cobot.log").display()));
+    tmux.respawn(&format!(
+        "{BIN} play {LEVEL} --model static --realtime 200 --no-record --log {}; sleep 600",
+        dir.join("cobot.log").display()
+    ));
     tmux.wait_for("the countdown", t, |s| s.contains("get ready"));
     tmux.send(&["Left", "Left", "Left", "Left", "Up"]);
     let s = tmux.wait_for("the keys waiting", t, |s| s.contains("next: 5 keys ← ← ← ← ↑") || s.contains("steps 1 ·"));

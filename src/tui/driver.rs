@@ -81,12 +81,7 @@ pub fn drive<B: Backend>(terminal: &mut Terminal<B>, app: &mut App, events: Even
     event_loop(terminal, app, &events.rx, events.suspend)
 }
 
-fn event_loop<B: Backend>(
-    terminal: &mut Terminal<B>,
-    app: &mut App,
-    rx: &Receiver<Wake>,
-    suspend: Option<fn()>,
-) -> Result<(), B::Error> {
+fn event_loop<B: Backend>(terminal: &mut Terminal<B>, app: &mut App, rx: &Receiver<Wake>, suspend: Option<fn()>) -> Result<(), B::Error> {
     let mut next_tick: Option<Instant> = None;
     loop {
         terminal.draw(|f| f.render_widget(&*app, f.area()))?;
