@@ -193,7 +193,7 @@ pub fn run_level(
             StepError::Record(_) => unreachable!("a session without a file cannot fail to step"),
         })?;
         let summary = sim.summary(joint_optimum);
-        Ok((summary.steps, summary.success, sim.decide_ns().to_vec(), episode_measures(&sim)))
+        Ok((summary.steps, summary.success, summary.score, sim.decide_ns().to_vec(), episode_measures(&sim)))
     };
     let runs: Vec<(Pairing, usize)> =
         pairings.iter().flat_map(|&(a, h)| (0..episodes_of(h, per_level)).map(move |k| ((a, h), k))).collect();
@@ -208,14 +208,14 @@ pub fn run_level(
         }
     };
     let mut episodes = Vec::with_capacity(runs.len());
-    for (&((ai, human), episode), (steps, success, decide_ns, (collisions, measures))) in runs.iter().zip(&played) {
+    for (&((ai, human), episode), (steps, success, c, decide_ns, (collisions, measures))) in runs.iter().zip(&played) {
         episodes.push(EpisodeFigures {
             ai,
             human,
             episode,
             steps: *steps,
             success: *success,
-            c: crate::session::score(joint_optimum, *steps),
+            c: *c,
             c_bsr: if *steps == 0 { 1.0 } else { ideal(human, episode)? as f64 / *steps as f64 },
             decide_ns: decide_ns.clone(),
             collisions: *collisions,

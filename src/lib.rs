@@ -13,6 +13,7 @@ pub mod files;
 pub mod fit;
 pub mod generate;
 pub mod grid;
+pub mod hash;
 pub mod human;
 pub mod level;
 pub mod metrics;

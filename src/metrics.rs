@@ -22,24 +22,10 @@ use crate::ai::{Explanation, ModelKind, ModelParams};
 use crate::episode::{Attempt, Episode};
 use crate::level::Level;
 use crate::solver::Solver;
-use crate::world::{Agent, JointAction, JointState, move_target};
+use crate::world::{Agent, JointAction, JointState, is_collision_step};
 
 /// The number of consecutive collision steps that make a standoff.
 pub const STANDOFF_RUN: usize = 3;
-
-/// Whether `agent`'s move from `before` to `after` with `action` failed
-/// because of its partner (the one collision-step definition).
-pub fn move_failed(level: &Level, before: &JointState, action: JointAction, after: &JointState, agent: Agent) -> bool {
-    let (Some(b), Some(a)) = (before.agent(agent), after.agent(agent)) else { return false };
-    let target = move_target(level, b.pos, action.of(agent));
-    target != b.pos && a.pos == b.pos
-}
-
-/// Whether step `i` (from `states[i]` by `actions[i]`) was a collision step:
-/// either cook's move failed because of the other.
-pub fn is_collision_step(level: &Level, states: &[JointState], actions: &[JointAction], i: usize) -> bool {
-    Agent::BOTH.into_iter().any(|agent| move_failed(level, &states[i], actions[i], &states[i + 1], agent))
-}
 
 /// Collision measures of one episode.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]

@@ -23,12 +23,30 @@ pub enum Outcome {
     Quit,
 }
 
-/// C = T*/T of assets/RULES.md, the collaboration score of an episode of `t`
-/// steps (1 for an episode of no steps): the one place it is computed.
-/// Never above 1: T < T\* only on a level whose `max_steps` is below T\*,
-/// which `sim` refuses ([`crate::level::Level::too_few_steps`]).
-pub fn score(joint_optimum: u32, t: usize) -> f64 {
-    if t == 0 { 1.0 } else { (joint_optimum as f64 / t as f64).min(1.0) }
+/// C = T*/T of assets/RULES.md, the collaboration score of an episode that
+/// ended with `outcome` after `t` steps on a level of par `par` (T\*, or
+/// the lower bound of a par past the solve budget, which gives at most the
+/// true C): the one place it is computed. Only an episode that delivered
+/// every item has a C; one out of steps or quit has none (its T says how
+/// long it lasted, not how long the team took). 1 for a success of no
+/// steps; never above 1 (a success takes at least T\* steps).
+pub fn collaboration_score(outcome: Outcome, t: usize, par: u32) -> Option<f64> {
+    (outcome == Outcome::Success).then(|| ratio(par, t))
+}
+
+/// The benchmark's C of an episode (table 6.1 of the thesis, whose means
+/// are over every episode of a row): its collaboration score, and for an
+/// episode that did not finish T\*/T at its last step (`max_steps` for
+/// one out of steps), so a failure counts as the slowest team, never as
+/// missing. An episode's own C is [`collaboration_score`].
+pub fn benchmark_score(outcome: Outcome, t: usize, par: u32) -> f64 {
+    collaboration_score(outcome, t, par).unwrap_or_else(|| ratio(par, t))
+}
+
+/// T*/T, at most 1 (T < T\* only on a level whose `max_steps` is below T\*,
+/// which `sim` refuses, [`crate::level::Level::too_few_steps`]).
+fn ratio(par: u32, t: usize) -> f64 {
+    if t == 0 { 1.0 } else { (par as f64 / t as f64).min(1.0) }
 }
 
 /// An episode: the level's solver, every state, every joint action.
@@ -90,11 +108,11 @@ impl Session {
         Some(ev)
     }
 
-    /// C = T*/T of the episode so far, T* given (the solver computes it on
-    /// demand, so callers that know it pass it); `None` for a quit episode,
-    /// whose T says nothing about the team.
-    pub fn score(&self, joint_optimum: u32) -> Option<f64> {
-        (self.outcome() != Some(Outcome::Quit)).then(|| score(joint_optimum, self.t()))
+    /// C of the episode ([`collaboration_score`]), its par given (the
+    /// solver computes T\* on demand, so callers that know it pass it):
+    /// `None` until every item is delivered.
+    pub fn score(&self, par: u32) -> Option<f64> {
+        self.outcome().and_then(|o| collaboration_score(o, self.t(), par))
     }
 
     /// Ends the episode early.

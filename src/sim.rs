@@ -14,7 +14,7 @@ use crate::agent::exec::AgentFailure;
 use crate::ai::{AiModel, Decision, ModelKind, ModelParams};
 use crate::episode::RecordingSession;
 use crate::human::{HumanKind, HumanParams, SimHuman};
-use crate::session::{Outcome, Session, score};
+use crate::session::{Outcome, Session, benchmark_score, collaboration_score};
 use crate::solver::Solver;
 use crate::world::{Action, Events, JointAction};
 
@@ -44,9 +44,18 @@ pub struct Played {
 pub struct Summary {
     pub steps: usize,
     pub joint_optimum: u32,
+    /// The benchmark's C ([`benchmark_score`]; the episode's own C is
+    /// [`Summary::c`]).
     pub score: f64,
     pub success: bool,
     pub outcome: Outcome,
+}
+
+impl Summary {
+    /// The episode's C ([`collaboration_score`]): none unless it succeeded.
+    pub fn c(&self) -> Option<f64> {
+        collaboration_score(self.outcome, self.steps, self.joint_optimum)
+    }
 }
 
 /// The episode a [`Sim`] plays on: a plain [`Session`], or a
@@ -237,6 +246,12 @@ impl<S: Stepper> Sim<S> {
     pub fn summary(&self, joint_optimum: u32) -> Summary {
         let session = self.session();
         let (steps, outcome) = (session.t(), session.outcome().unwrap_or(Outcome::Quit));
-        Summary { steps, joint_optimum, score: score(joint_optimum, steps), success: outcome == Outcome::Success, outcome }
+        Summary {
+            steps,
+            joint_optimum,
+            score: benchmark_score(outcome, steps, joint_optimum),
+            success: outcome == Outcome::Success,
+            outcome,
+        }
     }
 }

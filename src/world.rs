@@ -166,13 +166,22 @@ impl JointState {
         }
         bytes.extend_from_slice(&self.floor.to_le_bytes());
         bytes.extend_from_slice(&self.delivered.to_le_bytes());
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in bytes {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-        h
+        crate::hash::fnv1a(&bytes)
     }
+}
+
+/// Whether `agent`'s move from `before` to `after` with `action` failed
+/// because of its partner (the one collision-step definition).
+pub fn move_failed(grid: &Grid, before: &JointState, action: JointAction, after: &JointState, agent: Agent) -> bool {
+    let (Some(b), Some(a)) = (before.agent(agent), after.agent(agent)) else { return false };
+    let target = move_target(grid, b.pos, action.of(agent));
+    target != b.pos && a.pos == b.pos
+}
+
+/// Whether step `i` (from `states[i]` by `actions[i]`) was a collision step:
+/// either cook's move failed because of the other.
+pub fn is_collision_step(grid: &Grid, states: &[JointState], actions: &[JointAction], i: usize) -> bool {
+    Agent::BOTH.into_iter().any(|agent| move_failed(grid, &states[i], actions[i], &states[i + 1], agent))
 }
 
 /// What an interact did during a step.

@@ -8,11 +8,10 @@ use cobot::agent::Context;
 use cobot::ai::{ModelKind, ModelParams, conflict};
 use cobot::human::{HumanConflict, HumanKind, HumanParams, SimHuman};
 use cobot::level::Level;
-use cobot::metrics::move_failed;
 use cobot::shipped;
 use cobot::sim::{Sim, untimed};
 use cobot::solver::Solver;
-use cobot::world::{Action, Agent, AgentState, JointState, Pos, move_target, step};
+use cobot::world::{Action, Agent, AgentState, JointState, Pos, move_failed, move_target, step};
 
 const ADAPTIVE: [ModelKind; 5] = [ModelKind::Replan, ModelKind::Goal, ModelKind::Joint, ModelKind::Bayes, ModelKind::Mcts];
 
@@ -694,7 +693,7 @@ fn a_yielding_person_backs_off_from_a_robot_in_a_dead_end_when_every_cell_beyond
 /// the other.
 fn collision_steps(sim: &Sim) -> usize {
     let s = sim.session();
-    (0..s.actions().len()).filter(|&i| cobot::metrics::is_collision_step(s.level(), s.states(), s.actions(), i)).count()
+    (0..s.actions().len()).filter(|&i| cobot::world::is_collision_step(s.level(), s.states(), s.actions(), i)).count()
 }
 
 #[test]

@@ -333,7 +333,7 @@ fn an_invalid_or_edited_embedded_level_is_refused() {
     let mut lines = sample_lines();
     lines[0] = edit(&lines[0], |v| {
         let text = v["level"].as_str().unwrap().replace('R', ".");
-        v["level_hash"] = format!("{:016x}", cobot::episode::level_hash(&text)).into();
+        v["level_hash"] = format!("{:016x}", cobot::level::level_hash(&text)).into();
         v["level"] = text.into();
     });
     assert_err(parse_lines(&lines), &["bad.jsonl:1:", "the embedded level is invalid", "robot"]);
@@ -404,7 +404,7 @@ fn a_tampered_footer_is_caught() {
     bad[n] = edit(&bad[n], |v| v["C"] = 0.5.into());
     let ep = parse_lines(&bad).unwrap();
     let e = check(&ep).unwrap_err().to_string();
-    assert!(e.contains("C=0.5000 but T*/T gives 1.0000"), "{e}");
+    assert!(e.contains("C=0.500000 but T*/T gives 1.000000"), "{e}");
     // Steps beyond the end of the episode.
     let mut bad = lines.clone();
     let last_step = bad[n - 1].clone();
@@ -443,8 +443,8 @@ fn quitting_early_records_a_quit_without_a_score() {
     assert_eq!(ep.outcome(), Some(Outcome::Quit));
     let r = check(&ep).unwrap();
     assert_eq!((r.t, r.c), (3, None));
-    // Out of steps counts T = max_steps, as sim and the benchmark do.
-    assert_eq!(Footer::new(Outcome::OutOfSteps, 150, 20).c, Some(0.133333));
+    // Out of steps has no C (tests/score.rs).
+    assert_eq!(Footer::new(Outcome::OutOfSteps, 150, 20).c, None);
     assert_eq!(Footer::new(Outcome::Success, 12, 10).c, Some(0.833333));
 }
 

@@ -290,7 +290,7 @@ fn the_same_level_under_both_rules_is_two_levels_for_t_star_and_the_best_score()
 
     let level = cobot::Level::parse(&std::fs::read_to_string("levels/05-kitchen-counter.toml").unwrap(), "05").unwrap();
     let none = level.clone().with_collisions(cobot::world::Collisions::None, "05").unwrap();
-    assert_eq!(cobot::episode::level_hash(&level.source), cobot::episode::level_hash(&none.source));
+    assert_eq!(cobot::level::level_hash(&level.source), cobot::level::level_hash(&none.source));
     assert_ne!(cobot::episode::level_key(&level), cobot::episode::level_key(&none));
     // A person's perfect game without collisions is no best score under block.
     let people = home.join("people");

@@ -164,7 +164,7 @@ fn edited_level_texts_reach_the_level_parser_without_panics() {
         let Some(part) = level.get(..cut) else { continue };
         let mut h: serde_json::Value = serde_json::from_str(first).unwrap();
         h["level"] = part.into();
-        h["level_hash"] = format!("{:016x}", cobot::episode::level_hash(part)).into();
+        h["level_hash"] = format!("{:016x}", cobot::level::level_hash(part)).into();
         let file = format!("{}\n", serde_json::to_string(&h).unwrap());
         match parse(file.as_bytes(), "cut-level.jsonl") {
             Ok(ep) => assert_eq!(ep.level.source, part),
@@ -271,7 +271,7 @@ proptest! {
         if let Ok(mut h) = serde_json::from_str::<serde_json::Value>(&lines[0])
             && let Some(level) = h.get("level").and_then(|l| l.as_str()).map(str::to_string)
         {
-            h["level_hash"] = format!("{:016x}", cobot::episode::level_hash(&level)).into();
+            h["level_hash"] = format!("{:016x}", cobot::level::level_hash(&level)).into();
             lines[0] = serde_json::to_string(&h).unwrap();
         }
         if let Some((a, b)) = shuffle {

@@ -108,7 +108,7 @@ fn body_of(path: &Path) -> String {
 }
 
 fn write_checked(path: &Path, body: &str) {
-    std::fs::write(path, format!("{:016x}\n{body}", cobot::episode::level_hash(body))).unwrap();
+    std::fs::write(path, format!("{:016x}\n{body}", cobot::level::level_hash(body))).unwrap();
 }
 
 #[test]

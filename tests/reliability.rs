@@ -147,8 +147,7 @@ fn a_level_with_fewer_steps_than_its_optimum_has_no_score_above_one() {
     let why = level.too_few_steps(t_star).unwrap();
     assert!(why.starts_with("max_steps = 3 is below the joint optimum T* = "), "{why}");
     assert_eq!(cobot::episode::Footer::new(cobot::session::Outcome::OutOfSteps, 3, t_star).c, None);
-    assert_eq!(cobot::session::score(t_star, 3), 1.0_f64.min(cobot::session::score(t_star, 3)));
-    assert!(cobot::session::score(t_star, 3) <= 1.0);
+    assert_eq!(cobot::session::benchmark_score(cobot::session::Outcome::OutOfSteps, 3, t_star), 1.0, "T*/T capped at 1");
     let fine = shipped::load(shipped::find("01-first-salad").unwrap()).unwrap();
     assert_eq!(fine.too_few_steps(Solver::new(&fine).joint_optimum().cost()), None);
 }

@@ -317,7 +317,7 @@ fn serpentine_episode(dir: &std::path::Path) -> PathBuf {
     let sample = std::fs::read_to_string("assets/sample-02-thesis-example.jsonl").unwrap();
     let mut header: serde_json::Value = serde_json::from_str(sample.lines().next().unwrap()).unwrap();
     let level = std::fs::read_to_string(SERPENTINE).unwrap();
-    header["level_hash"] = serde_json::json!(format!("{:016x}", cobot::episode::level_hash(&level)));
+    header["level_hash"] = serde_json::json!(format!("{:016x}", cobot::level::level_hash(&level)));
     header["level"] = serde_json::json!(level);
     let file = dir.join("serpentine.jsonl");
     std::fs::write(&file, format!("{header}\n")).unwrap();

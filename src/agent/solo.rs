@@ -211,7 +211,7 @@ pub fn blocks(solver: &Solver, state: &JointState, me: Agent, mine: Action, othe
 /// Whether `agent` tried a real move in step `t` (into free floor) and was
 /// stopped by the other agent.
 pub fn was_blocked(ctx: &Context, agent: Agent, t: usize) -> bool {
-    t < ctx.actions.len() && crate::metrics::move_failed(ctx.solver.level(), &ctx.states[t], ctx.actions[t], &ctx.states[t + 1], agent)
+    t < ctx.actions.len() && crate::world::move_failed(ctx.solver.level(), &ctx.states[t], ctx.actions[t], &ctx.states[t + 1], agent)
 }
 
 /// Whether `agent` was stopped by the other in the step just played.

@@ -58,9 +58,8 @@ use super::human_model::{action_probs, goal_cost, is_open, sub_goals};
 use super::{Decision, Explanation};
 use crate::agent::{Context, SubGoal};
 use crate::grid::UNREACHABLE;
-use crate::metrics::is_collision_step;
 use crate::solver::{Solver, split_cost};
-use crate::world::{Action, Agent, AgentState, ItemSet, JointAction, JointState, Pos, move_target, solo_step, step};
+use crate::world::{Action, Agent, AgentState, ItemSet, JointAction, JointState, Pos, is_collision_step, move_target, solo_step, step};
 
 /// The prior probability that the human acts at random, toward no
 /// sub-goal (a partner who wanders, or is not playing). Without it the robot

@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 
 use cobot::ai::ModelKind;
 use cobot::episode::{CheckReport, Episode, check_against, load};
-use cobot::metrics::{Measures, move_failed};
+use cobot::metrics::Measures;
 use cobot::solver::{Par, Solver};
-use cobot::world::{Action, Agent, AgentState, Event, step_events};
+use cobot::world::{Action, Agent, AgentState, Event, move_failed, step_events};
 
 use super::{CliError, CliResult};
 

@@ -298,7 +298,7 @@ fn play_out<S: Stepper>(
     }
     text.push('\n');
     let result = if summary.success { "success".to_string() } else { format!("failure: out of steps ({})", level.max_steps) };
-    let _ = writeln!(text, "T = {}   T* = {}   C = {:.3}   {result}", summary.steps, summary.joint_optimum, summary.score);
+    let _ = writeln!(text, "T = {}   T* = {}   C = {}   {result}", summary.steps, summary.joint_optimum, super::text::show_c(summary.c()));
     let _ = writeln!(
         text,
         "AI decisions{}: {:.3} ms in total, median {:.1} µs, p99 {:.1} µs",

@@ -1,6 +1,6 @@
 //! `replay --check`: everything a loaded episode claims, checked.
 
-use crate::session::Outcome;
+use crate::session::{Outcome, benchmark_score};
 use crate::solver::{Par, SolveLimits, Solver};
 
 use super::format::Footer;
@@ -44,13 +44,19 @@ pub fn check_against(ep: &Episode, par: Par) -> Result<CheckReport, EpisodeError
         let at = |message: String| EpisodeError { file: ep.file.clone(), line: ep.footer_line, message };
         agree(f.par(), par).map_err(at)?;
         let expected = Footer::with_par(f.outcome, f.t, f.par()).c;
+        // A footer holds C to six decimals: a value that rounds to the same
+        // six decimals is the same C, however a writer printed it.
+        let close = |a: f64, b: f64| (a - b).abs() < 5e-7;
         let same = match (f.c, expected) {
-            (Some(a), Some(b)) => (a - b).abs() <= 1e-9,
+            (Some(a), Some(b)) => close(a, b),
             (None, None) => true,
-            _ => false,
+            // Files written before an episode out of steps lost its C hold
+            // T*/max_steps there: still valid, and listed with no C.
+            (Some(a), None) => f.outcome == Outcome::OutOfSteps && close(a, benchmark_score(f.outcome, f.t as usize, f.par().lower())),
+            (None, Some(_)) => false,
         };
         if !same {
-            let show = |c: Option<f64>| c.map_or("none".to_string(), |c| format!("{c:.4}"));
+            let show = |c: Option<f64>| c.map_or("none".to_string(), |c| format!("{c:.6}"));
             return Err(at(format!("the footer says C={} but T*/T gives {}", show(f.c), show(expected))));
         }
     }

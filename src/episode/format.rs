@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 use crate::agent::exec::AgentSpec;
 use crate::ai::{Explanation, ModelKind, ModelParams};
 use crate::human::{HumanKind, HumanParams};
-use crate::level::Level;
-use crate::session::{Outcome, score};
+use crate::level::{Level, level_hash};
+use crate::session::{Outcome, collaboration_score};
 use crate::solver::Par;
 use crate::world::{Action, Collisions, JointAction, JointState};
 
@@ -217,9 +217,10 @@ pub struct Footer {
     /// The joint optimum of the level.
     #[serde(rename = "T*")]
     pub t_star: u32,
-    /// The collaboration score T\* / T, to six decimals (as `sim` and the
-    /// benchmark count it, an episode out of steps has T = `max_steps`); none
-    /// for a quit episode, whose T says nothing about the team.
+    /// The collaboration score T\* / T, to six decimals
+    /// ([`collaboration_score`]): none for an episode out of steps or quit.
+    /// Files before this rule have a C for an episode out of steps (T\* /
+    /// `max_steps`); [`crate::episode::check`] accepts it.
     #[serde(rename = "C")]
     pub c: Option<f64>,
     /// Present when par was not known exactly as the episode ended (its
@@ -247,14 +248,12 @@ impl Footer {
     }
 
     /// The footer of an episode on a level whose par is `par`: bounds are
-    /// scored against the lower bound. C <= 1 always: T < T\* happens only
-    /// when a level's `max_steps` is below its T\* ([`Level::too_few_steps`]),
-    /// and then a failure has no C.
+    /// scored against the lower bound.
     pub fn with_par(outcome: Outcome, t: u32, par: Par) -> Footer {
         let t_star = par.lower();
         // Six decimals: they read back exactly (serde_json's float parsing is
         // exact only for short numbers), so a footer compares equal on reload.
-        let c = (outcome != Outcome::Quit && t > 0 && t >= t_star).then(|| (score(t_star, t as usize) * 1e6).round() / 1e6);
+        let c = collaboration_score(outcome, t as usize, t_star).map(|c| (c * 1e6).round() / 1e6);
         let bounds = match par {
             Par::Exact(_) => None,
             Par::Bounds { lower, upper } => Some(ParBounds { lower, upper }),
@@ -279,16 +278,6 @@ pub enum Record {
     Step(StepRecord),
     Event(EventRecord),
     Footer(Footer),
-}
-
-/// A stable 64-bit hash of a level's text (FNV-1a), the same everywhere.
-pub fn level_hash(text: &str) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
 }
 
 /// Hashes as 16 hex digits: JSON readers that hold numbers in doubles

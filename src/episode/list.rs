@@ -16,7 +16,7 @@ use crate::solver::{Par, SolveLimits, Solver};
 use crate::world::Collisions;
 
 /// What a level's T\* and a person's best C belong to: the level's text
-/// ([`super::level_hash`], the header's `level_hash`) and the collision
+/// ([`crate::level::level_hash`], the header's `level_hash`) and the collision
 /// rule it was played under (the header's `collisions`). The same text
 /// played with `--collisions none` is another game, with another T\*; the
 /// recorded `level_hash` stays the hash of the embedded text alone, as it
@@ -26,7 +26,7 @@ pub type LevelKey = (u64, Collisions);
 /// The [`LevelKey`] of a level as it is played (its `collisions` after any
 /// override).
 pub fn level_key(level: &Level) -> LevelKey {
-    (super::level_hash(&level.source), level.collisions)
+    (crate::level::level_hash(&level.source), level.collisions)
 }
 
 /// One episode in a listing.
@@ -36,7 +36,7 @@ pub struct Summary {
     pub start_time: String,
     /// The level's name.
     pub level: String,
-    /// [`super::level_hash`] of the embedded level: what identifies a level
+    /// [`crate::level::level_hash`] of the embedded level: what identifies a level
     /// (two levels may share a name).
     #[serde(with = "super::format::hex64")]
     pub level_hash: u64,

@@ -9,12 +9,12 @@
 use std::path::Path;
 
 use crate::ai::ModelKind;
-use crate::level::{Level, place};
+use crate::level::{Level, level_hash, place};
 use crate::printable::printable;
 use crate::session::Outcome;
 use crate::world::{Agent, AgentState, ItemSet, JointState, step};
 
-use super::format::{EventRecord, FORMAT_VERSION, Footer, Header, Record, StepRecord, level_hash};
+use super::format::{EventRecord, FORMAT_VERSION, Footer, Header, Record, StepRecord};
 
 /// Why an episode file cannot be used: the file, the line where that
 /// applies, and what is wrong.

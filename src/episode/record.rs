@@ -8,11 +8,12 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crate::ai::{Explanation, ModelKind};
+use crate::level::level_hash;
 use crate::session::Session;
 use crate::solver::{Par, SolveLimits, Solver};
 use crate::world::{Events, JointAction};
 
-use super::format::{EventRecord, Footer, Header, Record, StepRecord, StepTiming, level_hash};
+use super::format::{EventRecord, Footer, Header, Record, StepRecord, StepTiming};
 use super::stamp::Timestamp;
 
 /// Where an episode's lines go: a [`File`], or in tests a writer that fails

@@ -105,7 +105,7 @@ mod tests {
         let (states, actions) = play(&solver, &mut Hesitant::new(1), start, 60, |_, _| Action::Wait);
         let (mut tries, mut checked) = (0, 0);
         for t in 0..actions.len() - 1 {
-            if crate::metrics::move_failed(solver.level(), &states[t], actions[t], &states[t + 1], Agent::Human) {
+            if crate::world::move_failed(solver.level(), &states[t], actions[t], &states[t + 1], Agent::Human) {
                 tries += 1;
                 let next = actions[t + 1].human;
                 if tries == TRIES {

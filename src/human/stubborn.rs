@@ -35,8 +35,8 @@ mod tests {
         let human: Vec<Action> = actions.iter().map(|a| a.human).collect();
         use Action::{Left, Right};
         assert_eq!(human, [Right, Right, Right, Right, Right, Right, Left, Left, Left, Left, Right, Right, Right, Right]);
-        let failed = (0..actions.len())
-            .filter(|&t| crate::metrics::move_failed(solver.level(), &states[t], actions[t], &states[t + 1], Agent::Human));
+        let failed =
+            (0..actions.len()).filter(|&t| crate::world::move_failed(solver.level(), &states[t], actions[t], &states[t + 1], Agent::Human));
         assert_eq!(failed.collect::<Vec<_>>(), [1, 2, 3, 4, 5]);
     }
 

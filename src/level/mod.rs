@@ -32,6 +32,12 @@ pub fn builtin_name(letter: char) -> Option<&'static str> {
     BUILTIN_NAMES.iter().find(|(c, _)| *c == letter).map(|(_, n)| *n)
 }
 
+/// A stable 64-bit hash of a level's text (FNV-1a), the same everywhere:
+/// episode headers record it and the par cache keys its entries by it.
+pub fn level_hash(text: &str) -> u64 {
+    crate::hash::fnv1a(text.as_bytes())
+}
+
 /// A validated level.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Level {

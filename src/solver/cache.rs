@@ -22,9 +22,9 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::{Par, Plan, Solve, Solver};
-use crate::episode::level_hash;
 use crate::grid::Collisions;
 use crate::level::Level;
+use crate::level::level_hash;
 use crate::world::{JointState, step};
 
 /// The entry format; a new one makes old entries unreadable, hence ignored.

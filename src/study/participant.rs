@@ -285,7 +285,7 @@ pub fn recorded_level_hashes(dir: &Path) -> io::Result<Option<BTreeMap<String, S
 
 /// A level's hash as the level-hash file and episode headers write it.
 pub fn hash_hex(level: &crate::level::Level) -> String {
-    format!("{:016x}", episode::level_hash(&level.source))
+    format!("{:016x}", crate::level::level_hash(&level.source))
 }
 
 fn refuse(message: String) -> io::Error {

@@ -383,7 +383,7 @@ impl Reader<'_> {
         if !ep.is_complete() || ep.outcome().is_none_or(|o| o == crate::session::Outcome::Quit) {
             return Err(problem(path, ep.footer_line, "the answers file says the trial ended, but the episode did not finish"));
         }
-        let par = if ep.header.level_hash == episode::level_hash(&level.level.source) {
+        let par = if ep.header.level_hash == crate::level::level_hash(&level.level.source) {
             level.par
         } else {
             *self

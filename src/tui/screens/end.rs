@@ -9,7 +9,7 @@ use ratatui::style::Style;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Clear, Paragraph, Widget, Wrap};
 
-use crate::session::Outcome;
+use crate::session::{Outcome, collaboration_score};
 use crate::solver::Par;
 
 use super::super::app::Shared;
@@ -109,8 +109,9 @@ impl Screen for End {
 /// The par and score lines of the card, and C (for the stars): T*/T, or
 /// with bounds the proved L/T, which the true C is never below; nothing
 /// while par is still being solved (the card is drawn again when it is in).
-fn score_lines(par: Option<Par>, t: usize, success: bool, style: Style, theme: &Theme) -> (Option<f64>, Vec<Line<'static>>) {
-    let ratio = |x: u32| (success && t > 0).then(|| x as f64 / t as f64);
+fn score_lines(par: Option<Par>, t: usize, outcome: Outcome, style: Style, theme: &Theme) -> (Option<f64>, Vec<Line<'static>>) {
+    let success = outcome == Outcome::Success;
+    let ratio = |x: u32| collaboration_score(outcome, t, x);
     let show = |c: Option<f64>| c.map_or("- (not finished)".to_string(), |c| format!("{c:.2}"));
     let shown = par::show(par, theme);
     match par {
@@ -163,7 +164,7 @@ impl Widget for EndCard<'_> {
             Outcome::Quit => (" Left early ", theme.dim()),
         };
         let done = g.state().delivered.count_ones();
-        let (c, score) = score_lines(g.par(), t, outcome == Outcome::Success, style, theme);
+        let (c, score) = score_lines(g.par(), t, outcome, style, theme);
         // With bounds C is the proved L/T: the true C is at least that.
         let is = if matches!(g.par(), Some(Par::Bounds { .. })) { if theme.ascii { ">=" } else { "≥" } } else { "=" };
         let partner = match &options.blind {

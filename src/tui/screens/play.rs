@@ -185,8 +185,8 @@ impl Play {
         // Without recorded episodes the player's past is unknown: no "new best" claim.
         let before = app.settings.episodes.as_ref().map(|_| app.levels.get(app.selected).and_then(|e| e.best_c));
         // With bounds the best C kept is the proved L/T, never above the true C.
-        if let Some(par) = game.par().filter(|_| outcome == crate::session::Outcome::Success) {
-            app.note_score(par.lower() as f64 / game.session().t().max(1) as f64);
+        if let Some(c) = game.par().and_then(|par| crate::session::collaboration_score(outcome, game.session().t(), par.lower())) {
+            app.note_score(c);
         }
         Transition::Replace(Box::new(End::new(game, self.options.clone()).with_best_before(before)))
     }
