@@ -771,6 +771,44 @@ fn protocols_are_validated_like_levels_and_cli_parameters() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A condition's partner may be an outside agent, `model = "exec:CMD"`
+/// (assets/AGENTS.md): loading a protocol to run it checks that the
+/// program exists, with the line and column; the report reads the study
+/// anywhere (`parse` does not look for the program). `exec` without a
+/// command, a bad command line and an outside practice partner are refused.
+#[test]
+fn an_outside_agent_condition_is_checked_when_the_protocol_loads() {
+    let dir = tempdir();
+    let with = |model: &str| BASE.replace("model = \"joint\"", &format!("model = {model}"));
+    let good = with("'exec:python3 assets/example_agent.py --name x'");
+    let p = parse(&good).unwrap();
+    assert_eq!(p.conditions[1].model, cobot::ai::ModelKind::Exec);
+    let agent = p.conditions[1].params.agent.as_deref().unwrap();
+    assert_eq!(agent.command, ["python3", "assets/example_agent.py", "--name", "x"]);
+    std::fs::write(dir.join("good.toml"), &good).unwrap();
+    assert!(Protocol::load(&dir.join("good.toml")).is_ok());
+    let missing = with("\"exec:./no-such-agent --fast\"");
+    assert!(parse(&missing).is_ok(), "the report does not look for the program");
+    std::fs::write(dir.join("missing.toml"), &missing).unwrap();
+    let err = Protocol::load(&dir.join("missing.toml")).unwrap_err().to_string();
+    assert!(err.contains("missing.toml:11:9: the outside agent's program \"./no-such-agent\" does not exist"), "{err}");
+    let missing = with("\"exec:no-such-agent-on-path\"");
+    std::fs::write(dir.join("missing2.toml"), &missing).unwrap();
+    let err = Protocol::load(&dir.join("missing2.toml")).unwrap_err().to_string();
+    assert!(err.contains(":11:9: the outside agent's program \"no-such-agent-on-path\" does not exist"), "{err}");
+    for (model, want) in [
+        ("\"exec\"", "s.toml:11:9: unknown model \"exec\""),
+        ("\"exec:\"", "s.toml:11:9: exec: needs a command"),
+        ("'exec:python3 \"unclosed'", "s.toml:11:9: cannot split the agent command"),
+    ] {
+        let err = parse(&with(model)).unwrap_err();
+        assert!(err.starts_with(want), "{model}: {err}\n  wanted {want}");
+    }
+    let practice = format!("practice = [\"01-first-salad\"]\npractice_model = \"exec:python3 assets/example_agent.py\"\n{BASE}");
+    assert!(parse(&practice).unwrap_err().contains("the practice partner is a built-in model"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// Each level's hash is recorded at the first session; a level file edited
 /// before a later participant is refused with a clear message (before, it
 /// was played in its new form under the same name and pooled).

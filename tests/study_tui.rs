@@ -205,3 +205,60 @@ fn a_session_asks_every_question_and_resumes_after_a_crash() {
     assert!(d.join("P2").join("trial-02.jsonl").is_file() && d.join("P2").join("trial-02-2.jsonl").is_file());
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// An outside agent as a condition's partner (`model = "exec:CMD"`,
+/// assets/example_agent.py): it plays the trial in the robot's seat, the
+/// screen names it only by its label, the episode header records the name
+/// it gave, and the report takes the trial as valid, with that name in its
+/// model column.
+#[test]
+fn an_outside_agent_partners_a_trial_and_its_name_is_in_the_header() {
+    let protocol = r#"name = "Outside"
+version = "1"
+levels = ["01-first-salad"]
+
+[[condition]]
+label = "Partner A"
+model = "exec:python3 assets/example_agent.py --name study-partner"
+
+[[question]]
+id = "smooth"
+text = "How smooth was cooperation with your partner?"
+scale = [1, 7]
+anchors = ["not smooth at all", "very smooth"]
+"#;
+    let d = dir("exec");
+    let mut app = app_of(protocol, &d, "P1");
+    key(&mut app, KeyCode::Enter);
+    assert!(screen(&app).contains("Your partner in this kitchen: Partner A."));
+    key(&mut app, KeyCode::Enter);
+    assert!(app.game().is_some(), "the trial started:\n{}", screen(&app));
+    assert_eq!(app.game().unwrap().model(), ModelKind::Exec);
+    for _ in 0..120 {
+        if app.game().is_none() {
+            break;
+        }
+        let s = screen(&app);
+        for word in ["exec", "python", "study-partner", "example"] {
+            assert!(!s.contains(word), "the study's play screen shows \"{word}\":\n{s}");
+        }
+        key(&mut app, KeyCode::Char('.'));
+    }
+    let s = screen(&app);
+    assert!(s.contains("Kitchen done") || s.contains("Out of steps"), "{s}");
+    key(&mut app, KeyCode::Enter);
+    key(&mut app, KeyCode::Char('4'));
+    key(&mut app, KeyCode::Enter);
+    assert!(screen(&app).contains("Thank you"), "{}", screen(&app));
+    drop(app);
+    let text = std::fs::read_to_string(d.join("P1").join("trial-01.jsonl")).unwrap();
+    let header: serde_json::Value = serde_json::from_str(text.lines().next().unwrap()).unwrap();
+    assert_eq!(header["model"], "exec", "{header}");
+    assert_eq!(header["model_params"]["agent"]["name"], "study-partner", "{header}");
+    assert_eq!(header["model_params"]["agent"]["command"][0], "python3", "{header}");
+    let data = StudyData::read(&d).unwrap();
+    assert!(data.problems.is_empty(), "{:?}", data.problems);
+    let rows: Vec<(bool, &str, Option<i64>)> = data.rows.iter().map(|r| (r.valid, r.model.as_str(), r.answers["smooth"])).collect();
+    assert_eq!(rows, [(true, "exec:study-partner", Some(4))]);
+    std::fs::remove_dir_all(&d).unwrap();
+}

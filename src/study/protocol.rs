@@ -7,6 +7,7 @@ use std::collections::BTreeSet;
 use std::path::Path;
 use toml::Spanned;
 
+use crate::agent::exec::AgentSpec;
 use crate::ai::bayes::Prior;
 use crate::ai::mcts::Leaf;
 use crate::ai::{ModelKind, ModelParams};
@@ -55,8 +56,11 @@ pub struct StudyLevel {
 pub struct Condition {
     /// What the participant sees, e.g. "Partner A".
     pub label: String,
+    /// The model; [`ModelKind::Exec`] for an outside agent (`exec:CMD`),
+    /// whose command is `params.agent`.
     pub model: ModelKind,
-    /// The model's parameters, the decision deadline (`deadline_ms`) among them.
+    /// The model's parameters, the decision deadline (`deadline_ms`) among
+    /// them, and an outside agent's command (`agent`).
     pub params: ModelParams,
     /// The world advances every this many milliseconds; turn-based without.
     pub realtime_ms: Option<u64>,
@@ -229,18 +233,25 @@ impl Src<'_> {
 
 impl Protocol {
     /// Reads and validates a protocol file (a regular file of at most
-    /// [`MAX_PROTOCOL_BYTES`]); level files it names are read relative to
-    /// its directory.
+    /// [`MAX_PROTOCOL_BYTES`]) to run it: level files it names are read
+    /// relative to its directory, and the program of every outside agent
+    /// (`exec:CMD`) must exist (on `PATH`, or as a path from the current
+    /// directory, where `study run` starts it).
     pub fn load(path: &Path) -> Result<Protocol, ProtocolError> {
         let file = path.display().to_string();
         let text =
             read_protocol_text(path).map_err(|e| LevelError { file: file.clone(), line: None, col: None, message: e.to_string() })?;
-        Protocol::parse(&text, &file, path.parent().unwrap_or(Path::new(".")))
+        Protocol::parse_with(&text, &file, path.parent().unwrap_or(Path::new(".")), true)
     }
 
     /// Parses and validates protocol text; `file` names it in errors and
-    /// `base` is where relative level paths start.
+    /// `base` is where relative level paths start. Outside agents' programs
+    /// are not looked for (the report reads a study on any machine).
     pub fn parse(text: &str, file: &str, base: &Path) -> Result<Protocol, ProtocolError> {
+        Protocol::parse_with(text, file, base, false)
+    }
+
+    fn parse_with(text: &str, file: &str, base: &Path, programs: bool) -> Result<Protocol, ProtocolError> {
         let src = Src { file, text };
         let raw: RawProtocol = toml::from_str(text).map_err(|e| {
             let message = e.message().trim().to_string();
@@ -269,7 +280,7 @@ impl Protocol {
             Some(m) => model_kind(&src, m)?,
             None => ModelKind::Joint,
         };
-        let conditions = conditions(&src, raw.condition.as_ref())?;
+        let conditions = conditions(&src, raw.condition.as_ref(), programs)?;
         let questions = match &raw.question {
             None => default_questions(),
             Some(q) if q.get_ref().is_empty() => {
@@ -335,11 +346,14 @@ pub fn read_protocol_text(path: &Path) -> std::io::Result<String> {
     })
 }
 
+/// The practice partner: a built-in model (the practice is not analysed,
+/// and an outside agent there would be one more program to fail).
 fn model_kind(src: &Src, name: &Spanned<String>) -> Result<ModelKind, ProtocolError> {
-    <ModelKind as clap::ValueEnum>::from_str(name.get_ref(), false).map_err(|_| {
-        let known: Vec<&str> = ModelKind::ALL.iter().map(|m| m.name()).collect();
-        src.at(name.span(), format!("unknown model \"{}\" (one of {})", name.get_ref(), known.join(", ")))
-    })
+    match condition_model(name.get_ref(), false) {
+        Ok((kind, None)) => Ok(kind),
+        Ok((_, Some(_))) => Err(src.at(name.span(), "the practice partner is a built-in model, not an outside agent")),
+        Err(m) => Err(src.at(name.span(), m)),
+    }
 }
 
 fn study_levels(src: &Src, list: &Spanned<Vec<Spanned<String>>>, base: &Path, key: &str) -> Result<Vec<StudyLevel>, ProtocolError> {
@@ -388,7 +402,41 @@ fn study_levels(src: &Src, list: &Spanned<Vec<Spanned<String>>>, base: &Path, ke
     Ok(out)
 }
 
-fn conditions(src: &Src, raw: Option<&Spanned<Vec<Spanned<RawCondition>>>>) -> Result<Vec<Condition>, ProtocolError> {
+/// What a condition's `model` names: a built-in model, or `exec:CMD`, an
+/// outside agent speaking the agent protocol (assets/AGENTS.md) in the
+/// robot's seat. Every kind of partner a protocol may give is parsed here.
+/// With `programs`, the agent's program must exist.
+pub fn condition_model(name: &str, programs: bool) -> Result<(ModelKind, Option<AgentSpec>), String> {
+    if let Some(command) = name.strip_prefix("exec:") {
+        let spec = AgentSpec::parse(command)?;
+        if programs && !program_exists(&spec.command[0]) {
+            return Err(format!(
+                "the outside agent's program {:?} does not exist (not on PATH, nor a file from the current directory)",
+                spec.command[0]
+            ));
+        }
+        return Ok((ModelKind::Exec, Some(spec)));
+    }
+    match <ModelKind as clap::ValueEnum>::from_str(name, false) {
+        // `exec` alone names no program.
+        Ok(ModelKind::Exec) | Err(_) => {
+            let known: Vec<&str> = ModelKind::ALL.iter().filter(|m| **m != ModelKind::Exec).map(|m| m.name()).collect();
+            Err(format!("unknown model \"{name}\" (one of {}, or exec:CMD, an outside agent)", known.join(", ")))
+        }
+        Ok(kind) => Ok((kind, None)),
+    }
+}
+
+/// Whether `program` can be started: a path (with a `/`) to a file, or a
+/// file of that name in a directory of `PATH`.
+fn program_exists(program: &str) -> bool {
+    if program.contains('/') {
+        return Path::new(program).is_file();
+    }
+    std::env::var_os("PATH").is_some_and(|path| std::env::split_paths(&path).any(|d| d.join(program).is_file()))
+}
+
+fn conditions(src: &Src, raw: Option<&Spanned<Vec<Spanned<RawCondition>>>>, programs: bool) -> Result<Vec<Condition>, ProtocolError> {
     let Some(raw) = raw else {
         return Err(src.nowhere("no [[condition]]: a study needs at least one partner"));
     };
@@ -405,8 +453,8 @@ fn conditions(src: &Src, raw: Option<&Spanned<Vec<Spanned<RawCondition>>>>) -> R
         if out.iter().any(|o| o.label == label) {
             return Err(src.at(c.label.span(), format!("duplicate condition label \"{label}\"")));
         }
-        let model = model_kind(src, &c.model)?;
-        let mut params = ModelParams::default();
+        let (model, agent) = condition_model(c.model.get_ref(), programs).map_err(|m| src.at(c.model.span(), m))?;
+        let mut params = ModelParams { agent: agent.map(Box::new), ..ModelParams::default() };
         params.beta = c.beta.unwrap_or(params.beta);
         params.switch = c.switch.unwrap_or(params.switch);
         params.prior = c.prior.unwrap_or(params.prior);

@@ -92,6 +92,15 @@ fn fluency(m: &Measures) -> [Option<f64>; 6] {
     [m.h_idle, m.r_idle, m.c_act, m.f_del, m.handover_ms, m.collision_rate].map(|r| r.value())
 }
 
+/// The model column of a trial: the header's model, and for an outside
+/// agent the name it gave (`exec:example-agent 1.0`).
+fn model_name(h: &crate::episode::Header) -> String {
+    match h.model_params.agent.as_ref().and_then(|a| a.name.as_deref()) {
+        Some(name) if h.model == crate::ai::ModelKind::Exec => format!("exec:{name}"),
+        _ => h.model.name().into(),
+    }
+}
+
 /// A study directory, read and checked.
 #[derive(Clone, Debug)]
 pub struct StudyData {
@@ -269,7 +278,7 @@ impl Reader<'_> {
             match checked {
                 Ok((ep, report)) => {
                     row.cobot = ep.header.cobot.clone();
-                    row.model = ep.header.model.name().into();
+                    row.model = model_name(&ep.header);
                     row.outcome = report.outcome.map(outcome_word).unwrap_or_default();
                     row.valid = true;
                     (row.t, row.t_star, row.c) = (Some(report.t), Some(report.par.lower()), report.c);
@@ -368,7 +377,13 @@ impl Reader<'_> {
                 level.name
             )));
         }
-        let same_params = serde_json::to_value(&ep.header.model_params).ok() == serde_json::to_value(&condition.params).ok();
+        // An outside agent's header also holds the name it gave at its
+        // start, which the protocol cannot know.
+        let mut played_params = ep.header.model_params.clone();
+        if let Some(a) = played_params.agent.as_mut() {
+            a.name = None;
+        }
+        let same_params = serde_json::to_value(&played_params).ok() == serde_json::to_value(&condition.params).ok();
         if ep.header.model != condition.model || !same_params {
             return Err(head(format!(
                 "protocol.toml gives {} the model {} with other parameters than the episode's {} (the protocol was edited after the trial?)",

@@ -104,6 +104,16 @@ fn factory(params: &ModelParams) -> ModelFactory {
     Arc::new(move |kind: ModelKind, solver: Arc<Solver>, seed: u64| kind.build(solver, &params, seed))
 }
 
+/// A factory whose first model is `agent`, already started (the game
+/// builds its model once per episode; `rest` after that).
+fn started(agent: crate::agent::exec::ExecAgent, rest: ModelFactory) -> ModelFactory {
+    let slot = Mutex::new(Some(agent));
+    Arc::new(move |kind: ModelKind, solver: Arc<Solver>, seed: u64| match slot.lock().ok().and_then(|mut s| s.take()) {
+        Some(a) => Box::new(a),
+        None => rest(kind, solver, seed),
+    })
+}
+
 fn pace(c: Option<&Condition>) -> Pace {
     c.and_then(|c| c.realtime_ms).map_or(Pace::TurnBased, |ms| Pace::Realtime(Duration::from_millis(ms)))
 }
@@ -177,6 +187,21 @@ impl StudyScreen {
             }
         };
         let (level, condition) = (level.clone(), condition.cloned());
+        let mut header = header;
+        // An outside partner (`exec:CMD`) starts before the episode file
+        // exists, so that its header records the name it gives; one that
+        // cannot start stops the session (it resumes at this trial).
+        let mut agent = None;
+        if let (Some(c), Some(_)) = (&condition, trial)
+            && let Some(spec) = c.params.agent.as_deref().filter(|_| c.model == ModelKind::Exec)
+        {
+            let mut a = crate::agent::exec::ExecAgent::new(spec.clone(), crate::world::Agent::Robot, header.seed);
+            if let Err(f) = a.start(&level, true) {
+                return self.set_failed(format!("the partner of this trial (an outside agent) could not start: {f}"));
+            }
+            header.model_params.agent = Some(Box::new(a.spec().clone()));
+            agent = Some(a);
+        }
         let solver = Arc::new(Solver::new(&level));
         // Within the default limits: a level past them is scored against its bounds.
         let par = super::par::ParCell::ready(super::par::solve_now(&solver, SolveLimits::default()), super::par::ParSource::Solved);
@@ -201,7 +226,11 @@ impl StudyScreen {
             (Some(c), Some(_)) => (c.params.clone(), c.label.clone()),
             _ => (ModelParams::default(), "practice partner".to_string()),
         };
-        let game = Game::with_recording(recording, seed, par, factory(&params), pace(condition.as_ref()), app.waker());
+        let factory = match agent {
+            Some(a) => started(a, factory(&params)),
+            None => factory(&params),
+        };
+        let game = Game::with_recording(recording, seed, par, factory, pace(condition.as_ref()), app.waker());
         self.phase = Phase::Playing { game: Box::new(game), trial, label };
     }
 
