@@ -8,6 +8,7 @@
 pub mod agent;
 pub mod ai;
 pub mod bench;
+pub mod env;
 pub mod episode;
 pub mod files;
 pub mod fit;

@@ -98,6 +98,12 @@ pub enum StepError {
     Agent(AgentFailure),
 }
 
+/// The seed of the human's stream, from the episode's seed (the model
+/// draws from the seed itself).
+pub fn human_seed(seed: u64) -> u64 {
+    seed ^ 0x5eed_0f4b_0b5e_ed00
+}
+
 /// Both players from the registries. Model and human draw from different
 /// streams of the same seed.
 pub fn players(
@@ -108,7 +114,7 @@ pub fn players(
     human_params: &HumanParams,
     seed: u64,
 ) -> (Box<dyn AiModel>, Option<Box<dyn SimHuman>>) {
-    (ai.build(solver.clone(), model_params, seed), human.build(solver.clone(), human_params, seed ^ 0x5eed_0f4b_0b5e_ed00))
+    (ai.build(solver.clone(), model_params, seed), human.build(solver.clone(), human_params, human_seed(seed)))
 }
 
 impl Sim {

@@ -26,6 +26,7 @@ mod bench_reading;
 mod bench_targets;
 mod bench_times;
 mod beyond;
+mod env;
 mod episodes;
 mod export;
 mod fit;
@@ -156,6 +157,7 @@ pub enum Command {
     Replay(replay::Args),
     Episodes(episodes::Args),
     Export(export::Args),
+    Env(env::Args),
     Levels(levels::Args),
     Gen(generate::Args),
     SolverBench(solver_bench::Args),
@@ -175,6 +177,7 @@ pub fn run(cli: Cli) -> CliResult {
         Some(Command::Replay(a)) => replay::run(a),
         Some(Command::Episodes(a)) => episodes::run(a),
         Some(Command::Export(a)) => export::run(a),
+        Some(Command::Env(a)) => env::run(a),
         Some(Command::Sim(a)) => sim::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::Analyze(a)) => analyze::run(a),
