@@ -101,6 +101,97 @@ fn within_subjects_every_participant_meets_every_condition_on_every_level() {
     assert_eq!(first.values().copied().collect::<Vec<_>>(), [2, 2, 2]);
 }
 
+/// A within-subject protocol of `k` goal partners on the first `l` of
+/// `LEVELS`.
+fn grid_protocol(k: usize, l: usize, design: &str) -> Protocol {
+    const LEVELS: [&str; 4] = ["01-first-salad", "02-thesis-example", "03-split-the-work", "04-human-corner"];
+    let levels: Vec<String> = LEVELS[..l].iter().map(|n| format!("\"{n}\"")).collect();
+    let mut text = format!("name = \"t\"\nversion = \"1\"\ndesign = \"{design}\"\nlevels = [{}]\n", levels.join(", "));
+    for c in 0..k {
+        text.push_str(&format!("[[condition]]\nlabel = \"Partner {c}\"\nmodel = \"goal\"\n"));
+    }
+    parse(&text).unwrap()
+}
+
+/// Counts of `key` over the trials of participants `1..=n`.
+fn counts(p: &Protocol, n: u64, key: impl Fn(&cobot::study::Trial) -> Vec<usize>) -> std::collections::BTreeMap<Vec<usize>, u64> {
+    let mut out = std::collections::BTreeMap::new();
+    for who in 1..=n {
+        for t in schedule(p, who) {
+            *out.entry(key(&t)).or_insert(0) += 1;
+        }
+    }
+    out
+}
+
+/// Every count equal, and as many cells as `cells` (none missing).
+fn balanced(what: &str, c: &std::collections::BTreeMap<Vec<usize>, u64>, cells: usize) {
+    let values: std::collections::BTreeSet<u64> = c.values().copied().collect();
+    assert_eq!(c.len(), cells, "{what}: cells {c:?}");
+    assert_eq!(values.len(), 1, "{what}: counts {c:?}");
+}
+
+/// Over any multiple of the design's participants ([`cobot::study::cycle`]),
+/// each condition meets each level equally often at every trial position
+/// and at every place of its block, each condition is at every block
+/// position equally often, and each level at every trial position: level
+/// order is no longer confounded with condition. The shipped example (3 x
+/// 3) is balanced over 18 participants, and its level orders per condition
+/// already over 6 (the old rotation gave one condition one level order 4
+/// times in 6).
+#[test]
+fn levels_are_counterbalanced_with_conditions() {
+    let example = Protocol::load(Path::new("assets/study-example.toml")).unwrap();
+    assert_eq!(cobot::study::cycle(&example), 18);
+    let mut protocols = vec![example];
+    for (k, l) in [(2, 2), (2, 3), (3, 2), (4, 3), (2, 4), (5, 2)] {
+        protocols.push(grid_protocol(k, l, "within"));
+    }
+    for p in &protocols {
+        let (k, l) = (p.conditions.len(), p.levels.len());
+        let cycle = cobot::study::cycle(p);
+        let what = |w: &str| format!("{k} conditions x {l} levels, {w}");
+        for n in [cycle, 2 * cycle] {
+            let per = |t: &cobot::study::Trial| (t.trial as usize - 1) % l;
+            balanced(&what("condition x level x trial"), &counts(p, n, |t| vec![t.condition, t.level, t.trial as usize]), k * l * k * l);
+            balanced(&what("condition x level x place in block"), &counts(p, n, |t| vec![t.condition, t.level, per(t)]), k * l * l);
+            balanced(&what("condition x block position"), &counts(p, n, |t| vec![t.condition, t.position as usize]), k * k);
+            balanced(&what("level x trial"), &counts(p, n, |t| vec![t.level, t.trial as usize]), l * k * l);
+            for who in 1..=n {
+                let s = schedule(p, who);
+                let mut cells: Vec<(usize, usize)> = s.iter().map(|t| (t.condition, t.level)).collect();
+                cells.sort_unstable();
+                cells.dedup();
+                assert_eq!(cells.len(), k * l, "participant {who} meets every condition on every level once");
+            }
+        }
+    }
+    // The example's first Williams pass (6 participants): each condition
+    // plays each of the 3 level orders twice.
+    let p = &protocols[0];
+    let orders = |n: u64| {
+        let mut out = std::collections::BTreeMap::new();
+        for who in 1..=n {
+            let s = schedule(p, who);
+            for c in 0..3 {
+                let order: Vec<usize> = s.iter().filter(|t| t.condition == c).map(|t| t.level).collect();
+                *out.entry((c, order)).or_insert(0u64) += 1;
+            }
+        }
+        out
+    };
+    let six = orders(6);
+    assert_eq!(six.len(), 9, "{six:?}");
+    assert!(six.values().all(|&x| x == 2), "{six:?}");
+    // Between subjects: each condition with each level order once per k x l.
+    for (k, l) in [(2, 3), (3, 2)] {
+        let p = grid_protocol(k, l, "between");
+        let cycle = cobot::study::cycle(&p);
+        assert_eq!(cycle, (k * l) as u64);
+        balanced("between: condition x level x trial", &counts(&p, 2 * cycle, |t| vec![t.condition, t.level, t.trial as usize]), k * l * l);
+    }
+}
+
 #[test]
 fn between_subjects_each_participant_meets_one_condition() {
     let p = parse(&format!("design = \"between\"\n{BASE}")).unwrap();
@@ -289,7 +380,7 @@ fn the_report_of_a_hand_made_study_has_the_known_answers() {
     assert_eq!(lines.len(), 17);
     assert_eq!(
         lines[0],
-        "study,version,cobot,participant,trial,position,condition,model,level,outcome,valid,T,T*,C,h_idle,r_idle,c_act,f_del_ms,collision_rate,fluent,contributed,trust,understood,committed,smooth,fun"
+        "study,version,cobot,participant,trial,position,condition,model,level,outcome,valid,T,T*,C,h_idle,r_idle,c_act,f_del,handover_ms,collision_rate,fluent,contributed,trust,understood,committed,smooth,fun"
     );
     assert!(lines.iter().all(|l| !l.split(',').any(str::is_empty)), "{csv}");
     assert!(lines[1].starts_with(&format!("t,1,{},P1,1,1,Partner A,goal,", cobot::VERSION)), "{}", lines[1]);
@@ -666,7 +757,7 @@ fn protocols_are_validated_like_levels_and_cli_parameters() {
     let question = |id: &str, scale: &str| {
         format!("{BASE}\n[[question]]\nid = \"{id}\"\ntext = \"Q?\"\nscale = {scale}\nanchors = [\"lo\", \"hi\"]\n")
     };
-    for id in ["C", "participant", "t*", "T", "f_del_ms", "Valid"] {
+    for id in ["C", "participant", "t*", "T", "F_DEL", "handover_ms", "Valid"] {
         let err = parse(&question(id, "[1, 7]")).unwrap_err();
         assert!(err.contains("is the name of the report's column") || err.contains("must be letters"), "{id}: {err}");
     }
@@ -677,6 +768,44 @@ fn protocols_are_validated_like_levels_and_cli_parameters() {
     assert!(parse(&question("q", "[0, 9]")).is_ok());
     let free = format!("{BASE}\n[free_text]\nid = \"C\"\ntext = \"Anything?\"\n");
     assert!(parse(&free).unwrap_err().contains("is the name of the report's column `C`"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A condition's partner may be an outside agent, `model = "exec:CMD"`
+/// (assets/AGENTS.md): loading a protocol to run it checks that the
+/// program exists, with the line and column; the report reads the study
+/// anywhere (`parse` does not look for the program). `exec` without a
+/// command, a bad command line and an outside practice partner are refused.
+#[test]
+fn an_outside_agent_condition_is_checked_when_the_protocol_loads() {
+    let dir = tempdir();
+    let with = |model: &str| BASE.replace("model = \"joint\"", &format!("model = {model}"));
+    let good = with("'exec:python3 assets/example_agent.py --name x'");
+    let p = parse(&good).unwrap();
+    assert_eq!(p.conditions[1].model, cobot::ai::ModelKind::Exec);
+    let agent = p.conditions[1].params.agent.as_deref().unwrap();
+    assert_eq!(agent.command, ["python3", "assets/example_agent.py", "--name", "x"]);
+    std::fs::write(dir.join("good.toml"), &good).unwrap();
+    assert!(Protocol::load(&dir.join("good.toml")).is_ok());
+    let missing = with("\"exec:./no-such-agent --fast\"");
+    assert!(parse(&missing).is_ok(), "the report does not look for the program");
+    std::fs::write(dir.join("missing.toml"), &missing).unwrap();
+    let err = Protocol::load(&dir.join("missing.toml")).unwrap_err().to_string();
+    assert!(err.contains("missing.toml:11:9: the outside agent's program \"./no-such-agent\" does not exist"), "{err}");
+    let missing = with("\"exec:no-such-agent-on-path\"");
+    std::fs::write(dir.join("missing2.toml"), &missing).unwrap();
+    let err = Protocol::load(&dir.join("missing2.toml")).unwrap_err().to_string();
+    assert!(err.contains(":11:9: the outside agent's program \"no-such-agent-on-path\" does not exist"), "{err}");
+    for (model, want) in [
+        ("\"exec\"", "s.toml:11:9: unknown model \"exec\""),
+        ("\"exec:\"", "s.toml:11:9: exec: needs a command"),
+        ("'exec:python3 \"unclosed'", "s.toml:11:9: cannot split the agent command"),
+    ] {
+        let err = parse(&with(model)).unwrap_err();
+        assert!(err.starts_with(want), "{model}: {err}\n  wanted {want}");
+    }
+    let practice = format!("practice = [\"01-first-salad\"]\npractice_model = \"exec:python3 assets/example_agent.py\"\n{BASE}");
+    assert!(parse(&practice).unwrap_err().contains("the practice partner is a built-in model"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
