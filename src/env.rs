@@ -19,9 +19,9 @@ use crate::ai::AiModel;
 use crate::generate::{Style, generate_style};
 use crate::human::SimHuman;
 use crate::level::Level;
-use crate::metrics::move_failed;
-use crate::session::{Outcome, Session, score};
+use crate::session::{Outcome, Session, collaboration_score};
 use crate::solver::{Par, Solver};
+use crate::world::move_failed;
 use crate::world::{Action, Agent, Event, JointAction};
 
 /// The reward of one step: −1, so that an episode's return is −T.
@@ -329,7 +329,7 @@ impl Env {
             outcome: outcome.map(crate::agent::protocol::outcome_word),
             events: list,
             c: match (outcome, ep.t_star) {
-                (Some(Outcome::Success), Some(t)) => Some(score(t, ep.session.t())),
+                (Some(o @ Outcome::Success), Some(t)) => collaboration_score(o, ep.session.t(), t),
                 (Some(_), Some(_)) => Some(0.0),
                 _ => None,
             },
