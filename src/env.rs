@@ -19,10 +19,9 @@ use crate::ai::AiModel;
 use crate::generate::{Style, generate_style};
 use crate::human::SimHuman;
 use crate::level::Level;
-use crate::metrics::move_failed;
-use crate::session::{Outcome, Session, score};
+use crate::session::{Session, collaboration_score};
 use crate::solver::{Par, Solver};
-use crate::world::{Action, Agent, Event, JointAction};
+use crate::world::{Action, Agent, Event, JointAction, move_failed};
 
 /// The reward of one step: −1, so that an episode's return is −T.
 pub const STEP_REWARD: i32 = -1;
@@ -329,8 +328,8 @@ impl Env {
             outcome: outcome.map(crate::agent::protocol::outcome_word),
             events: list,
             c: match (outcome, ep.t_star) {
-                (Some(Outcome::Success), Some(t)) => Some(score(t, ep.session.t())),
-                (Some(_), Some(_)) => Some(0.0),
+                // A trainer's episode that did not finish scores 0 (it has no C).
+                (Some(o), Some(t)) => Some(collaboration_score(o, ep.session.t(), t).unwrap_or(0.0)),
                 _ => None,
             },
         };
