@@ -314,3 +314,38 @@ fn the_same_level_under_both_rules_is_two_levels_for_t_star_and_the_best_score()
     let best = cobot::episode::best_scores(&people);
     assert_eq!((best.get(&cobot::episode::level_key(&none)), best.get(&cobot::episode::level_key(&level))), (Some(&1.0), None));
 }
+
+/// `cobot replay NAME` takes the name `cobot episodes` prints: it looks in
+/// the same episodes directory (the default one, or `--episodes DIR`), with
+/// or without `.jsonl`; a name found nowhere gets an error naming every
+/// place it looked.
+#[test]
+fn replay_takes_the_names_episodes_prints_and_says_where_it_looked() {
+    let home = scratch("replay_by_name");
+    let o = cobot(&["sim", "01-first-salad", "--record"], &home);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = cobot(&["episodes"], &home);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let listing = stdout(&o);
+    let name = listing.lines().nth(1).and_then(|l| l.split_whitespace().last()).unwrap_or_else(|| panic!("a listed file:\n{listing}"));
+    assert!(name.ends_with(".jsonl") && !name.contains('/'), "episodes prints a bare name: {listing}");
+    for arg in [name, name.trim_end_matches(".jsonl")] {
+        let o = cobot(&["replay", arg, "--check"], &home);
+        assert!(o.status.success(), "replay {arg} --check: {}", stderr(&o));
+        assert!(stdout(&o).contains("outcome success"), "{}", stdout(&o));
+    }
+    let other = home.join("other");
+    std::fs::create_dir_all(&other).unwrap();
+    std::fs::rename(home.join("cobot").join("episodes").join(name), other.join(name)).unwrap();
+    let o = cobot(&["replay", name, "--check", "--episodes", other.to_str().unwrap()], &home);
+    assert!(o.status.success(), "replay {name} --episodes DIR: {}", stderr(&o));
+    let o = cobot(&["replay", "no-such-episode", "--check"], &home);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    let dir = home.join("cobot").join("episodes");
+    assert!(
+        err.contains("no-such-episode: no such episode file")
+            && err.contains(&dir.join("no-such-episode.jsonl").display().to_string()),
+        "the error says where it looked: {err}"
+    );
+}

@@ -1024,3 +1024,19 @@ fn the_end_of_a_game_never_waits_forever_for_par() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `cobot play --help` lists the play screen's keys from its key table:
+/// it once said "1-9 choose the AI model" and "n / p next / previous level"
+/// (p pauses; 7-9 do nothing).
+#[test]
+fn play_help_names_the_keys_of_the_key_table() {
+    use cobot::tui::screens::play::PlayInput;
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_cobot")).args(["play", "--help"]).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout).split_whitespace().collect::<Vec<_>>().join(" ");
+    for b in PlayInput::bindings().filter(|b| !matches!(b.input, PlayInput::Model(_))) {
+        let row = format!("{} {}", b.label(), b.help);
+        assert!(text.contains(&row), "play --help lists {row:?}:\n{text}");
+    }
+    assert!(text.contains("1-6 choose the AI model") && !text.contains("1-9") && !text.contains("n / p"), "{text}");
+}

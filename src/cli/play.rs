@@ -22,14 +22,14 @@ use super::{CliError, CliResult};
 ///
 /// Without a level, a picker of the shipped levels opens. You are the human
 /// (H): each action key is one timestep and the robot (R) moves at the same
-/// time; its move is decided from the state before your key. Keys: arrows,
-/// WASD or hjkl move; Space or e interacts; . waits; 1-9 choose the AI model,
-/// Tab the next; r restarts; n / p next / previous level; ? help; q quits.
+/// time; its move is decided from the state before your key. The keys are
+/// listed below (and by `?` in the game).
 ///
 /// Every episode is recorded (person as human, with each model switch).
 ///
 /// Example: cobot play 07-garden-salad --model goal
 #[derive(clap::Args, Debug, Default)]
+#[command(after_help = cobot::tui::screens::play::keys_text())]
 pub struct Args {
     /// Level: a shipped level's name (e.g. 01-first-salad) or a level file.
     pub level: Option<PathBuf>,

@@ -1,6 +1,6 @@
 //! `cobot replay`: a recorded episode, shown or checked.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use cobot::ai::Explanation;
 use cobot::episode::{Completeness, Episode, EventRecord, HumanSpec, check_against, load};
@@ -29,8 +29,13 @@ use super::{CliError, CliResult};
 /// Example: cobot replay assets/sample-02-thesis-example.jsonl --check
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Episode file.
+    /// Episode file, or the name `cobot episodes` prints (looked for in the
+    /// episodes directory when no such file is here; `.jsonl` may be left off).
     pub file: PathBuf,
+    /// The episodes directory a bare name is looked for in [default: the
+    /// platform's data directory, `$XDG_DATA_HOME/cobot/episodes` on Linux].
+    #[arg(long, value_name = "DIR")]
+    pub episodes: Option<PathBuf>,
     /// Check every state and the footer, print T, T*, C and the outcome.
     #[arg(long)]
     pub check: bool,
@@ -45,11 +50,39 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> CliResult {
-    let episode = load(&args.file).map_err(|e| CliError::Input(e.to_string()))?;
+    let file = find(&args.file, args.episodes.as_deref())?;
+    let episode = load(&file).map_err(|e| CliError::Input(e.to_string()))?;
     if args.check {
         return check_episode(&episode, &args.budget);
     }
     show(&episode, args.table, args.ascii, &args.budget)
+}
+
+/// The file `cobot replay NAME` means: NAME itself when it is there; a bare
+/// name (no directory in it) not here is looked for in the episodes
+/// directory, as `cobot episodes` lists it, with or without `.jsonl`. Not
+/// found, the error says every place it looked.
+fn find(name: &Path, episodes: Option<&Path>) -> Result<PathBuf, CliError> {
+    if name.exists() || name.is_symlink() {
+        return Ok(name.to_path_buf());
+    }
+    let bare = name.parent().is_none_or(|p| p.as_os_str().is_empty());
+    let mut looked = vec![name.to_path_buf()];
+    if bare {
+        let dir = super::args::episodes_dir(episodes)?;
+        let mut with_ext = name.as_os_str().to_owned();
+        with_ext.push(".jsonl");
+        for candidate in [dir.join(name), dir.join(with_ext)] {
+            if candidate.exists() {
+                return Ok(candidate);
+            }
+            if !looked.contains(&candidate) {
+                looked.push(candidate);
+            }
+        }
+    }
+    let looked: Vec<String> = looked.iter().map(|p| p.display().to_string()).collect();
+    Err(CliError::Input(format!("{}: no such episode file (looked for {})", name.display(), looked.join(", "))))
 }
 
 /// The replay of an episode without `--check`: the replay screen of the

@@ -9,8 +9,6 @@ use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 #[derive(Debug)]
 pub struct Binding<I: 'static> {
     pub keys: &'static [KeyCode],
-    /// How the help names the keys, e.g. "Up w k".
-    pub label: &'static str,
     /// What the keys do, for the help.
     pub help: &'static str,
     /// The footer's short hint (keys, what); rows with the same hint are shown once.
@@ -20,12 +18,59 @@ pub struct Binding<I: 'static> {
 
 pub const fn bind<I>(
     keys: &'static [KeyCode],
-    label: &'static str,
     help: &'static str,
     hint: Option<(&'static str, &'static str)>,
     input: I,
 ) -> Binding<I> {
-    Binding { keys, label, help, hint, input }
+    Binding { keys, help, hint, input }
+}
+
+impl<I> Binding<I> {
+    /// How the help names the row's keys, e.g. "Up w k": every key bound,
+    /// made from the keys themselves, so the help can name no other.
+    pub fn label(&self) -> String {
+        self.keys.iter().map(|k| key_name(*k)).collect::<Vec<_>>().join(" ")
+    }
+}
+
+/// A key as the help and `cobot play --help` name it.
+pub fn key_name(k: KeyCode) -> String {
+    match k {
+        KeyCode::Char(' ') => "Space".into(),
+        KeyCode::Char(c) => c.to_string(),
+        KeyCode::BackTab => "Shift-Tab".into(),
+        KeyCode::Esc => "Esc".into(),
+        other => other.to_string(),
+    }
+}
+
+/// The keys a footer hint names ("arrows/wasd/hjkl", "n/N", "1-6",
+/// "<- ->", "home/end"): what a player reads it to mean.
+pub fn hint_keys(hint: &str) -> Vec<KeyCode> {
+    use KeyCode::*;
+    let mut out = Vec::new();
+    for word in hint.split(['/', ' ']).filter(|w| !w.is_empty()) {
+        match word {
+            "arrows" => out.extend([Up, Down, Left, Right]),
+            "up" => out.push(Up),
+            "down" => out.push(Down),
+            "<-" => out.push(Left),
+            "->" => out.push(Right),
+            "space" => out.push(Char(' ')),
+            "enter" => out.push(Enter),
+            "tab" => out.push(Tab),
+            "home" => out.push(Home),
+            "end" => out.push(End),
+            "esc" => out.push(Esc),
+            w if w.len() == 3 && w.as_bytes()[1] == b'-' => {
+                let (a, b) = (w.as_bytes()[0], w.as_bytes()[2]);
+                out.extend((a..=b).map(|c| Char(c as char)));
+            }
+            // "wasd", "hjkl", a letter or a sign: each character a key.
+            w => out.extend(w.chars().map(Char)),
+        }
+    }
+    out
 }
 
 /// The input of a key press in a table, if any. Key releases and repeats
@@ -172,6 +217,36 @@ mod tests {
                 ("q", "quit")
             ]
         );
+    }
+
+    /// Every key a footer hint names is bound to a row with that hint,
+    /// and the help's label of each row names exactly its bound keys.
+    fn assert_named_and_bound<I: std::fmt::Debug>(name: &str, rows: &[&Binding<I>]) {
+        for b in rows {
+            assert_eq!(b.label().split(' ').count(), b.keys.len(), "{name}: {:?} names each key once", b.label());
+            let Some((keys, what)) = b.hint else { continue };
+            let with_hint: Vec<KeyCode> = rows.iter().filter(|r| r.hint == b.hint).flat_map(|r| r.keys.iter().copied()).collect();
+            for k in hint_keys(keys) {
+                assert!(with_hint.contains(&k), "{name}: the footer's {keys:?} ({what}) names {k:?}, which does not {what}");
+            }
+        }
+    }
+
+    #[test]
+    fn every_key_a_label_names_is_bound_and_every_bound_key_is_named() {
+        assert_named_and_bound("play", &PlayInput::bindings().collect::<Vec<_>>());
+        assert_named_and_bound("picker", &PickerInput::bindings().iter().collect::<Vec<_>>());
+        assert_named_and_bound("end", &EndInput::bindings().iter().collect::<Vec<_>>());
+        assert_named_and_bound("replay", &ReplayInput::bindings().iter().collect::<Vec<_>>());
+        let faster = ReplayInput::bindings().iter().find(|b| b.input == ReplayInput::Faster).unwrap();
+        assert_eq!(faster.label(), "+ =", "the help names = too");
+        let play = PickerInput::bindings().iter().find(|b| b.input == PickerInput::Play).unwrap();
+        assert_eq!(play.label(), "Enter Space e");
+        let text = crate::tui::screens::play::keys_text();
+        for b in PlayInput::bindings().filter(|b| !matches!(b.input, PlayInput::Model(_))) {
+            assert!(text.contains(&b.label()), "play --help names {:?}: {text}", b.label());
+        }
+        assert!(text.contains("1-6") && !text.contains("1-9"), "{text}");
     }
 
     #[test]

@@ -34,11 +34,11 @@ pub enum EndInput {
 }
 
 static END: [Binding<EndInput>; 5] = [
-    bind(&[Char('r')], "r", "play the level again", Some(("r", "retry")), EndInput::Retry),
-    bind(&[Char('n'), Enter], "n Enter", "next level", Some(("n/enter", "next level")), EndInput::NextLevel),
-    bind(&[Char('p')], "p", "previous level", None, EndInput::PrevLevel),
-    bind(&[Char('b'), Backspace], "b Backspace", "back to the level picker", Some(("b", "levels")), EndInput::Picker),
-    bind(&[Char('q'), Esc], "q Esc", "quit", Some(("q", "quit")), EndInput::Quit),
+    bind(&[Char('r')], "play the level again", Some(("r", "retry")), EndInput::Retry),
+    bind(&[Char('n'), Enter], "next level", Some(("n/enter", "next level")), EndInput::NextLevel),
+    bind(&[Char('p')], "previous level", None, EndInput::PrevLevel),
+    bind(&[Char('b'), Backspace], "back to the level picker", Some(("b", "levels")), EndInput::Picker),
+    bind(&[Char('q'), Esc], "quit", Some(("q", "quit")), EndInput::Quit),
 ];
 
 impl EndInput {

@@ -25,11 +25,10 @@ pub enum HelpInput {
 }
 
 static HELP: [Binding<HelpInput>; 3] = [
-    bind(&[Right, Tab, Char('l')], "Right Tab", "next page", Some(("<- ->", "page")), HelpInput::NextPage),
-    bind(&[Left, BackTab, Char('h')], "Left Shift-Tab", "previous page", Some(("<- ->", "page")), HelpInput::PrevPage),
+    bind(&[Right, Tab, Char('l')], "next page", Some(("<- ->", "page")), HelpInput::NextPage),
+    bind(&[Left, BackTab, Char('h')], "previous page", Some(("<- ->", "page")), HelpInput::PrevPage),
     bind(
         &[Char('?'), Esc, Char('q'), Enter, Char(' ')],
-        "? Esc q Enter",
         "close the help",
         Some(("?/esc", "close help")),
         HelpInput::Close,
@@ -79,7 +78,7 @@ pub fn key_rows<I: 'static>(
     let n = ModelKind::PARTNERS.len();
     let model_label = if n > 1 { format!("1-{n}") } else { "1".into() };
     let width =
-        rows.iter().map(|b| if is_model(&b.input).is_some() { model_label.len() } else { b.label.chars().count() }).max().unwrap_or(0) + 2;
+        rows.iter().map(|b| if is_model(&b.input).is_some() { model_label.len() } else { b.label().chars().count() }).max().unwrap_or(0) + 2;
     let mut out = Vec::new();
     for b in rows {
         match is_model(&b.input) {
@@ -88,7 +87,7 @@ pub fn key_rows<I: 'static>(
                 Span::raw("choose the AI partner (see the next page)"),
             ])),
             Some(_) => {}
-            None => out.push(Line::from(vec![Span::styled(format!(" {:<width$}", b.label), theme.key()), Span::raw(b.help)])),
+            None => out.push(Line::from(vec![Span::styled(format!(" {:<width$}", b.label()), theme.key()), Span::raw(b.help)])),
         }
     }
     out

@@ -34,20 +34,20 @@ pub enum PickerInput {
 use ratatui::crossterm::event::KeyCode::{BackTab, Char, Down, Enter, Esc, Left, Right, Tab, Up};
 
 static PICKER: [Binding<PickerInput>; 14] = [
-    bind(&[Up, Char('k'), Char('w')], "Up k w", "previous level", Some(("arrows", "choose")), PickerInput::Up),
-    bind(&[Down, Char('j'), Char('s')], "Down j s", "next level", Some(("arrows", "choose")), PickerInput::Down),
-    bind(&[Enter, Char(' '), Char('e')], "Enter Space", "play the level", Some(("enter", "play")), PickerInput::Play),
-    bind(&[Char('1')], "1", "AI model 1", MODEL_HINT, PickerInput::Model(0)),
-    bind(&[Char('2')], "2", "AI model 2", MODEL_HINT, PickerInput::Model(1)),
-    bind(&[Char('3')], "3", "AI model 3", MODEL_HINT, PickerInput::Model(2)),
-    bind(&[Char('4')], "4", "AI model 4", MODEL_HINT, PickerInput::Model(3)),
-    bind(&[Char('5')], "5", "AI model 5", MODEL_HINT, PickerInput::Model(4)),
-    bind(&[Char('6')], "6", "AI model 6", MODEL_HINT, PickerInput::Model(5)),
-    bind(&[Tab, Right, Char('l')], "Tab Right", "next AI model", Some(("tab", "next model")), PickerInput::NextModel),
-    bind(&[BackTab, Left, Char('h')], "Shift-Tab Left", "previous AI model", None, PickerInput::PrevModel),
-    bind(&[Char('?')], "?", "this help", Some(("?", "help")), PickerInput::Help),
-    bind(&[Char('q')], "q", "quit", Some(("q", "quit")), PickerInput::Quit),
-    bind(&[Esc], "Esc", "quit", None, PickerInput::Quit),
+    bind(&[Up, Char('k'), Char('w')], "previous level", Some(("up/down", "choose")), PickerInput::Up),
+    bind(&[Down, Char('j'), Char('s')], "next level", Some(("up/down", "choose")), PickerInput::Down),
+    bind(&[Enter, Char(' '), Char('e')], "play the level", Some(("enter", "play")), PickerInput::Play),
+    bind(&[Char('1')], "AI model 1", MODEL_HINT, PickerInput::Model(0)),
+    bind(&[Char('2')], "AI model 2", MODEL_HINT, PickerInput::Model(1)),
+    bind(&[Char('3')], "AI model 3", MODEL_HINT, PickerInput::Model(2)),
+    bind(&[Char('4')], "AI model 4", MODEL_HINT, PickerInput::Model(3)),
+    bind(&[Char('5')], "AI model 5", MODEL_HINT, PickerInput::Model(4)),
+    bind(&[Char('6')], "AI model 6", MODEL_HINT, PickerInput::Model(5)),
+    bind(&[Tab, Right, Char('l')], "next AI model", Some(("tab", "next model")), PickerInput::NextModel),
+    bind(&[BackTab, Left, Char('h')], "previous AI model", None, PickerInput::PrevModel),
+    bind(&[Char('?')], "this help", Some(("?", "help")), PickerInput::Help),
+    bind(&[Char('q')], "quit", Some(("q", "quit")), PickerInput::Quit),
+    bind(&[Esc], "quit", None, PickerInput::Quit),
 ];
 
 impl PickerInput {

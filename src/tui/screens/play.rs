@@ -45,34 +45,48 @@ pub enum PlayInput {
 const MOVE_HINT: Option<(&str, &str)> = Some(("arrows/wasd/hjkl", "move"));
 
 static PLAY: [Binding<PlayInput>; 21] = [
-    bind(&[Up, Char('w'), Char('k')], "Up w k", "move up", MOVE_HINT, PlayInput::Act(Action::Up)),
-    bind(&[Down, Char('s'), Char('j')], "Down s j", "move down", MOVE_HINT, PlayInput::Act(Action::Down)),
-    bind(&[Left, Char('a'), Char('h')], "Left a h", "move left", MOVE_HINT, PlayInput::Act(Action::Left)),
-    bind(&[Right, Char('d'), Char('l')], "Right d l", "move right", MOVE_HINT, PlayInput::Act(Action::Right)),
+    bind(&[Up, Char('w'), Char('k')], "move up", MOVE_HINT, PlayInput::Act(Action::Up)),
+    bind(&[Down, Char('s'), Char('j')], "move down", MOVE_HINT, PlayInput::Act(Action::Down)),
+    bind(&[Left, Char('a'), Char('h')], "move left", MOVE_HINT, PlayInput::Act(Action::Left)),
+    bind(&[Right, Char('d'), Char('l')], "move right", MOVE_HINT, PlayInput::Act(Action::Right)),
     bind(
         &[Char(' '), Char('e')],
-        "Space e",
         "interact: pick up an item, or deliver on a goal",
         Some(("space/e", "interact")),
         PlayInput::Act(Action::Interact),
     ),
-    bind(&[Char('.')], ".", "wait one timestep", Some((".", "wait")), PlayInput::Act(Action::Wait)),
-    bind(&[Char('1')], "1", "AI model 1 of the list below", MODEL_HINT, PlayInput::Model(0)),
-    bind(&[Char('2')], "2", "AI model 2", MODEL_HINT, PlayInput::Model(1)),
-    bind(&[Char('3')], "3", "AI model 3", MODEL_HINT, PlayInput::Model(2)),
-    bind(&[Char('4')], "4", "AI model 4", MODEL_HINT, PlayInput::Model(3)),
-    bind(&[Char('5')], "5", "AI model 5", MODEL_HINT, PlayInput::Model(4)),
-    bind(&[Char('6')], "6", "AI model 6", MODEL_HINT, PlayInput::Model(5)),
-    bind(&[Tab], "Tab", "next AI model (from the next step)", Some(("tab", "next model")), PlayInput::NextModel),
-    bind(&[BackTab], "Shift-Tab", "previous AI model", None, PlayInput::PrevModel),
-    bind(&[Char('v')], "v", "details: the AI's values, timings and full belief", Some(("v", "details")), PlayInput::Details),
-    bind(&[Char('r')], "r", "restart the level", Some(("r", "restart")), PlayInput::Restart),
-    bind(&[Char('p')], "p", "pause / go on", Some(("p", "pause")), PlayInput::Pause),
-    bind(&[Char('n')], "n", "next level", Some(("n/N", "level")), PlayInput::NextLevel),
-    bind(&[Char('N')], "N", "previous level", Some(("n/N", "level")), PlayInput::PrevLevel),
-    bind(&[Char('?')], "?", "this help", Some(("?", "help")), PlayInput::Help),
-    bind(&[Char('q'), Esc], "q Esc", "quit (the episode is already recorded)", Some(("q", "quit")), PlayInput::Quit),
+    bind(&[Char('.')], "wait one timestep", Some((".", "wait")), PlayInput::Act(Action::Wait)),
+    bind(&[Char('1')], "AI model 1 of the list below", MODEL_HINT, PlayInput::Model(0)),
+    bind(&[Char('2')], "AI model 2", MODEL_HINT, PlayInput::Model(1)),
+    bind(&[Char('3')], "AI model 3", MODEL_HINT, PlayInput::Model(2)),
+    bind(&[Char('4')], "AI model 4", MODEL_HINT, PlayInput::Model(3)),
+    bind(&[Char('5')], "AI model 5", MODEL_HINT, PlayInput::Model(4)),
+    bind(&[Char('6')], "AI model 6", MODEL_HINT, PlayInput::Model(5)),
+    bind(&[Tab], "next AI model (from the next step)", Some(("tab", "next model")), PlayInput::NextModel),
+    bind(&[BackTab], "previous AI model", None, PlayInput::PrevModel),
+    bind(&[Char('v')], "details: the AI's values, timings and full belief", Some(("v", "details")), PlayInput::Details),
+    bind(&[Char('r')], "restart the level", Some(("r", "restart")), PlayInput::Restart),
+    bind(&[Char('p')], "pause / go on", Some(("p", "pause")), PlayInput::Pause),
+    bind(&[Char('n')], "next level", Some(("n/N", "level")), PlayInput::NextLevel),
+    bind(&[Char('N')], "previous level", Some(("n/N", "level")), PlayInput::PrevLevel),
+    bind(&[Char('?')], "this help", Some(("?", "help")), PlayInput::Help),
+    bind(&[Char('q'), Esc], "quit (the episode is already recorded)", Some(("q", "quit")), PlayInput::Quit),
 ];
+
+/// The play screen's keys as `cobot play --help` lists them, from the same
+/// table as the footer and the help: "Up w k move up; …; 1-6 the AI model".
+pub fn keys_text() -> String {
+    let n = ModelKind::PARTNERS.len();
+    let mut out: Vec<String> = Vec::new();
+    for b in PLAY.iter() {
+        match b.input {
+            PlayInput::Model(0) => out.push(format!("1-{n} choose the AI model by its number on the help's partners page")),
+            PlayInput::Model(_) => {}
+            _ => out.push(format!("{} {}", b.label(), b.help)),
+        }
+    }
+    format!("Keys: {}.", out.join("; "))
+}
 
 impl PlayInput {
     pub fn from_key_event(ev: &KeyEvent) -> Option<Self> {

@@ -44,16 +44,16 @@ pub enum ReplayInput {
 use ratatui::crossterm::event::KeyCode::{Char, End, Esc, Home, Left, Right};
 
 static REPLAY: [Binding<ReplayInput>; 10] = [
-    bind(&[Char(' ')], "Space", "play / pause", Some(("space", "play/pause")), ReplayInput::PlayPause),
-    bind(&[Left, Char('h')], "Left h", "one step back", Some(("<- ->", "step")), ReplayInput::Back),
-    bind(&[Right, Char('l')], "Right l", "one step forward", Some(("<- ->", "step")), ReplayInput::Forward),
-    bind(&[Home, Char('g')], "Home g", "first step", Some(("home/end", "first/last")), ReplayInput::First),
-    bind(&[End, Char('G')], "End G", "last step", Some(("home/end", "first/last")), ReplayInput::Last),
-    bind(&[Char('+'), Char('=')], "+", "faster", Some(("+/-", "speed")), ReplayInput::Faster),
-    bind(&[Char('-')], "-", "slower", Some(("+/-", "speed")), ReplayInput::Slower),
-    bind(&[Char('n')], "n", "next event (pick-up, delivery, bump, switch)", Some(("n/p", "events")), ReplayInput::NextEvent),
-    bind(&[Char('p')], "p", "previous event", Some(("n/p", "events")), ReplayInput::PrevEvent),
-    bind(&[Char('q'), Esc], "q Esc", "quit", Some(("q", "quit")), ReplayInput::Quit),
+    bind(&[Char(' ')], "play / pause", Some(("space", "play/pause")), ReplayInput::PlayPause),
+    bind(&[Left, Char('h')], "one step back", Some(("<- ->", "step")), ReplayInput::Back),
+    bind(&[Right, Char('l')], "one step forward", Some(("<- ->", "step")), ReplayInput::Forward),
+    bind(&[Home, Char('g')], "first step", Some(("home/end", "first/last")), ReplayInput::First),
+    bind(&[End, Char('G')], "last step", Some(("home/end", "first/last")), ReplayInput::Last),
+    bind(&[Char('+'), Char('=')], "faster", Some(("+/-", "speed")), ReplayInput::Faster),
+    bind(&[Char('-')], "slower", Some(("+/-", "speed")), ReplayInput::Slower),
+    bind(&[Char('n')], "next event (pick-up, delivery, bump, switch)", Some(("n/p", "events")), ReplayInput::NextEvent),
+    bind(&[Char('p')], "previous event", Some(("n/p", "events")), ReplayInput::PrevEvent),
+    bind(&[Char('q'), Esc], "quit", Some(("q", "quit")), ReplayInput::Quit),
 ];
 
 impl ReplayInput {

@@ -28,19 +28,19 @@ const DIGITS: [KeyCode; 10] =
     [Char('0'), Char('1'), Char('2'), Char('3'), Char('4'), Char('5'), Char('6'), Char('7'), Char('8'), Char('9')];
 
 static RATE: [Binding<RateInput>; 13] = [
-    bind(&[DIGITS[0]], "0", "choose 0", Some(("digits/arrows", "choose")), RateInput::Digit(0)),
-    bind(&[DIGITS[1]], "1", "choose 1", Some(("digits/arrows", "choose")), RateInput::Digit(1)),
-    bind(&[DIGITS[2]], "2", "choose 2", Some(("digits/arrows", "choose")), RateInput::Digit(2)),
-    bind(&[DIGITS[3]], "3", "choose 3", Some(("digits/arrows", "choose")), RateInput::Digit(3)),
-    bind(&[DIGITS[4]], "4", "choose 4", Some(("digits/arrows", "choose")), RateInput::Digit(4)),
-    bind(&[DIGITS[5]], "5", "choose 5", Some(("digits/arrows", "choose")), RateInput::Digit(5)),
-    bind(&[DIGITS[6]], "6", "choose 6", Some(("digits/arrows", "choose")), RateInput::Digit(6)),
-    bind(&[DIGITS[7]], "7", "choose 7", Some(("digits/arrows", "choose")), RateInput::Digit(7)),
-    bind(&[DIGITS[8]], "8", "choose 8", Some(("digits/arrows", "choose")), RateInput::Digit(8)),
-    bind(&[DIGITS[9]], "9", "choose 9", Some(("digits/arrows", "choose")), RateInput::Digit(9)),
-    bind(&[Left, Char('h')], "Left h", "one point lower", Some(("digits/arrows", "choose")), RateInput::Lower),
-    bind(&[Right, Char('l')], "Right l", "one point higher", Some(("digits/arrows", "choose")), RateInput::Higher),
-    bind(&[Enter], "Enter", "confirm and go on", Some(("enter", "confirm")), RateInput::Confirm),
+    bind(&[DIGITS[0]], "choose 0", Some(("digits/arrows", "choose")), RateInput::Digit(0)),
+    bind(&[DIGITS[1]], "choose 1", Some(("digits/arrows", "choose")), RateInput::Digit(1)),
+    bind(&[DIGITS[2]], "choose 2", Some(("digits/arrows", "choose")), RateInput::Digit(2)),
+    bind(&[DIGITS[3]], "choose 3", Some(("digits/arrows", "choose")), RateInput::Digit(3)),
+    bind(&[DIGITS[4]], "choose 4", Some(("digits/arrows", "choose")), RateInput::Digit(4)),
+    bind(&[DIGITS[5]], "choose 5", Some(("digits/arrows", "choose")), RateInput::Digit(5)),
+    bind(&[DIGITS[6]], "choose 6", Some(("digits/arrows", "choose")), RateInput::Digit(6)),
+    bind(&[DIGITS[7]], "choose 7", Some(("digits/arrows", "choose")), RateInput::Digit(7)),
+    bind(&[DIGITS[8]], "choose 8", Some(("digits/arrows", "choose")), RateInput::Digit(8)),
+    bind(&[DIGITS[9]], "choose 9", Some(("digits/arrows", "choose")), RateInput::Digit(9)),
+    bind(&[Left, Char('h')], "one point lower", Some(("digits/arrows", "choose")), RateInput::Lower),
+    bind(&[Right, Char('l')], "one point higher", Some(("digits/arrows", "choose")), RateInput::Higher),
+    bind(&[Enter], "confirm and go on", Some(("enter", "confirm")), RateInput::Confirm),
 ];
 
 impl RateInput {
