@@ -406,6 +406,25 @@ mod fluency_tests {
         );
     }
 
+    /// Both pick up at once, bump into each other, then both move: each
+    /// waited for the other over the same 150 ms. Two hand-overs of 150 ms
+    /// each, but F-DEL counts that time once, a share of the attempt's
+    /// time from its start (`start_ms`, here a restart at 500 ms).
+    #[test]
+    fn waits_at_once_count_once_in_f_del() {
+        let level = Level::from_map("m", "", 20, "Rb.cH\n....G", Default::default()).unwrap();
+        let actions: Vec<JointAction> =
+            [(Right, Left), (Interact, Interact), (Right, Left), (Down, Down)].into_iter().map(|(r, h)| JointAction::new(r, h)).collect();
+        let mut states = vec![JointState::start(&level)];
+        for a in &actions {
+            states.push(step(&level, states.last().unwrap(), *a));
+        }
+        let ms = [600, 750, 900, 1500];
+        let m = Measures::of(&Trace { level: &level, states: &states, actions: &actions, explanations: &[], ms: Some(&ms), start_ms: 500 });
+        assert_eq!(m.handover_ms, Ratio { num: 300.0, den: 2.0 }, "two hand-overs of 150 ms");
+        assert_eq!(m.f_del.value(), Some(0.15), "150 ms of waiting (both at once) in a 1000 ms attempt");
+    }
+
     #[test]
     fn no_times_no_functional_delay_and_pooling_adds_steps() {
         let (level, states, actions, explanations) = episode();
