@@ -159,9 +159,10 @@ pub struct Fitted {
     pub ci_low: f64,
     pub ci_high: f64,
     /// The data identify the parameter only weakly: its profile likelihood
-    /// stays within 1.92 of the maximum up to an end of the searched range
-    /// that the estimate is not at (so the interval is that end, not a
-    /// finding), or over more than half the range.
+    /// stays within 1.92 of the maximum up to the upper end of the searched
+    /// range (so the data do not bound it from above: the interval's end is
+    /// the search's, not a finding), or over more than half the range. (An
+    /// interval that reaches 0 is a finding: idle may be 0.)
     pub weak: bool,
 }
 
@@ -197,15 +198,14 @@ impl Fit {
                 continue;
             }
             let (lo, hi) = BOUNDS[which];
-            let why = match (x.ci_low <= lo && x.value > lo, x.ci_high >= hi && x.value < hi) {
-                (_, true) if which == 0 => format!(
+            let why = match (x.ci_low <= lo, x.ci_high >= hi) {
+                (true, true) => format!("the likelihood is flat over the whole range {lo}-{hi}"),
+                (false, true) if which == 0 => format!(
                     "beta is bounded only from below (>= {:.2}): these actions hold too few worse-than-best moves to place it; more episodes identify it",
                     x.ci_low
                 ),
-                (true, true) => format!("the likelihood is flat over the whole range {lo}-{hi}"),
                 (false, true) => format!("the likelihood is flat from {:.4} up to the end of the range, {hi}", x.ci_low),
-                (true, false) => format!("the likelihood is flat from the start of the range, {lo}, up to {:.4}", x.ci_high),
-                (false, false) => {
+                (_, false) => {
                     format!("the likelihood is flat over [{:.4}, {:.4}], more than half the range {lo}-{hi}", x.ci_low, x.ci_high)
                 }
             };
@@ -364,9 +364,9 @@ pub fn fit(data: &Data) -> Fit {
     let fitted = |which: usize| {
         let v = get(&p, which);
         let (lo, hi) = BOUNDS[which];
-        let (ci_low, at_lo) = profile_end(data, &p, which, top, lo);
+        let (ci_low, _) = profile_end(data, &p, which, top, lo);
         let (ci_high, at_hi) = profile_end(data, &p, which, top, hi);
-        let weak = (at_lo && v > lo + 1e-6 * (hi - lo)) || (at_hi && v < hi - 1e-6 * (hi - lo)) || ci_high - ci_low > 0.5 * (hi - lo);
+        let weak = (at_hi && v < hi - 1e-6 * (hi - lo)) || ci_high - ci_low > 0.5 * (hi - lo);
         Fitted { value: v, ci_low, ci_high, weak }
     };
     let steps = data.steps().max(1) as f64;
