@@ -31,10 +31,12 @@ pub fn printable_lines(s: &str) -> Cow<'_, str> {
     Cow::Owned(s.split('\n').map(printable).collect::<Vec<_>>().join("\n"))
 }
 
-/// Controls, and the bidi embeddings, overrides and isolates that reorder
-/// what is shown ("Trojan source").
+/// Controls, the bidi marks, embeddings, overrides and isolates that
+/// reorder what is shown ("Trojan source"), and the line and paragraph
+/// separators that break a line where a table expects none.
 fn unsafe_char(c: char) -> bool {
-    c.is_control() || matches!(c, '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}')
+    c.is_control()
+        || matches!(c, '\u{200e}' | '\u{200f}' | '\u{061c}' | '\u{2028}' | '\u{2029}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}')
 }
 
 #[cfg(test)]
@@ -49,6 +51,9 @@ mod tests {
         assert_eq!(printable("\u{9b}31m\u{7f}"), "\\u{9b}31m\\u{7f}");
         assert_eq!(printable("x\ny\tz"), "x\\ny\\tz");
         assert_eq!(printable("abc\u{202e}fed"), "abc\\u{202e}fed");
+        for c in ['\u{200e}', '\u{200f}', '\u{061c}', '\u{2028}', '\u{2029}'] {
+            assert_eq!(printable(&format!("a{c}b")), format!("a\\u{{{:x}}}b", c as u32));
+        }
         assert_eq!(printable_lines("one\u{1b}]0;t\u{7}\ntwo"), "one\\u{1b}]0;t\\u{7}\ntwo");
     }
 }

@@ -147,8 +147,15 @@ fn files(paths: &[PathBuf]) -> Result<Vec<PathBuf>, CliError> {
     Ok(out)
 }
 
+/// `paths` without a file named twice or reached again through a link
+/// (the same canonical path): an episode counts once.
+pub fn once(paths: Vec<PathBuf>) -> Vec<PathBuf> {
+    let mut seen = std::collections::HashSet::new();
+    paths.into_iter().filter(|p| seen.insert(std::fs::canonicalize(p).unwrap_or_else(|_| p.clone()))).collect()
+}
+
 fn load_all(paths: &[PathBuf]) -> Result<Vec<Episode>, CliError> {
-    let files = files(paths)?;
+    let files = once(files(paths)?);
     if files.is_empty() {
         return Err(CliError::Input("no episode files (*.jsonl) given".into()));
     }

@@ -248,7 +248,7 @@ pub fn episodes_dir(dir: Option<&Path>) -> Result<PathBuf, CliError> {
 pub struct BudgetArgs {
     /// Time limit of the exact solve of T*, in seconds (past it, par is
     /// given as bounds); a further half second at most finds the upper bound.
-    #[arg(long, allow_hyphen_values = true, value_name = "SECONDS", default_value_t = Budget::DEFAULT_TIMEOUT_S, value_parser = parse_seconds)]
+    #[arg(long, allow_hyphen_values = true, value_name = "SECONDS", default_value_t = Budget::DEFAULT_TIMEOUT_S, value_parser = parse_solve_timeout)]
     pub solve_timeout: f64,
     /// Memory cap of the exact solve, in MB (about 64 bytes per state kept).
     #[arg(long, value_name = "MB", default_value_t = (Budget::DEFAULT_MEMORY >> 20) as u64, value_parser = clap::value_parser!(u64).range(1..))]
@@ -268,6 +268,19 @@ pub fn parse_seconds(s: &str) -> Result<f64, String> {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
         _ => Err(format!("'{s}' is not a positive number of seconds")),
     }
+}
+
+/// The longest solve budget taken: a week.
+const MAX_SOLVE_TIMEOUT_S: f64 = 7.0 * 24.0 * 3600.0;
+
+/// Parses `--solve-timeout`: a positive number of seconds from a
+/// millisecond (the clock's grain that means anything) to a week.
+fn parse_solve_timeout(s: &str) -> Result<f64, String> {
+    let v = parse_seconds(s)?;
+    if !(0.001..=MAX_SOLVE_TIMEOUT_S).contains(&v) {
+        return Err(format!("'{s}' is not between 0.001 and {MAX_SOLVE_TIMEOUT_S} seconds (a week)"));
+    }
+    Ok(v)
 }
 
 impl BudgetArgs {

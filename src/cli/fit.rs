@@ -28,7 +28,8 @@ pub struct Args {
     /// Only the episodes of this study participant.
     #[arg(long)]
     pub participant: Option<String>,
-    /// Where to write the profile (never overwritten).
+    /// Where to write the profile (never overwritten); `-` writes it to
+    /// standard output and the report to standard error.
     #[arg(long, value_name = "FILE")]
     pub out: PathBuf,
 }
@@ -46,7 +47,9 @@ fn files(p: &Path, out: &mut Vec<PathBuf>, depth: u32) -> Result<(), CliError> {
     for e in entries {
         if e.is_dir() && depth < 2 {
             files(&e, out, depth + 1)?;
-        } else if e.extension().is_some_and(|x| x == "jsonl") && e.file_name().is_some_and(|n| n != "session.jsonl") {
+        } else if e.is_file() && e.extension().is_some_and(|x| x == "jsonl") && e.file_name().is_some_and(|n| n != "session.jsonl") {
+            // `is_file` follows links: a FIFO, a socket or a link in a loop
+            // is skipped, as `episodes` and `analyze` skip them.
             out.push(e);
         }
     }
@@ -58,26 +61,31 @@ fn keep(ep: &Episode, participant: Option<&str>) -> bool {
 }
 
 pub fn run(args: Args) -> CliResult {
+    if args.out.as_os_str() == "-" {
+        return fit_into(&args, &mut std::io::stdout(), &mut std::io::stderr());
+    }
     // The profile's place first, so that a fit is never computed only to
     // find that it cannot be written; the empty file goes if the fit fails.
-    let file =
+    let mut file =
         std::fs::OpenOptions::new().write(true).create_new(true).open(&args.out).map_err(|e| {
             CliError::Input(format!("{}: cannot write the profile: {e} (profiles are never overwritten)", args.out.display()))
         })?;
-    let result = fit_into(&args, file);
+    let result = fit_into(&args, &mut file, &mut std::io::stdout());
     if result.is_err() {
         let _ = std::fs::remove_file(&args.out);
     }
     result
 }
 
-/// Fits the profile and writes it into `file`, the new file `args.out`.
-fn fit_into(args: &Args, mut file: std::fs::File) -> CliResult {
+/// Fits the profile, writes it into `file` (the new file `args.out`, or
+/// standard output) and the report into `report`.
+fn fit_into(args: &Args, file: &mut dyn std::io::Write, report: &mut dyn std::io::Write) -> CliResult {
     let started = Instant::now();
     let mut paths = Vec::new();
     for p in &args.inputs {
         files(p, &mut paths, 0)?;
     }
+    let paths = super::analyze::once(paths);
     let mut data = Data::default();
     for p in &paths {
         let ep = episode::load(p).map_err(|e| CliError::Input(e.to_string()))?;
@@ -90,20 +98,23 @@ fn fit_into(args: &Args, mut file: std::fs::File) -> CliResult {
     }
     let f = fit(&data);
     let text = profile_toml(&f);
-    std::io::Write::write_all(&mut file, text.as_bytes()).map_err(|e| CliError::Other(format!("{}: {e}", args.out.display())))?;
-    println!("fitted on {} human actions in {} episodes ({:.2} s)", f.steps, f.episodes, started.elapsed().as_secs_f64());
-    println!("{:<8} {:>8}  {:<20} {:>8}", "", "value", "95% CI (profile)", "default");
+    file.write_all(text.as_bytes()).and_then(|_| file.flush()).map_err(|e| CliError::Other(format!("{}: {e}", args.out.display())))?;
     let d = cobot::human::HumanParams::default();
     let row = |name: &str, x: &Fitted, def: f64| {
-        println!("{name:<8} {:>8.4}  [{:.4}, {:.4}]{:>w$}{def:>8}", x.value, x.ci_low, x.ci_high, "", w = 1)
+        format!("{name:<8} {:>8.4}  [{:.4}, {:.4}]{:>w$}{def:>8}\n", x.value, x.ci_low, x.ci_high, "", w = 1)
     };
-    row("beta", &f.beta, d.beta);
-    row("switch", &f.switch, d.switch);
-    row("idle", &f.idle, d.idle);
+    let mut out = format!("fitted on {} human actions in {} episodes ({:.2} s)\n", f.steps, f.episodes, started.elapsed().as_secs_f64());
+    out += &format!("{:<8} {:>8}  {:<20} {:>8}\n", "", "value", "95% CI (profile)", "default");
+    out += &row("beta", &f.beta, d.beta);
+    out += &row("switch", &f.switch, d.switch);
+    out += &row("idle", &f.idle, d.idle);
     for w in f.warnings() {
-        println!("{w}");
+        out += &format!("{w}\n");
     }
-    println!("log-likelihood per step: {:.4} fitted, {:.4} with the defaults", f.ll_per_step, f.ll_per_step_default);
-    println!("profile written to {}", args.out.display());
+    out += &format!("log-likelihood per step: {:.4} fitted, {:.4} with the defaults\n", f.ll_per_step, f.ll_per_step_default);
+    let place = if args.out.as_os_str() == "-" { "standard output".to_string() } else { args.out.display().to_string() };
+    out += &format!("profile written to {place}\n");
+    // A closed pipe after the profile is written loses only the report.
+    let _ = report.write_all(out.as_bytes());
     Ok(())
 }

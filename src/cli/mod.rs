@@ -208,7 +208,9 @@ pub fn wall_clock(f: &mut dyn FnMut()) -> u64 {
 /// shipped level is read from `levels/` when that file exists here, so edits
 /// show, and otherwise from the copy embedded in the binary.
 pub fn load_level(arg: &Path) -> Result<Level, CliError> {
-    if arg.exists() {
+    // `symlink_metadata`, not `exists`: a symbolic link that leads nowhere
+    // (or in a loop) is a file given, whose error says what it is.
+    if arg.symlink_metadata().is_ok() {
         return Level::load(arg).map_err(|e| match arg.extension() {
             Some(x) if x == "jsonl" => {
                 CliError::Input(format!("{e} (this looks like an episode file: use `cobot replay {}`)", arg.display()))

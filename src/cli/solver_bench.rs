@@ -133,7 +133,13 @@ fn large_levels(dir: Option<&PathBuf>) -> Result<Vec<(String, Level)>, CliError>
             if entries.is_empty() {
                 return Err(CliError::Input(format!("{}: no *.toml level files", dir.display())));
             }
-            entries.into_iter().filter_map(|(p, l)| Some((p.file_name()?.to_string_lossy().into_owned(), l.ok()?))).collect()
+            // An invalid level is refused, as `bench --levels` does: a timing
+            // must not quietly leave a level out.
+            let mut all = Vec::new();
+            for (p, l) in entries {
+                all.push((p.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned()), l?));
+            }
+            all
         }
         None => cobot::shipped::LEVELS.iter().filter_map(|s| Some((s.file.to_string(), cobot::shipped::load(s).ok()?))).collect(),
     };

@@ -144,7 +144,12 @@ pub fn list_with(dir: &Path, par_of: &mut dyn FnMut(&Level) -> Par) -> std::io::
         .into_iter()
         .map(|p| {
             let s = load(&p).and_then(|ep| {
-                let par = *pars.entry(level_key(&ep.level)).or_insert_with(|| par_of(&ep.level));
+                // An episode without a footer shows no T* and has no C: its
+                // level is not solved (a big level's solve is long and large).
+                let par = match ep.footer {
+                    None => Par::Bounds { lower: 0, upper: None },
+                    Some(_) => *pars.entry(level_key(&ep.level)).or_insert_with(|| par_of(&ep.level)),
+                };
                 check_against(&ep, par).map(|report| Summary::of(&ep, &report))
             });
             (p, s)

@@ -291,6 +291,9 @@ impl Replayer {
     /// From the header line.
     fn new(first: serde_json::Value) -> Result<Replayer, String> {
         let mut header = parse_header(first)?;
+        if super::Timestamp::parse(&header.start_time).is_none() {
+            return Err(format!("start_time \"{}\" is not an RFC 3339 time (such as 2026-12-24T14:00:00Z)", printable(&header.start_time)));
+        }
         // The header's free text reaches terminals and tables: escaped here, once.
         for text in [&mut header.cobot, &mut header.start_time] {
             *text = printable(text).into_owned();
