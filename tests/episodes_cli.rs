@@ -344,8 +344,7 @@ fn replay_takes_the_names_episodes_prints_and_says_where_it_looked() {
     let err = stderr(&o);
     let dir = home.join("cobot").join("episodes");
     assert!(
-        err.contains("no-such-episode: no such episode file")
-            && err.contains(&dir.join("no-such-episode.jsonl").display().to_string()),
+        err.contains("no-such-episode: no such episode file") && err.contains(&dir.join("no-such-episode.jsonl").display().to_string()),
         "the error says where it looked: {err}"
     );
 }

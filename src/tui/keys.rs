@@ -16,12 +16,7 @@ pub struct Binding<I: 'static> {
     pub input: I,
 }
 
-pub const fn bind<I>(
-    keys: &'static [KeyCode],
-    help: &'static str,
-    hint: Option<(&'static str, &'static str)>,
-    input: I,
-) -> Binding<I> {
+pub const fn bind<I>(keys: &'static [KeyCode], help: &'static str, hint: Option<(&'static str, &'static str)>, input: I) -> Binding<I> {
     Binding { keys, help, hint, input }
 }
 

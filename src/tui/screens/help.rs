@@ -27,12 +27,7 @@ pub enum HelpInput {
 static HELP: [Binding<HelpInput>; 3] = [
     bind(&[Right, Tab, Char('l')], "next page", Some(("<- ->", "page")), HelpInput::NextPage),
     bind(&[Left, BackTab, Char('h')], "previous page", Some(("<- ->", "page")), HelpInput::PrevPage),
-    bind(
-        &[Char('?'), Esc, Char('q'), Enter, Char(' ')],
-        "close the help",
-        Some(("?/esc", "close help")),
-        HelpInput::Close,
-    ),
+    bind(&[Char('?'), Esc, Char('q'), Enter, Char(' ')], "close the help", Some(("?/esc", "close help")), HelpInput::Close),
 ];
 
 impl HelpInput {
@@ -78,7 +73,8 @@ pub fn key_rows<I: 'static>(
     let n = ModelKind::PARTNERS.len();
     let model_label = if n > 1 { format!("1-{n}") } else { "1".into() };
     let width =
-        rows.iter().map(|b| if is_model(&b.input).is_some() { model_label.len() } else { b.label().chars().count() }).max().unwrap_or(0) + 2;
+        rows.iter().map(|b| if is_model(&b.input).is_some() { model_label.len() } else { b.label().chars().count() }).max().unwrap_or(0)
+            + 2;
     let mut out = Vec::new();
     for b in rows {
         match is_model(&b.input) {

@@ -46,8 +46,7 @@ enum PageInput {
 /// Enter only: Space is Interact in the kitchen, and a Space typed as a
 /// kitchen ends must not skip the page that names the next partner.
 static PAGE: [Binding<PageInput>; 1] = [bind(&[Enter], "go on", Some(("enter", "go on")), PageInput::GoOn)];
-static LAST_PAGE: [Binding<PageInput>; 1] =
-    [bind(&[Enter, Char('q')], "end the session", Some(("enter/q", "end")), PageInput::GoOn)];
+static LAST_PAGE: [Binding<PageInput>; 1] = [bind(&[Enter, Char('q')], "end the session", Some(("enter/q", "end")), PageInput::GoOn)];
 
 /// The smallest terminal of the study's pages.
 const PAGE_SIZE: (u16, u16) = (60, 18);
