@@ -288,3 +288,56 @@ fn an_interrupted_cobot_leaves_no_agent_behind() {
     let report = check(&dir.join("ep.jsonl"));
     assert!(report.contains("incomplete"), "{report}");
 }
+
+/// The game (`cobot play --model exec:CMD`) starts the robot's agent after
+/// the episode's header is written: the name it gives is recorded as an
+/// `agent_started` event, and the agent is told the end when the player
+/// leaves.
+#[test]
+fn the_game_records_the_robot_agents_name_and_tells_it_the_end() {
+    use cobot::ai::{ModelKind, ModelParams};
+    use cobot::tui::game::{Game, RecordTo};
+    use cobot::tui::robot::registry_factory_with;
+    use cobot::world::Action;
+
+    let dir = scratch("game-exec");
+    let ended = dir.join("ended.txt");
+    let agent = dir.join("ender.py");
+    std::fs::write(
+        &agent,
+        format!(
+            "import json, sys\nfor line in sys.stdin:\n    m = json.loads(line)\n    if m['type'] == 'start':\n        print(json.dumps({{'name': 'ender 1'}}), flush=True)\n    elif m['type'] == 'step':\n        print(json.dumps({{'action': 'wait'}}), flush=True)\n    else:\n        open({:?}, 'w').write(m['outcome'] + ' ' + str(m['T']))\n        break\n",
+            ended.display().to_string()
+        ),
+    )
+    .expect("writes the agent");
+    let spec = cobot::agent::exec::AgentSpec::parse(&format!("python3 {}", agent.display())).expect("a command");
+    let params = ModelParams { agent: Some(Box::new(spec)), ..ModelParams::default() };
+    let level = cobot::shipped::load(cobot::shipped::find("01-first-salad").expect("shipped")).expect("loads");
+    let solver = std::sync::Arc::new(cobot::Solver::new(&level));
+    let record = RecordTo { dir: dir.join("episodes"), level_path: None, model_params: params.clone() };
+    let factory = registry_factory_with(params);
+    let mut game = Game::new(solver, 10u32, ModelKind::Exec, factory, 3, cobot::tui::Pace::TurnBased, Some(&record), None).expect("a game");
+    for _ in 0..2 {
+        assert!(game.wait_for_robot(Duration::from_secs(15)), "the agent answers");
+        game.human_key(Action::Wait);
+    }
+    assert!(game.wait_for_robot(Duration::from_secs(15)));
+    game.quit();
+    let file = game.recorded().expect("the episode is recorded").to_string();
+    drop(game);
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while !ended.exists() && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert_eq!(std::fs::read_to_string(&ended).expect("the agent was told the end"), "quit 2");
+    let text = std::fs::read_to_string(&file).expect("the episode");
+    assert!(text.contains(r#""event":"agent_started","t":0,"seat":"robot","name":"ender 1""#), "{text}");
+    let replayed = check(Path::new(&file));
+    assert!(replayed.contains("model outside agent \"ender 1\" (python3"), "{replayed}");
+    let out = scratch("game-exec-export");
+    let o = cobot(&["export", &dir.join("episodes").to_string_lossy(), "--out", &out.to_string_lossy()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("episodes.csv")).expect("episodes.csv");
+    assert!(csv.lines().nth(1).expect("a row").contains("ender 1"), "{csv}");
+}

@@ -75,9 +75,15 @@ fn human_name(h: &HumanSpec) -> String {
 }
 
 /// The header's model: its name, or the outside agent that played it.
-fn model_name(h: &cobot::episode::Header) -> String {
+fn model_name(ep: &Episode) -> String {
+    let h = &ep.header;
     match &h.model_params.agent {
-        Some(a) if h.model == cobot::ai::ModelKind::Exec => format!("outside agent {}", a.describe()),
+        Some(a) if h.model == cobot::ai::ModelKind::Exec => {
+            // The game's agent names itself after the header (`agent_started`).
+            let name = ep.seat_name(cobot::world::Agent::Robot);
+            let named = cobot::agent::exec::AgentSpec { name: (name != h.model.name()).then_some(name), ..(**a).clone() };
+            format!("outside agent {}", if a.name.is_some() { a.describe() } else { named.describe() })
+        }
         _ => h.model.name().to_string(),
     }
 }
@@ -90,7 +96,7 @@ fn check_episode(ep: &Episode, budget: &super::args::BudgetArgs) -> CliResult {
     println!(
         "level \"{}\", model {}, human: {}, seed {}, collisions {}",
         ep.level.name,
-        model_name(&ep.header),
+        model_name(ep),
         human_name(&ep.header.human),
         ep.header.seed,
         ep.level.collisions
@@ -152,6 +158,9 @@ fn event_line(e: &EventRecord) -> String {
         EventRecord::Pause { .. } => "-- pause".into(),
         EventRecord::Resume { .. } => "-- resume".into(),
         EventRecord::Stopped { reason, .. } => format!("-- stopped: {reason}"),
+        EventRecord::AgentStarted { seat, name, .. } => {
+            format!("-- the {seat}'s outside agent started: {}", cobot::printable::printable(name))
+        }
     }
 }
 
@@ -167,7 +176,7 @@ fn describe(ep: &Episode) -> String {
         level.height,
         level.n_items(),
         ep.header.start_time,
-        model_name(&ep.header),
+        model_name(ep),
         human_name(&ep.header.human),
         ep.header.seed,
         level.collisions

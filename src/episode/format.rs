@@ -193,6 +193,14 @@ pub enum EventRecord {
         t: u32,
         reason: String,
     },
+    /// An outside agent (`exec:`) started in `seat` and gave its name. The
+    /// game starts the robot's agent after the header is written, so the
+    /// name comes here; `sim` and `bench` put it in the header.
+    AgentStarted {
+        t: u32,
+        seat: crate::world::Agent,
+        name: String,
+    },
 }
 
 impl EventRecord {
@@ -202,7 +210,8 @@ impl EventRecord {
             | EventRecord::Restart { t }
             | EventRecord::Pause { t }
             | EventRecord::Resume { t }
-            | EventRecord::Stopped { t, .. } => t,
+            | EventRecord::Stopped { t, .. }
+            | EventRecord::AgentStarted { t, .. } => t,
         }
     }
 }

@@ -96,6 +96,27 @@ pub struct Episode {
 }
 
 impl Episode {
+    /// Who played `seat`: an outside agent's name (from the header, or
+    /// the game's `agent_started` event), else the model's or the human's
+    /// registry name (`person` for a person).
+    pub fn seat_name(&self, seat: crate::world::Agent) -> String {
+        let named = self.attempts.iter().flat_map(|a| &a.events).find_map(|e| match e {
+            EventRecord::AgentStarted { seat: s, name, .. } if *s == seat => Some(name.clone()),
+            _ => None,
+        });
+        let in_header = match seat {
+            crate::world::Agent::Robot => self.header.model_params.agent.as_ref().and_then(|a| a.name.clone()),
+            crate::world::Agent::Human => match &self.header.human {
+                super::HumanSpec::Agent(a) => a.name.clone(),
+                _ => None,
+            },
+        };
+        in_header.or(named).unwrap_or_else(|| match seat {
+            crate::world::Agent::Robot => self.header.model.name().to_string(),
+            crate::world::Agent::Human => self.header.human.name(),
+        })
+    }
+
     pub fn is_complete(&self) -> bool {
         self.completeness == Completeness::Complete
     }

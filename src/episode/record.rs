@@ -246,6 +246,11 @@ impl RecordingSession {
         Ok(())
     }
 
+    /// An outside agent started in `seat` and gave `name`.
+    pub fn agent_started(&mut self, seat: crate::world::Agent, name: &str) -> io::Result<()> {
+        self.write(&Record::Event(EventRecord::AgentStarted { t: self.t(), seat, name: name.to_string() }))
+    }
+
     /// Starts again from the level's start, in the same file.
     pub fn restart(&mut self) -> io::Result<()> {
         self.write(&Record::Event(EventRecord::Restart { t: self.t() }))?;

@@ -214,6 +214,8 @@ pub struct Game {
     stepped: bool,
     /// The game made its episode file (not a study's trial): with no step it is removed at the end.
     discard_empty: bool,
+    /// The outside agent's name as recorded (`agent_started`), once.
+    agent_named: Option<String>,
 }
 
 impl Game {
@@ -288,6 +290,7 @@ impl Game {
             notes: Vec::new(),
             stepped: false,
             discard_empty: false,
+            agent_named: None,
         }
     }
 
@@ -395,6 +398,13 @@ impl Game {
         if answer.id != self.waiting || answer.kind != self.model {
             return false;
         }
+        if let (Some(name), Play::Recorded(r, _)) = (&answer.agent_name, &mut self.play)
+            && self.agent_named.as_ref() != Some(name)
+        {
+            let written = r.agent_started(crate::world::Agent::Robot, name);
+            self.note_error(written.map_err(io_err));
+            self.agent_named = Some(name.clone());
+        }
         self.status = match answer.result {
             Ok(decision) => RobotStatus::Ready { decision, decision_us: answer.micros },
             Err(e) => RobotStatus::Failed(e),
@@ -476,6 +486,8 @@ impl Game {
             return;
         }
         self.finished = true;
+        let session = self.play.session();
+        self.robot.end(session.outcome().unwrap_or(crate::session::Outcome::Quit), session.t());
         if self.discard_empty && !self.stepped {
             self.play.discard();
             return;

@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 
 use crate::agent::Context;
 use crate::ai::{AiModel, Decision, ModelKind, ModelParams};
+use crate::session::Outcome;
 use crate::solver::Solver;
 use crate::world::{JointAction, JointState};
 
@@ -46,6 +47,11 @@ enum Job {
         states: Vec<JointState>,
         actions: Vec<JointAction>,
     },
+    /// The episode ended: an outside agent is told so and stops.
+    End {
+        outcome: Outcome,
+        t: usize,
+    },
 }
 
 /// What the worker says about one `Decide`.
@@ -56,6 +62,8 @@ pub struct Answer {
     pub result: Result<Decision, String>,
     /// Time the model took, in microseconds.
     pub micros: u64,
+    /// The name an outside agent (`exec:`) gave when it started.
+    pub agent_name: Option<String>,
 }
 
 /// Called after each answer, to wake the game's event loop.
@@ -89,6 +97,12 @@ impl Robot {
         self.next_id += 1;
         let _ = self.jobs.send(Job::Decide { id: self.next_id, states: states.to_vec(), actions: actions.to_vec() });
         self.next_id
+    }
+
+    /// Tells an outside agent the episode's end (the built-in models need
+    /// no telling).
+    pub fn end(&self, outcome: Outcome, t: usize) {
+        let _ = self.jobs.send(Job::End { outcome, t });
     }
 
     /// An answer, if one is there.
@@ -126,6 +140,11 @@ fn worker(solver: Arc<Solver>, factory: ModelFactory, jobs: Receiver<Job>, answe
                 }
                 model = Some((kind, built));
             }
+            Job::End { outcome, t } => {
+                if let Some(agent) = model.as_mut().and_then(|(_, b)| b.as_mut().ok()).and_then(|m| m.exec()) {
+                    agent.end(outcome, t);
+                }
+            }
             Job::Decide { id, states, actions } => {
                 let Some((kind, built)) = model.as_mut() else {
                     continue;
@@ -142,13 +161,14 @@ fn worker(solver: Arc<Solver>, factory: ModelFactory, jobs: Receiver<Job>, answe
                     Err(e) => Err(e.clone()),
                 };
                 let micros = started.elapsed().as_micros() as u64;
+                let agent_name = built.as_mut().ok().and_then(|m| m.exec()).and_then(|a| a.spec().name.clone());
                 if let Err(e) = &result {
                     tracing::error!(model = kind.name(), t = actions.len(), "the model failed: {e}");
                     // A model that panicked may be half-updated: it decides no more (each later
                     // request gets this error) until a `Use` job builds one anew.
                     *built = Err(e.clone());
                 }
-                if answers.send(Answer { id, kind: *kind, result, micros }).is_err() {
+                if answers.send(Answer { id, kind: *kind, result, micros, agent_name }).is_err() {
                     return;
                 }
                 if let Some(w) = &waker {
