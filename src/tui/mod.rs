@@ -117,10 +117,20 @@ fn suspend() {
     tracing::info!("suspended");
     let _ = ratatui::try_restore();
     let _ = execute!(std::io::stdout(), cursor::Show);
-    // SAFETY: raise(2) of a stop signal to this process; SIGSTOP cannot be caught, so
-    // no handler of ours runs, and it returns once the process is continued.
+    // SIGTSTP with its default action, not SIGSTOP: where no shell can
+    // continue the game (its process group orphaned, e.g. run straight by
+    // a terminal multiplexer) the kernel discards it and the game goes on,
+    // instead of stopping for ever.
+    // SAFETY: sigaction(2) and raise(2) on this process's SIGTSTP; the
+    // handler signal-hook installed is put back at once after.
     unsafe {
-        libc::raise(libc::SIGSTOP);
+        let mut default: libc::sigaction = std::mem::zeroed();
+        default.sa_sigaction = libc::SIG_DFL;
+        let mut ours: libc::sigaction = std::mem::zeroed();
+        if libc::sigaction(libc::SIGTSTP, &default, &mut ours) == 0 {
+            libc::raise(libc::SIGTSTP);
+            libc::sigaction(libc::SIGTSTP, &ours, std::ptr::null_mut());
+        }
     }
     tracing::info!("resumed");
     let _ = terminal::enable_raw_mode();
