@@ -14,6 +14,8 @@ use std::time::{Duration, Instant};
 
 use cobot::ai::{ModelKind, ModelParams};
 use cobot::serve::free::FreePlay;
+use cobot::serve::load::key_of;
+use cobot::serve::pair::PairPlay;
 use cobot::serve::{Limits, Server};
 use cobot::shipped;
 use cobot::tui::{LevelEntry, Pace, Settings, Theme};
@@ -87,13 +89,20 @@ impl Page {
     }
 }
 
+fn first_level() -> Vec<LevelEntry> {
+    let s = shipped::find("01-first-salad").unwrap();
+    vec![LevelEntry::new(&shipped::load(s).unwrap(), Some(format!("levels/{}", s.file)))]
+}
+
 /// A free-play server on the loopback in this process, with `limits`.
 async fn free_server(limits: Limits) -> String {
-    let s = shipped::find("01-first-salad").unwrap();
-    let levels = vec![LevelEntry::new(&shipped::load(s).unwrap(), Some(format!("levels/{}", s.file)))];
     let settings = Settings { theme: Theme::from_env(false), pace: Pace::TurnBased, episodes: None, seed: 1 };
-    let free = FreePlay::new(levels, ModelKind::Joint, settings, ModelParams::default());
-    let server = Server::new(Arc::new(free), limits);
+    let free = FreePlay::new(first_level(), ModelKind::Joint, settings, ModelParams::default());
+    listen(Arc::new(free), limits).await
+}
+
+async fn listen(mode: Arc<dyn cobot::serve::Mode>, limits: Limits) -> String {
+    let server = Server::new(mode, limits);
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let url = format!("ws://{}/ws", listener.local_addr().unwrap());
     let app = server.router().into_make_service_with_connect_info::<std::net::SocketAddr>();
@@ -288,4 +297,99 @@ async fn a_study_server_killed_mid_trial_resumes_and_loses_nothing() {
     let cell = |name: &str| rows[0].get(head.iter().position(|h| h == name).unwrap()).unwrap().to_string();
     assert_eq!((cell("participant"), cell("valid"), cell("outcome")), ("P01".into(), "true".into(), "success".into()));
     assert_eq!(cell("T"), again.last().t().to_string());
+}
+
+/// A `--pair` server recording into `episodes`; the first cook's page and
+/// the second's, joined by the room code the first is shown.
+async fn pair(episodes: &Path) -> (Page, Page) {
+    let settings = Settings { theme: Theme::from_env(false), pace: Pace::TurnBased, episodes: Some(episodes.to_path_buf()), seed: 8 };
+    let url = listen(Arc::new(PairPlay::new(first_level(), settings, ModelParams::default())), Limits::default()).await;
+    let mut host = Page::open(&url).await.unwrap();
+    host.wait_for("?room=").await;
+    let text = host.text();
+    let at = text.find("Room ").expect("the room's code is shown") + 5;
+    let code: String = text[at..].chars().take(6).collect();
+    assert!(cobot::serve::pair::check_code(&code).is_some(), "{code:?} in {text}");
+    // A wrong code is refused with a word; the right one joins.
+    let mut lost = Page::open(&format!("{url}?room=ZZZZZZ")).await.unwrap();
+    assert!(lost.wait_closed().await.contains("no room ZZZZZZ"));
+    let mut guest = Page::open(&format!("{url}?room={}", code.to_lowercase())).await.unwrap();
+    guest.wait_for("You are the cook H").await;
+    // A third is refused: the room has its two cooks.
+    let mut third = Page::open(&format!("{url}?room={code}")).await.unwrap();
+    assert!(third.wait_closed().await.contains("two cooks"));
+    host.wait_for("your partner").await;
+    (host, guest)
+}
+
+fn joint_plan() -> Vec<(&'static str, &'static str)> {
+    let level = shipped::load(shipped::find("01-first-salad").unwrap()).unwrap();
+    let plan = cobot::Solver::new(&level).joint_optimum();
+    plan.steps.iter().map(|ja| (key_of(ja.human), key_of(ja.robot))).collect()
+}
+
+fn only_episode(dir: &Path) -> cobot::episode::Episode {
+    let files: Vec<_> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    cobot::episode::load(&files[0]).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn two_people_play_one_kitchen_and_its_episode_replays() {
+    let dir = common::scratch("pair");
+    let (mut host, mut guest) = pair(&dir).await;
+    let plan = joint_plan();
+    for (i, (h, r)) in plan.iter().enumerate() {
+        // In either order: the step waits for both.
+        if i % 2 == 0 {
+            guest.key(r).await;
+            guest.wait_for("waiting for your partner").await;
+            host.key(h).await;
+        } else {
+            host.key(h).await;
+            guest.key(r).await;
+        }
+        guest.wait_for(&format!("step {}", i + 1)).await;
+    }
+    host.wait_for("Kitchen done").await;
+    guest.wait_for("Kitchen done").await;
+    drop((host, guest));
+    let started = Instant::now();
+    let ep = loop {
+        let ep = only_episode(&dir);
+        if ep.is_complete() || started.elapsed() > Duration::from_secs(10) {
+            break ep;
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    };
+    assert!(ep.is_complete());
+    assert_eq!(ep.header.model, ModelKind::Person);
+    assert_eq!(ep.header.human, cobot::episode::HumanSpec::Person);
+    let seats = ep.header.seats.clone().expect("both people are in the header");
+    assert!(seats.human.ends_with("cook 1") && seats.robot.ends_with("cook 2"), "{seats:?}");
+    let r = cobot::episode::check(&ep).expect("replay --check");
+    assert_eq!((r.outcome, r.t as usize, r.c), (Some(cobot::session::Outcome::Success), plan.len(), Some(1.0)));
+    let files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    let out = common::cobot(&["replay", "--check", files[0].to_str().unwrap()]);
+    assert!(out.status.success(), "{}", common::stderr(&out));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn when_one_person_leaves_the_other_is_told_and_the_episode_is_kept() {
+    let dir = common::scratch("pair-left");
+    let (mut host, mut guest) = pair(&dir).await;
+    let plan = joint_plan();
+    for (i, (h, r)) in plan[..2].iter().enumerate() {
+        host.key(h).await;
+        guest.key(r).await;
+        guest.wait_for(&format!("step {}", i + 1)).await;
+    }
+    // The second cook closes the page mid-kitchen.
+    let _ = guest.ws.close(None).await;
+    drop(guest);
+    host.wait_for("Your partner left").await;
+    let ep = only_episode(&dir);
+    assert!(ep.is_complete(), "closed with its footer at once");
+    let r = cobot::episode::check(&ep).expect("replay --check");
+    assert_eq!((r.outcome, r.t), (Some(cobot::session::Outcome::Quit), 2));
 }

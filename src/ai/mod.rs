@@ -20,6 +20,7 @@ pub mod goal;
 pub mod human_model;
 pub mod joint;
 pub mod mcts;
+pub mod person;
 pub mod replan;
 pub mod static_plan;
 
@@ -194,6 +195,10 @@ pub enum ModelKind {
     /// [`ModelParams::agent`].
     #[value(skip)]
     Exec,
+    /// A person in the robot's seat: the human–human condition of `cobot
+    /// serve --pair`, two people in one kitchen ([`person`]).
+    #[value(skip)]
+    Person,
 }
 
 impl ModelKind {
@@ -229,6 +234,7 @@ impl ModelKind {
             ModelKind::Bayes => "weighs which item you go for as you move, and takes another",
             ModelKind::Mcts => "tries many possible futures each step and keeps the best",
             ModelKind::Exec => "an outside program plays the robot",
+            ModelKind::Person => "another person plays the second cook",
         }
     }
 
@@ -243,6 +249,7 @@ impl ModelKind {
             ModelKind::Mcts => "Monte Carlo tree search (thesis 7.1)",
             ModelKind::StaticSkip => "Simple Multi-Agent, skipping (ours)",
             ModelKind::Exec => "outside agent (agent protocol v1)",
+            ModelKind::Person => "a person (human–human)",
         }
     }
 
@@ -273,6 +280,8 @@ impl ModelKind {
                 let spec = *params.agent.clone().expect("the exec model is built with its command (ModelParams::agent)");
                 return Box::new(ExecAgent::new(spec, Agent::Robot, seed));
             }
+            // The person's actions come from whoever seats them (a factory of `cobot serve`).
+            ModelKind::Person => return Box::new(person::Person::absent()),
         };
         // Every adaptive model resolves conflicts by the same rules.
         if params.resolve_conflicts { Box::new(conflict::Resolving::new(model)) } else { model }

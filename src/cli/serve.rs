@@ -54,6 +54,11 @@ pub struct Args {
     /// Print the token of participant link ID under --token-secret and exit.
     #[arg(long, value_name = "ID", requires = "token_secret")]
     pub token_for: Option<String>,
+    /// Free play for two people in one kitchen (the human–human
+    /// condition): the first visitor opens a room and is told its code;
+    /// a second with `?room=CODE` joins as the other cook. Turn-based.
+    #[arg(long, conflicts_with_all = ["study", "model", "realtime", "bench_clients"])]
+    pub pair: bool,
     /// Free play: the AI partner a game starts with (default: joint).
     #[arg(long, value_enum, conflicts_with = "study")]
     pub model: Option<ModelKind>,
@@ -153,6 +158,12 @@ pub fn run(args: Args) -> CliResult {
             let secret = args.token_secret.as_ref().map(|s| s.as_bytes().to_vec());
             let study = WebStudy::new(protocol, dir.clone(), secret).map_err(|e| CliError::Input(e.to_string()))?;
             (Arc::new(study), format!("study {} (answers and episodes in {})", file.display(), dir.display()))
+        }
+        None if args.pair => {
+            let (free, worker) = free_play(&args)?;
+            _pars = Some(worker);
+            let pair = cobot::serve::pair::PairPlay::new(free.levels, free.settings, free.params);
+            (Arc::new(pair), "free play for two (open it, then send your partner ?room=CODE)".to_string())
         }
         None => {
             let (free, worker) = free_play(&args)?;

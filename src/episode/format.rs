@@ -73,6 +73,18 @@ pub struct Header {
     /// A study trial's place (`cobot study run`); `None` outside a study.
     #[serde(flatten)]
     pub study: Option<Box<StudyTag>>,
+    /// Who sat in each seat when two people played (model `person`);
+    /// absent otherwise, and from older files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seats: Option<Seats>,
+}
+
+/// The two people of a human–human episode, by the names the server gave
+/// them (a room code and the order they came in, or study participants).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Seats {
+    pub human: String,
+    pub robot: String,
 }
 
 /// Where an episode belongs in a study: optional header fields, absent from
@@ -114,6 +126,7 @@ impl Header {
             level: level.source.clone(),
             collisions: level.collisions,
             study: None,
+            seats: None,
         }
     }
 }

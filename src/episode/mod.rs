@@ -22,7 +22,9 @@ mod stamp;
 mod strict;
 
 pub use check::{CheckReport, check, check_against};
-pub use format::{EventRecord, FORMAT_VERSION, Footer, Header, HumanSpec, ParBounds, Record, StepRecord, StepTiming, StudyTag, level_hash};
+pub use format::{
+    EventRecord, FORMAT_VERSION, Footer, Header, HumanSpec, ParBounds, Record, Seats, StepRecord, StepTiming, StudyTag, level_hash,
+};
 pub use list::{LevelKey, Summary, best_scores, best_scores_with, bounded_par, level_key, list, list_with};
 pub use load::{Attempt, Completeness, Episode, EpisodeError, MAX_LINE_BYTES, load, max_lines, parse};
 pub use record::{RecordingSession, Sink, default_dir, episode_file_name};

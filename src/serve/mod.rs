@@ -13,6 +13,7 @@
 pub mod free;
 pub mod keys;
 pub mod load;
+pub mod pair;
 pub mod study;
 pub mod token;
 

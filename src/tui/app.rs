@@ -126,6 +126,7 @@ impl Shared {
             dir: dir.clone(),
             level_path: entry.path.clone(),
             model_params: self.model_params.clone(),
+            seats: None,
         });
         let waker = self.waker();
         let seed = self.settings.seed.wrapping_add(self.games);

@@ -84,8 +84,9 @@ fn io_err(e: std::io::Error) -> String {
 impl Play {
     fn recorded(solver: Arc<Solver>, to: &RecordTo, model: ModelKind, seed: u64) -> Result<Play, String> {
         let start_time = crate::episode::start_time(OffsetDateTime::now_utc());
-        let header =
+        let mut header =
             Header::new(solver.level(), to.level_path.clone(), model, to.model_params.clone(), HumanSpec::Person, seed, start_time);
+        header.seats = to.seats.clone();
         RecordingSession::create_in(&to.dir, solver, header).map(|r| Play::Recorded(r, Instant::now())).map_err(io_err)
     }
 
@@ -185,6 +186,8 @@ pub struct RecordTo {
     pub level_path: Option<String>,
     /// The models' parameters, as the header records them.
     pub model_params: ModelParams,
+    /// Two people playing (model `person`): who sat where.
+    pub seats: Option<crate::episode::Seats>,
 }
 
 pub struct Game {
