@@ -8,11 +8,13 @@
 pub mod agent;
 pub mod ai;
 pub mod bench;
+pub mod env;
 pub mod episode;
 pub mod files;
 pub mod fit;
 pub mod generate;
 pub mod grid;
+pub mod hash;
 pub mod human;
 pub mod level;
 pub mod metrics;
