@@ -1,7 +1,8 @@
 //! `cobot serve` in a real browser: headless Chromium driven through
 //! WebDriver (chromedriver) plays level 1 to its end in free play, and a
 //! two-trial study with its questions, a reload in the middle, the
-//! completion code and the redirect; the recorded files are checked.
+//! completion code and the redirect; two browsers share one kitchen
+//! (`--pair`); the recorded files are checked.
 //!
 //! Skipped, with a notice, where `chromium` or `chromedriver` is missing
 //! (`.ci/run` installs Debian's packages). `COBOT_SCREENSHOT=FILE` saves
@@ -303,4 +304,51 @@ async fn a_two_trial_study_with_prolific_parameters_in_chromium() {
     }
     let report = common::cobot(&["study", "report", data.to_str().unwrap()]);
     assert!(report.status.success(), "{}", common::stderr(&report));
+}
+
+/// `cobot serve --pair`: two browsers, one as each cook, play level 1 to
+/// its end at the joint optimum, each typing its own half; the one episode
+/// has both seats and passes `replay --check`. `COBOT_SCREENSHOT_PAIR=DIR`
+/// saves both pages during the game.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn two_browsers_share_one_kitchen_in_chromium() {
+    let Some((binary, driver)) = chromium() else { return };
+    let dir = common::scratch("browser-pair");
+    let episodes = dir.join("episodes");
+    let (_server, url) =
+        serve(&["--bind", "127.0.0.1:0", "--pair", "--episodes", episodes.to_str().unwrap(), "--seed", "5"], &dir.join("log"));
+    let (_d1, host) = browser(&driver, &binary, &dir.join("profile-1")).await;
+    let (_d2, guest) = browser(&driver, &binary, &dir.join("profile-2")).await;
+    host.goto(&url).await.unwrap();
+    let s = wait_for(&host, "?room=").await;
+    let code: String = s[s.find("Room ").unwrap() + 5..].chars().take(6).collect();
+    guest.goto(&format!("{url}?room={code}")).await.unwrap();
+    wait_for(&guest, "You are the cook H").await;
+    let level = cobot::shipped::load(cobot::shipped::find("01-first-salad").unwrap()).unwrap();
+    let plan = cobot::Solver::new(&level).joint_optimum();
+    for (i, ja) in plan.steps.iter().enumerate() {
+        keys(&guest, webdriver_key(ja.robot)).await;
+        keys(&host, webdriver_key(ja.human)).await;
+        wait_for(&guest, &format!("step {}", i + 1)).await;
+        if i == 2
+            && let Some(shots) = std::env::var_os("COBOT_SCREENSHOT_PAIR")
+        {
+            let shots = PathBuf::from(shots);
+            std::fs::write(shots.join("host.png"), host.screenshot().await.unwrap()).unwrap();
+            std::fs::write(shots.join("guest.png"), guest.screenshot().await.unwrap()).unwrap();
+        }
+    }
+    wait_for(&host, "Kitchen done").await;
+    wait_for(&guest, "Kitchen done").await;
+    host.goto("about:blank").await.unwrap();
+    guest.goto("about:blank").await.unwrap();
+    let files = episodes_in(&episodes);
+    assert_eq!(files.len(), 1, "one episode: {files:?}");
+    assert_checked_success(&files[0]);
+    let ep = cobot::episode::load(&files[0]).unwrap();
+    assert_eq!(ep.header.model, cobot::ai::ModelKind::Person);
+    let seats = ep.header.seats.expect("both people are in the header");
+    assert_eq!((seats.human, seats.robot), (format!("room {code}, cook 1"), format!("room {code}, cook 2")));
+    host.close().await.unwrap();
+    guest.close().await.unwrap();
 }

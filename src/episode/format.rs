@@ -75,8 +75,9 @@ pub struct Header {
     pub study: Option<Box<StudyTag>>,
     /// Who sat in each seat when two people played (model `person`);
     /// absent otherwise, and from older files.
+    /// (Boxed: it is rare, and every record is as large as the header.)
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub seats: Option<Seats>,
+    pub seats: Option<Box<Seats>>,
 }
 
 /// The two people of a human–human episode, by the names the server gave

@@ -313,12 +313,14 @@ impl Host {
             if let Some(g) = &mut self.game {
                 g.quit();
             }
-        } else if here && !left && self.game.is_none() {
-            if let Err(e) = self.start(app) {
-                tracing::error!("a room cannot start its game: {e}");
-                app.message = Some(format!("cannot record the episode: {e}"));
-                return Transition::Quit;
-            }
+        } else if here
+            && !left
+            && self.game.is_none()
+            && let Err(e) = self.start(app)
+        {
+            tracing::error!("a room cannot start its game: {e}");
+            app.message = Some(format!("cannot record the episode: {e}"));
+            return Transition::Quit;
         }
         if let Some(g) = &mut self.game {
             g.poll();

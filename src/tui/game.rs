@@ -86,7 +86,7 @@ impl Play {
         let start_time = crate::episode::start_time(OffsetDateTime::now_utc());
         let mut header =
             Header::new(solver.level(), to.level_path.clone(), model, to.model_params.clone(), HumanSpec::Person, seed, start_time);
-        header.seats = to.seats.clone();
+        header.seats = to.seats.clone().map(Box::new);
         RecordingSession::create_in(&to.dir, solver, header).map(|r| Play::Recorded(r, Instant::now())).map_err(io_err)
     }
 
