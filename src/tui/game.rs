@@ -18,8 +18,10 @@ use crate::world::{Action, JointAction, JointState};
 use super::par::ParCell;
 use super::robot::{Answer, ModelFactory, Robot, Waker};
 
-/// Realtime: how many keys wait for the coming ticks.
-pub const REALTIME_KEYS: usize = 3;
+/// Realtime: how many keys wait for the coming ticks. Enough for a person
+/// typing a run of moves ahead of the clock (about two seconds of fast
+/// typing); past it a key is dropped and the screen says so.
+pub const REALTIME_KEYS: usize = 16;
 
 /// What the robot had in mind at one step of the episode.
 #[derive(Clone, Debug, PartialEq)]
@@ -154,9 +156,9 @@ impl Play {
 
     /// Ends the episode (as quit when it is not over) and writes its footer;
     /// returns the file it is in.
-    /// The footer's T* waits for par (the level being played is solved
-    /// first, within its budget; a game left early stops the solve at the
-    /// bounds it has). Bounds are marked as such (`T*_bounds`) and C is
+    /// The footer's T* waits for par, never long ([`ParCell::for_footer`]:
+    /// the level being played is solved first, within its budget; a game
+    /// left early stops the solve at the bounds it has). Bounds are marked as such (`T*_bounds`) and C is
     /// scored against the lower one: a C never above the true one.
     fn finish(&mut self, par: &ParCell) -> Result<Option<String>, String> {
         let mut session = self.session().clone();
@@ -166,8 +168,9 @@ impl Play {
             Play::Recorded(r, _) => {
                 let path = r.path().display().to_string();
                 let left_early = session.outcome() == Some(Outcome::Quit);
+                let par = par.for_footer(session.solver(), left_early);
                 *self = Play::Finished { session, path: path.clone() };
-                r.finish_with(par.wait(left_early)).map(|_| Some(path)).map_err(io_err)
+                r.finish_with(par).map(|_| Some(path)).map_err(io_err)
             }
             Play::Finished { session, path } => {
                 *self = Play::Finished { session, path: path.clone() };
@@ -204,6 +207,8 @@ pub struct Game {
     /// Turn-based: the keys typed while the robot thinks. Realtime: the
     /// keys for the coming ticks, one each, at most [`REALTIME_KEYS`].
     queued: VecDeque<Action>,
+    /// Realtime: keys dropped because the queue was full, since it last had room.
+    dropped: u32,
     pace: Pace,
     steps: Vec<StepInfo>,
     recorded: Option<String>,
@@ -217,6 +222,8 @@ pub struct Game {
     stepped: bool,
     /// The game made its episode file (not a study's trial): with no step it is removed at the end.
     discard_empty: bool,
+    /// The outside agent's name as recorded (`agent_started`), once.
+    agent_named: Option<String>,
 }
 
 impl Game {
@@ -282,6 +289,7 @@ impl Game {
             waiting,
             status: RobotStatus::Thinking,
             queued: VecDeque::new(),
+            dropped: 0,
             pace,
             steps: Vec::new(),
             recorded: None,
@@ -291,6 +299,7 @@ impl Game {
             notes: Vec::new(),
             stepped: false,
             discard_empty: false,
+            agent_named: None,
         }
     }
 
@@ -330,6 +339,10 @@ impl Game {
     /// The human's actions for the coming steps, in order (realtime: one per tick).
     pub fn queued_keys(&self) -> impl Iterator<Item = Action> + '_ {
         self.queued.iter().copied()
+    }
+    /// Realtime: the keys dropped because the queue was full (shown until it has room again).
+    pub fn dropped_keys(&self) -> u32 {
+        self.dropped
     }
     /// The file the episode is recorded to.
     pub fn recorded(&self) -> Option<&str> {
@@ -398,6 +411,13 @@ impl Game {
         if answer.id != self.waiting || answer.kind != self.model {
             return false;
         }
+        if let (Some(name), Play::Recorded(r, _)) = (&answer.agent_name, &mut self.play)
+            && self.agent_named.as_ref() != Some(name)
+        {
+            let written = r.agent_started(crate::world::Agent::Robot, name);
+            self.note_error(written.map_err(io_err));
+            self.agent_named = Some(name.clone());
+        }
         self.status = match answer.result {
             Ok(decision) => RobotStatus::Ready { decision, decision_us: answer.micros },
             Err(e) => RobotStatus::Failed(e),
@@ -419,14 +439,14 @@ impl Game {
                 self.queued.push_back(action);
                 self.advance();
             }
-            // A key a tick: quick keys are kept for the next ticks, not lost; past
-            // the queue's end the newest replaces the last, so a change of mind counts.
-            Pace::Realtime(_) if self.queued.len() >= REALTIME_KEYS => {
-                if let Some(last) = self.queued.back_mut() {
-                    *last = action;
-                }
+            // A key a tick: quick keys are kept for the next ticks, in order. A
+            // key past the queue's end is dropped (never one already kept),
+            // and counted so the screen says so.
+            Pace::Realtime(_) if self.queued.len() >= REALTIME_KEYS => self.dropped += 1,
+            Pace::Realtime(_) => {
+                self.dropped = 0;
+                self.queued.push_back(action);
             }
-            Pace::Realtime(_) => self.queued.push_back(action),
         }
     }
 
@@ -479,6 +499,8 @@ impl Game {
             return;
         }
         self.finished = true;
+        let session = self.play.session();
+        self.robot.end(session.outcome().unwrap_or(crate::session::Outcome::Quit), session.t());
         if self.discard_empty && !self.stepped {
             self.play.discard();
             return;
@@ -522,6 +544,7 @@ impl Game {
         self.notes = vec![(0, Note::Restart(self.restarts + 1))];
         self.steps.clear();
         self.queued.clear();
+        self.dropped = 0;
         // A fresh model: one with memory must not carry the old attempt over.
         self.robot.use_model(self.model, self.seed);
         self.ask();
