@@ -315,7 +315,7 @@ fn the_game_records_the_robot_agents_name_and_tells_it_the_end() {
     let params = ModelParams { agent: Some(Box::new(spec)), ..ModelParams::default() };
     let level = cobot::shipped::load(cobot::shipped::find("01-first-salad").expect("shipped")).expect("loads");
     let solver = std::sync::Arc::new(cobot::Solver::new(&level));
-    let record = RecordTo { dir: dir.join("episodes"), level_path: None, model_params: params.clone() };
+    let record = RecordTo { dir: dir.join("episodes"), level_path: None, model_params: params.clone(), seats: None };
     let factory = registry_factory_with(params);
     let mut game = Game::new(solver, 10u32, ModelKind::Exec, factory, 3, cobot::tui::Pace::TurnBased, Some(&record), None).expect("a game");
     for _ in 0..2 {

@@ -1000,7 +1000,7 @@ fn the_end_of_a_game_never_waits_forever_for_par() {
         let (tx, rx) = std::sync::mpsc::channel();
         let to = episodes.clone();
         std::thread::spawn(move || {
-            let record = RecordTo { dir: to, level_path: e.path.clone(), model_params: Default::default() };
+            let record = RecordTo { dir: to, level_path: e.path.clone(), model_params: Default::default(), seats: None };
             let mut g =
                 Game::new(e.solver.clone(), ParCell::pending(), ModelKind::Joint, factory(None), 1, Pace::TurnBased, Some(&record), None)
                     .unwrap();
