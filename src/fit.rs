@@ -348,7 +348,7 @@ fn profile_end(data: &Data, fit: &HumanParams, which: usize, top: f64, bound: f6
 /// each in turn, until they settle), each with its profile-likelihood
 /// interval.
 pub fn fit(data: &Data) -> Fit {
-    let start = HumanParams { beta: 2.0, switch: 0.1, idle: 0.05, ..HumanParams::default() };
+    let start = HumanParams { idle: 0.05, ..HumanParams::default() };
     let mut p = start;
     for _ in 0..8 {
         let before = p.clone();

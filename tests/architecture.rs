@@ -95,3 +95,19 @@ fn the_solver_and_the_rules_do_not_import_the_episodes() {
     let found = violations(&["solver", "world", "level", "grid", "hash"], &["episode", "metrics", "session", "sim", "bench", "tui", "cli"]);
     assert!(found.is_empty(), "the level hash belongs in level, not episode:\n{}", found.join("\n"));
 }
+
+#[test]
+fn the_core_looks_up_no_platform_directories() {
+    // The command line finds the data and cache directories and passes paths in.
+    let mut found = Vec::new();
+    for module in ["episode", "solver", "session", "sim", "world", "level", "ai", "agent", "human", "metrics"] {
+        for f in sources(module) {
+            for (i, line) in std::fs::read_to_string(&f).unwrap().lines().enumerate() {
+                if line.split("//").next().unwrap_or("").contains("directories::") {
+                    found.push(format!("{}:{}", f.display(), i + 1));
+                }
+            }
+        }
+    }
+    assert!(found.is_empty(), "platform directories looked up in the core:\n{}", found.join("\n"));
+}

@@ -195,17 +195,14 @@ fn kill_9_loses_at_most_the_step_in_flight() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    // Wait for the header and four whole steps (or the end), however long that takes.
-    let finished = loop {
+    // Wait for the header and four whole steps (or the end), two minutes at most.
+    let finished = common::poll("the header and four steps", std::time::Duration::from_secs(120), || {
         let lines = std::fs::read(&file).map(|b| b.iter().filter(|&&c| c == b'\n').count()).unwrap_or(0);
         if lines >= 5 {
-            break false;
+            return Some(false);
         }
-        if child.try_wait().unwrap().is_some() {
-            break true;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    };
+        child.try_wait().unwrap().map(|_| true)
+    });
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
     let ep = cobot::episode::load(&file).unwrap();

@@ -54,7 +54,7 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 use super::deadline::{Clock, Deadline, Fallback};
-use super::human_model::{action_probs, goal_cost, is_open, sub_goals};
+use super::human_model::{DEFAULT_BETA, DEFAULT_SWITCH, action_probs, goal_cost, is_open, sub_goals};
 use super::{Decision, Explanation};
 use crate::agent::{Context, SubGoal};
 use crate::grid::UNREACHABLE;
@@ -105,7 +105,7 @@ pub struct BeliefParams {
 
 impl Default for BeliefParams {
     fn default() -> Self {
-        BeliefParams { beta: 2.0, switch: 0.1, prior: Prior::Uniform, tuning: Tuning::default() }
+        BeliefParams { beta: DEFAULT_BETA, switch: DEFAULT_SWITCH, prior: Prior::Uniform, tuning: Tuning::default() }
     }
 }
 

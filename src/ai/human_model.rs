@@ -15,6 +15,14 @@ use crate::world::{Action, Agent, AgentState, Event, ItemSet, Pos, solo_step};
 /// Large but finite, so that exp(−β·Q) stays a number for unreachable cells.
 const UNREACHABLE: u32 = 1 << 12;
 
+/// The default β, the one place it is written: the simulated humans act
+/// with it, the robot's models assume it, and `fit` starts from it.
+pub const DEFAULT_BETA: f64 = 2.0;
+
+/// The default probability per step that the human switches to another
+/// item: the `fickle` human's, and what `bayes` assumes.
+pub const DEFAULT_SWITCH: f64 = 0.1;
+
 /// The human's possible sub-goals: the items on the floor (reading order)
 /// with empty hands, or the delivery while carrying.
 pub fn sub_goals(human: &AgentState, floor: ItemSet) -> Vec<SubGoal> {

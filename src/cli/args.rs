@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use cobot::ai::deadline::{DEFAULT_DEADLINE_MS, valid_deadline_ms};
 use cobot::ai::{ModelKind, ModelParams};
-use cobot::episode::{Header, HumanSpec, RecordingSession, default_dir, start_time};
+use cobot::episode::{Header, HumanSpec, RecordingSession, start_time};
 use cobot::solver::{Budget, Solve, SolveLimits, Solver};
 use std::time::Instant;
 
@@ -241,6 +241,19 @@ pub fn episodes_dir(dir: Option<&Path>) -> Result<PathBuf, CliError> {
         None => default_dir()
             .ok_or_else(|| CliError::Other("no data directory on this platform (no home directory?); use --episodes DIR".into())),
     }
+}
+
+/// The platform's directory for episodes: `cobot/episodes` under the data
+/// directory (`$XDG_DATA_HOME`, by default `~/.local/share`, on Linux). The
+/// command line looks it up; the core is given paths.
+pub fn default_dir() -> Option<PathBuf> {
+    directories::ProjectDirs::from("", "", "cobot").map(|d| d.data_dir().join("episodes"))
+}
+
+/// The par cache in the platform's cache directory (`$XDG_CACHE_HOME/cobot`,
+/// by default `~/.cache/cobot`, on Linux), if it has one.
+pub fn platform_par_cache() -> Option<cobot::solver::cache::ParCache> {
+    directories::ProjectDirs::from("", "", "cobot").map(|d| cobot::solver::cache::ParCache::new(d.cache_dir()))
 }
 
 /// The budget of an exact solve, wherever the binary runs one.

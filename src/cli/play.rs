@@ -8,7 +8,6 @@ use cobot::ai::ModelKind;
 use cobot::level::Level;
 use cobot::shipped;
 use cobot::solver::Solver;
-use cobot::solver::cache::ParCache;
 use cobot::tui::bench::{self, Stats};
 use cobot::tui::par::{ParWorker, SolveFn};
 use cobot::tui::robot::{registry_factory, registry_factory_with};
@@ -157,14 +156,14 @@ pub fn run(args: Args) -> CliResult {
     let solve: SolveFn = Arc::new(move |solver: &Solver, stop: &dyn Fn() -> bool| budget.solve_until(solver, stop));
     if args.bench_render {
         let entry = &levels[selected.unwrap_or(0)];
-        let _worker = ParWorker::spawn(vec![(entry.solver.clone(), entry.par.clone())], 0, solve, ParCache::platform());
+        let _worker = ParWorker::spawn(vec![(entry.solver.clone(), entry.par.clone())], 0, solve, super::args::platform_par_cache());
         entry.par.wait(false);
         return run_bench(entry, args.model.map(|m| m.kind), args.bench_keys, params);
     }
     let episodes = if args.no_record {
         None
     } else {
-        match args.episodes.clone().or_else(cobot::episode::default_dir) {
+        match args.episodes.clone().or_else(super::args::default_dir) {
             Some(dir) => Some(dir),
             None => return Err(CliError::Input("no data directory on this platform: give --episodes DIR or --no-record".into())),
         }
@@ -183,7 +182,7 @@ pub fn run(args: Args) -> CliResult {
     if let Some(i) = selected {
         app.select(i);
     }
-    app.solve_pars(solve, ParCache::platform());
+    app.solve_pars(solve, super::args::platform_par_cache());
     let start = if args.level.is_some() || args.model.is_some() { Some(selected.unwrap_or(0)) } else { None };
     // A newcomer starts at the picker: the How to play card opens over it, once.
     if start.is_none() && cobot::tui::first_run() {

@@ -9,7 +9,6 @@ use cobot::serve::free::FreePlay;
 use cobot::serve::study::WebStudy;
 use cobot::serve::{Limits, Mode, Server};
 use cobot::solver::Solver;
-use cobot::solver::cache::ParCache;
 use cobot::study::Protocol;
 use cobot::tui::par::{ParWorker, SolveFn};
 use cobot::tui::{Pace, Settings, Theme};
@@ -109,7 +108,7 @@ pub(super) fn free_play(args: &Args) -> Result<(FreePlay, ParWorker), CliError> 
     let episodes = if args.no_record {
         None
     } else {
-        match args.episodes.clone().or_else(cobot::episode::default_dir) {
+        match args.episodes.clone().or_else(super::args::default_dir) {
             Some(dir) => Some(dir),
             None => return Err(CliError::Input("no data directory on this platform: give --episodes DIR or --no-record".into())),
         }
@@ -122,7 +121,8 @@ pub(super) fn free_play(args: &Args) -> Result<(FreePlay, ParWorker), CliError> 
     let budget = args.budget;
     let solve: SolveFn = Arc::new(move |solver: &Solver, stop: &dyn Fn() -> bool| budget.solve_until(solver, stop));
     // One par thread for every session: each level is solved once.
-    let worker = ParWorker::spawn(levels.iter().map(|e| (e.solver.clone(), e.par.clone())).collect(), 0, solve, ParCache::platform());
+    let worker =
+        ParWorker::spawn(levels.iter().map(|e| (e.solver.clone(), e.par.clone())).collect(), 0, solve, super::args::platform_par_cache());
     let pace = args.realtime.map_or(Pace::TurnBased, |ms| Pace::Realtime(Duration::from_millis(ms)));
     let seed = args.seed.unwrap_or_else(super::play::clock_seed);
     let settings = Settings { theme: Theme::from_env(false), pace, episodes, seed };

@@ -25,5 +25,5 @@ pub use check::{CheckReport, check, check_against};
 pub use format::{EventRecord, FORMAT_VERSION, Footer, Header, HumanSpec, ParBounds, Record, StepRecord, StepTiming, StudyTag};
 pub use list::{LevelKey, Summary, best_scores, best_scores_with, bounded_par, level_key, list, list_with};
 pub use load::{Attempt, Completeness, Episode, EpisodeError, MAX_LINE_BYTES, load, max_lines, parse};
-pub use record::{RecordingSession, Sink, default_dir, episode_file_name};
+pub use record::{RecordingSession, Sink, episode_file_name};
 pub use stamp::{Timestamp, start_time};

@@ -300,12 +300,6 @@ fn finite(e: &Explanation) -> Explanation {
     e
 }
 
-/// The platform's directory for episodes: `cobot/episodes` under the data
-/// directory (`$XDG_DATA_HOME`, by default `~/.local/share`, on Linux).
-pub fn default_dir() -> Option<PathBuf> {
-    directories::ProjectDirs::from("", "", "cobot").map(|d| d.data_dir().join("episodes"))
-}
-
 /// The level part of an episode's file name: the level file's stem, or the
 /// level's name made file-safe.
 fn level_stem(level_path: Option<&str>, level_name: &str) -> String {

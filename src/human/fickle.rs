@@ -16,9 +16,6 @@ use crate::agent::{Context, SubGoal};
 use crate::solver::Solver;
 use crate::world::{Action, ItemId, ItemSet, Pos, move_target};
 
-/// The default probability per step of switching to another item.
-pub const DEFAULT_SWITCH: f64 = 0.1;
-
 pub struct Fickle {
     solver: Arc<Solver>,
     switch: f64,

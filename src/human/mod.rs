@@ -5,6 +5,7 @@ use std::sync::Arc;
 
 use crate::agent::Context;
 use crate::agent::exec::{AgentFailure, AgentSpec, ExecAgent};
+use crate::ai::human_model::{DEFAULT_BETA, DEFAULT_SWITCH};
 use crate::solver::Solver;
 use crate::world::Action;
 
@@ -63,7 +64,7 @@ pub struct HumanParams {
 
 impl Default for HumanParams {
     fn default() -> Self {
-        HumanParams { beta: 2.0, switch: fickle::DEFAULT_SWITCH, conflict: HumanConflict::Push, idle: 0.0, agent: None }
+        HumanParams { beta: DEFAULT_BETA, switch: DEFAULT_SWITCH, conflict: HumanConflict::Push, idle: 0.0, agent: None }
     }
 }
 

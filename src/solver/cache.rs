@@ -35,12 +35,6 @@ pub fn key(level: &Level) -> u64 {
     level_hash(&format!("cobot par {FORMAT}\ncollisions = {}\n{}", level.collisions, level.map_string()))
 }
 
-/// The platform's cache directory: `$XDG_CACHE_HOME/cobot`, by default
-/// `~/.cache/cobot`, on Linux.
-pub fn default_dir() -> Option<PathBuf> {
-    directories::ProjectDirs::from("", "", "cobot").map(|d| d.cache_dir().to_path_buf())
-}
-
 #[derive(Serialize, Deserialize)]
 struct Entry {
     format: u32,
@@ -59,11 +53,6 @@ pub struct ParCache {
 impl ParCache {
     pub fn new(dir: impl Into<PathBuf>) -> ParCache {
         ParCache { dir: dir.into() }
-    }
-
-    /// The cache in the platform's directory, if it has one.
-    pub fn platform() -> Option<ParCache> {
-        default_dir().map(ParCache::new)
     }
 
     pub fn dir(&self) -> &Path {

@@ -36,6 +36,21 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8(o.stderr.clone()).expect("UTF-8 error output")
 }
 
+/// Polls `done` every few milliseconds until it gives a value or `limit`
+/// passes; the panic names `what` was awaited. The limit is generous (a
+/// slow, shared machine must not fail a test): it bounds a hang, it does
+/// not measure speed.
+pub fn poll<T>(what: &str, limit: std::time::Duration, mut done: impl FnMut() -> Option<T>) -> T {
+    let deadline = std::time::Instant::now() + limit;
+    loop {
+        if let Some(v) = done() {
+            return v;
+        }
+        assert!(std::time::Instant::now() < deadline, "waited {limit:?} for {what}");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+}
+
 /// A fresh empty directory for one test, under cargo's temporary directory
 /// and the test crate's name (test crates run at the same time).
 pub fn scratch(name: &str) -> PathBuf {
