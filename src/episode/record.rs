@@ -247,6 +247,11 @@ impl RecordingSession {
         Ok(())
     }
 
+    /// An outside agent started in `seat` and gave `name`.
+    pub fn agent_started(&mut self, seat: crate::world::Agent, name: &str) -> io::Result<()> {
+        self.write(&Record::Event(EventRecord::AgentStarted { t: self.t(), seat, name: name.to_string() }))
+    }
+
     /// Starts again from the level's start, in the same file.
     pub fn restart(&mut self) -> io::Result<()> {
         self.write(&Record::Event(EventRecord::Restart { t: self.t() }))?;
@@ -298,12 +303,6 @@ fn finite(e: &Explanation) -> Explanation {
         av.value = fix(av.value);
     }
     e
-}
-
-/// The platform's directory for episodes: `cobot/episodes` under the data
-/// directory (`$XDG_DATA_HOME`, by default `~/.local/share`, on Linux).
-pub fn default_dir() -> Option<PathBuf> {
-    directories::ProjectDirs::from("", "", "cobot").map(|d| d.data_dir().join("episodes"))
 }
 
 /// The level part of an episode's file name: the level file's stem, or the
