@@ -195,17 +195,14 @@ fn kill_9_loses_at_most_the_step_in_flight() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    // Wait for the header and four whole steps (or the end), however long that takes.
-    let finished = loop {
+    // Wait for the header and four whole steps (or the end), two minutes at most.
+    let finished = common::poll("the header and four steps", std::time::Duration::from_secs(120), || {
         let lines = std::fs::read(&file).map(|b| b.iter().filter(|&&c| c == b'\n').count()).unwrap_or(0);
         if lines >= 5 {
-            break false;
+            return Some(false);
         }
-        if child.try_wait().unwrap().is_some() {
-            break true;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    };
+        child.try_wait().unwrap().map(|_| true)
+    });
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
     let ep = cobot::episode::load(&file).unwrap();
@@ -313,4 +310,38 @@ fn the_same_level_under_both_rules_is_two_levels_for_t_star_and_the_best_score()
     rec.finish().unwrap();
     let best = cobot::episode::best_scores(&people);
     assert_eq!((best.get(&cobot::episode::level_key(&none)), best.get(&cobot::episode::level_key(&level))), (Some(&1.0), None));
+}
+
+/// `cobot replay NAME` takes the name `cobot episodes` prints: it looks in
+/// the same episodes directory (the default one, or `--episodes DIR`), with
+/// or without `.jsonl`; a name found nowhere gets an error naming every
+/// place it looked.
+#[test]
+fn replay_takes_the_names_episodes_prints_and_says_where_it_looked() {
+    let home = scratch("replay_by_name");
+    let o = cobot(&["sim", "01-first-salad", "--record"], &home);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = cobot(&["episodes"], &home);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let listing = stdout(&o);
+    let name = listing.lines().nth(1).and_then(|l| l.split_whitespace().last()).unwrap_or_else(|| panic!("a listed file:\n{listing}"));
+    assert!(name.ends_with(".jsonl") && !name.contains('/'), "episodes prints a bare name: {listing}");
+    for arg in [name, name.trim_end_matches(".jsonl")] {
+        let o = cobot(&["replay", arg, "--check"], &home);
+        assert!(o.status.success(), "replay {arg} --check: {}", stderr(&o));
+        assert!(stdout(&o).contains("outcome success"), "{}", stdout(&o));
+    }
+    let other = home.join("other");
+    std::fs::create_dir_all(&other).unwrap();
+    std::fs::rename(home.join("cobot").join("episodes").join(name), other.join(name)).unwrap();
+    let o = cobot(&["replay", name, "--check", "--episodes", other.to_str().unwrap()], &home);
+    assert!(o.status.success(), "replay {name} --episodes DIR: {}", stderr(&o));
+    let o = cobot(&["replay", "no-such-episode", "--check"], &home);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    let dir = home.join("cobot").join("episodes");
+    assert!(
+        err.contains("no-such-episode: no such episode file") && err.contains(&dir.join("no-such-episode.jsonl").display().to_string()),
+        "the error says where it looked: {err}"
+    );
 }
