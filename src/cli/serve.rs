@@ -9,7 +9,6 @@ use cobot::serve::free::FreePlay;
 use cobot::serve::study::WebStudy;
 use cobot::serve::{Limits, Mode, Server};
 use cobot::solver::Solver;
-use cobot::solver::cache::ParCache;
 use cobot::study::Protocol;
 use cobot::tui::par::{ParWorker, SolveFn};
 use cobot::tui::{Pace, Settings, Theme};
@@ -54,6 +53,11 @@ pub struct Args {
     /// Print the token of participant link ID under --token-secret and exit.
     #[arg(long, value_name = "ID", requires = "token_secret")]
     pub token_for: Option<String>,
+    /// Free play for two people in one kitchen (the human–human
+    /// condition): the first visitor opens a room and is told its code;
+    /// a second with `?room=CODE` joins as the other cook. Turn-based.
+    #[arg(long, conflicts_with_all = ["study", "model", "realtime", "bench_clients"])]
+    pub pair: bool,
     /// Free play: the AI partner a game starts with (default: joint).
     #[arg(long, value_enum, conflicts_with = "study")]
     pub model: Option<ModelKind>,
@@ -109,7 +113,7 @@ pub(super) fn free_play(args: &Args) -> Result<(FreePlay, ParWorker), CliError> 
     let episodes = if args.no_record {
         None
     } else {
-        match args.episodes.clone().or_else(cobot::episode::default_dir) {
+        match args.episodes.clone().or_else(super::args::default_dir) {
             Some(dir) => Some(dir),
             None => return Err(CliError::Input("no data directory on this platform: give --episodes DIR or --no-record".into())),
         }
@@ -122,7 +126,8 @@ pub(super) fn free_play(args: &Args) -> Result<(FreePlay, ParWorker), CliError> 
     let budget = args.budget;
     let solve: SolveFn = Arc::new(move |solver: &Solver, stop: &dyn Fn() -> bool| budget.solve_until(solver, stop));
     // One par thread for every session: each level is solved once.
-    let worker = ParWorker::spawn(levels.iter().map(|e| (e.solver.clone(), e.par.clone())).collect(), 0, solve, ParCache::platform());
+    let worker =
+        ParWorker::spawn(levels.iter().map(|e| (e.solver.clone(), e.par.clone())).collect(), 0, solve, super::args::platform_par_cache());
     let pace = args.realtime.map_or(Pace::TurnBased, |ms| Pace::Realtime(Duration::from_millis(ms)));
     let seed = args.seed.unwrap_or_else(super::play::clock_seed);
     let settings = Settings { theme: Theme::from_env(false), pace, episodes, seed };
@@ -153,6 +158,12 @@ pub fn run(args: Args) -> CliResult {
             let secret = args.token_secret.as_ref().map(|s| s.as_bytes().to_vec());
             let study = WebStudy::new(protocol, dir.clone(), secret).map_err(|e| CliError::Input(e.to_string()))?;
             (Arc::new(study), format!("study {} (answers and episodes in {})", file.display(), dir.display()))
+        }
+        None if args.pair => {
+            let (free, worker) = free_play(&args)?;
+            _pars = Some(worker);
+            let pair = cobot::serve::pair::PairPlay::new(free.levels, free.settings, free.params);
+            (Arc::new(pair), "free play for two (open it, then send your partner ?room=CODE)".to_string())
         }
         None => {
             let (free, worker) = free_play(&args)?;
