@@ -133,9 +133,10 @@ fn score_lines(par: Option<Par>, t: usize, outcome: Outcome, style: Style, theme
                 Span::raw(format!("par T* {shown}   ")),
                 Span::styled(c.map_or_else(|| "C = - (not finished)".to_string(), |c| format!("C = T*/T {cmp} {c:.2}")), style),
             ])];
-            let plan = match (upper, ratio(upper.unwrap_or(0))) {
-                (Some(u), Some(r)) => format!("; the best plan found takes {u} steps, you took {t} (U/T = {r:.2})"),
-                (Some(u), None) => format!("; the best plan found takes {u} steps"),
+            // U/T is no score: above 1 when the team beat the best plan found.
+            let plan = match (upper, success && t > 0) {
+                (Some(u), true) => format!("; the best plan found takes {u} steps, you took {t} (U/T = {:.2})", u as f64 / t as f64),
+                (Some(u), false) => format!("; the best plan found takes {u} steps"),
                 (None, _) => String::new(),
             };
             lines.push(Line::raw(format!("T* was not found within the solve budget: C is scored against its lower bound {lower}{plan}.")));
