@@ -9,9 +9,8 @@
 //! the page at 1280x800 during the free-play game.
 #![cfg(feature = "serve")]
 
-use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use cobot::serve::load::optimal_keys;
@@ -19,6 +18,7 @@ use cobot::world::Action;
 use fantoccini::{Client, ClientBuilder};
 
 mod common;
+use common::{Killed, serve};
 
 /// The browser and its driver, if both are installed.
 fn chromium() -> Option<(PathBuf, PathBuf)> {
@@ -36,28 +36,6 @@ fn chromium() -> Option<(PathBuf, PathBuf)> {
 
 fn free_port() -> u16 {
     std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
-}
-
-/// A child process killed when the test ends, passed or not.
-struct Killed(Child);
-impl Drop for Killed {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-/// Starts `cobot serve ARGS`; returns it once it listens, with its address.
-fn serve(args: &[&str], log: &Path) -> (Killed, String) {
-    let mut child = common::cobot_cmd(&["serve", "--log", log.to_str().unwrap()])
-        .args(args)
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("cobot serve starts");
-    let mut line = String::new();
-    BufReader::new(child.stderr.take().unwrap()).read_line(&mut line).unwrap();
-    let url = line.split_whitespace().find(|w| w.starts_with("http://")).unwrap_or_else(|| panic!("no address in {line:?}")).to_string();
-    (Killed(child), url)
 }
 
 async fn browser(driver: &Path, binary: &Path, profile: &Path) -> (Killed, Client) {

@@ -5,10 +5,8 @@
 //! participant where they stopped, with nothing recorded lost.
 #![cfg(feature = "serve")]
 
-use std::io::{BufRead, BufReader};
 use std::num::NonZeroU16;
 use std::path::Path;
-use std::process::{Child, Stdio};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -23,6 +21,7 @@ use futures_util::{SinkExt, StreamExt};
 use tokio_tungstenite::tungstenite::{self, Message};
 
 mod common;
+use common::Killed;
 
 type Socket = tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
 
@@ -188,26 +187,10 @@ async fn sessions_past_the_cap_are_refused_until_one_ends() {
     a.wait_for("First salad").await;
 }
 
-/// A child process killed when the test ends, passed or not.
-struct Killed(Child);
-impl Drop for Killed {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
 /// Starts `cobot serve ARGS`; returns it once it listens, with its WebSocket address.
 fn serve(args: &[&str], log: &Path) -> (Killed, String) {
-    let mut child = common::cobot_cmd(&["serve", "--log", log.to_str().unwrap()])
-        .args(args)
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("cobot serve starts");
-    let mut line = String::new();
-    BufReader::new(child.stderr.take().unwrap()).read_line(&mut line).unwrap();
-    let url = line.split_whitespace().find(|w| w.starts_with("http://")).unwrap_or_else(|| panic!("no address in {line:?}"));
-    (Killed(child), format!("{}ws", url.replacen("http://", "ws://", 1)))
+    let (child, url) = common::serve(args, log);
+    (child, format!("{}ws", url.replacen("http://", "ws://", 1)))
 }
 
 const STUDY: &str = r#"name = "Kill study"

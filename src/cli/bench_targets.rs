@@ -157,6 +157,26 @@ fn play_part(
     lines
 }
 
+/// The `--format csv` report (what `assets/targets-baseline.csv` holds).
+fn print_csv(lines: &[Line], base_c: &dyn Fn(&Line) -> Option<f64>) {
+    println!("part,ai,human,episodes,success_rate,collision_rate,mean_c,misses");
+    for l in lines {
+        let f = &l.figures;
+        let miss = misses(l.human, f, base_c(l)).join("; ");
+        println!(
+            "{},{},{},{},{:.4},{:.4},{:.4},{}",
+            l.part.name(),
+            l.ai.name(),
+            l.human,
+            f.episodes,
+            f.success_rate,
+            f.collision_rate,
+            f.mean_c,
+            miss
+        );
+    }
+}
+
 /// `--targets`: the report of the parts asked for.
 pub fn run(args: &Args) -> CliResult {
     let started = Instant::now();
@@ -185,22 +205,7 @@ pub fn run(args: &Args) -> CliResult {
     let wall_s = started.elapsed().as_secs_f64();
     let base_c = |l: &Line| baseline.get(&(l.part.name().to_string(), l.ai.name().to_string(), l.human.to_string())).copied();
     if args.format == Format::Csv {
-        println!("part,ai,human,episodes,success_rate,collision_rate,mean_c,misses");
-        for l in &lines {
-            let f = &l.figures;
-            let miss = misses(l.human, f, base_c(l)).join("; ");
-            println!(
-                "{},{},{},{},{:.4},{:.4},{:.4},{}",
-                l.part.name(),
-                l.ai.name(),
-                l.human,
-                f.episodes,
-                f.success_rate,
-                f.collision_rate,
-                f.mean_c,
-                miss
-            );
-        }
+        print_csv(&lines, &base_c);
         eprintln!("cobot bench --targets: {} pairings; {wall_s:.1} s", lines.len());
         return Ok(());
     }

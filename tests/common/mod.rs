@@ -59,3 +59,27 @@ pub fn scratch(name: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).expect("a scratch directory");
     dir
 }
+
+/// A child process killed when the test ends, passed or not.
+pub struct Killed(pub std::process::Child);
+impl Drop for Killed {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// Starts `cobot serve ARGS` (logging to `log`); returns it once it
+/// listens, with the `http://` address it printed.
+pub fn serve(args: &[&str], log: &Path) -> (Killed, String) {
+    use std::io::{BufRead, BufReader};
+    let mut child = cobot_cmd(&["serve", "--log", log.to_str().expect("a UTF-8 path")])
+        .args(args)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("cobot serve starts");
+    let mut line = String::new();
+    BufReader::new(child.stderr.take().expect("stderr")).read_line(&mut line).expect("reads the first line");
+    let url = line.split_whitespace().find(|w| w.starts_with("http://")).unwrap_or_else(|| panic!("no address in {line:?}")).to_string();
+    (Killed(child), url)
+}
